@@ -1,0 +1,36 @@
+# afpform developer entry points. `make run` and `make test` are all a newcomer needs.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.installed
+DECK    ?= decks/examples/cantilever_plate.yaml
+OUT     ?= results/example
+
+.PHONY: install run test regress bench lint clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/afpform run $(DECK) --out $(OUT)
+	@echo "Results: $(OUT)/results.h5 (histories) and $(OUT)/*.pvd (open in ParaView)"
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+regress: $(STAMP)
+	$(BIN)/python -m pytest -q -m regress
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_shell.py
+
+lint: $(STAMP)
+	$(BIN)/ruff check afpform tests benchmarks
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

@@ -1,0 +1,100 @@
+"""Command line: ``afpform run | check | schema``.
+
+Exit codes: 0 success, 2 bad input (DeckError: file:line:col, key path, what
+was expected), 3 numerical failure (SolverError: step, time, where), 130
+interrupted. No traceback for any of these.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import shlex
+import sys
+
+import click
+
+from . import __version__
+from .errors import DeckError, SolverError
+
+
+def _fail(exc: Exception, code: int):
+    click.echo(f"afpform: {exc}", err=True)
+    sys.exit(code)
+
+
+@click.group()
+@click.version_option(__version__, prog_name="afpform")
+@click.option("-v", "--verbose", is_flag=True, help="More log output.")
+def main(verbose: bool):
+    """afpform: explicit finite-element forming of AFP laminates."""
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+
+
+def _load(deck_path, overrides):
+    from .deck import load_deck
+    return load_deck(deck_path, overrides)
+
+
+@main.command()
+@click.argument("deck_path", metavar="DECK", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a deck value, e.g. --set control.end_time=5 (repeatable).")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Output folder (default: output.dir of the deck).")
+@click.option("--threads", type=int, default=None, help="Number of threads (default: all cores).")
+@click.option("--progress/--no-progress", default=None, help="Progress display.")
+def run(deck_path, overrides, out_dir, threads, progress):
+    """Run the simulation described by DECK."""
+    from .solver.run import run_deck
+    try:
+        deck = _load(deck_path, overrides)
+        res = run_deck(deck, out_dir, threads, progress,
+                       command_line=" ".join(shlex.quote(a) for a in sys.argv))
+    except DeckError as exc:
+        _fail(exc, 2)
+    except SolverError as exc:
+        _fail(f"run stopped: {exc}\n  results so far are in the output folder", 3)
+    except KeyboardInterrupt:
+        click.echo("afpform: interrupted; results so far are written and readable", err=True)
+        sys.exit(130)
+    en = res.energies
+    click.echo(f"completed: t = {res.time:.6g} in {res.steps} steps, {res.wall_s:.2f} s wall "
+               f"({res.steps / max(res.wall_s, 1e-9):,.0f} steps/s)")
+    click.echo(f"energy: kinetic {en['kinetic']:.4g}, internal {en['internal']:.4g}, hourglass "
+               f"{en['hourglass']:.4g}, damping {en['damping']:.4g}, external work {en['external']:.4g}; "
+               f"balance error {100 * en['relative_error']:.3f} %")
+    for w in res.warnings:
+        click.echo(f"warning: {w}")
+    click.echo(f"results: {res.out_dir}/results.h5 and {res.out_dir}/*.pvd")
+
+
+@main.command()
+@click.argument("deck_path", metavar="DECK", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE")
+def check(deck_path, overrides):
+    """Validate DECK and print a model summary without running."""
+    from .model.build import build_model
+    try:
+        deck = _load(deck_path, overrides)
+        model = build_model(deck)
+    except DeckError as exc:
+        _fail(exc, 2)
+    click.echo(f"{deck.path}: valid deck (afpform {__version__})")
+    if deck.data.get("title"):
+        click.echo(f"title: {deck.data['title']}")
+    click.echo(f"units: {deck.units}")
+    click.echo(model.summary())
+    click.echo(f"end time {deck.data['control']['end_time']:g}")
+
+
+@main.command()
+def schema():
+    """Print the JSON Schema of a deck (for editors)."""
+    from .deck import deck_json_schema
+    click.echo(json.dumps(deck_json_schema(), indent=2))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,553 @@
+"""JSON Schema (draft 2020-12) of an afpform deck, built as Python dicts.
+
+The schema is the machine-readable form of docs/deck-format.md. Custom
+annotation keywords (ignored by JSON Schema validators, used by the loader):
+
+- ``x-dim``: the dimension of a numeric field (``length``, ``stress``, ...). Such a
+  field accepts a bare number (deck units; degrees for ``angle``, radians for
+  ``rotation``) or a string with units. ``boundary[].prescribe.scale`` has
+  ``"x-dim": "velocity|length|rate|rotation"``: its dimension follows the item's
+  ``type`` and ``dof`` (see ``prescribe_dim``).
+- ``x-expected``: a human phrase for what a field expects, used in error messages.
+
+Optional keys without a default accept ``null`` (the loader fills them with
+null, so the resolved deck validates against the same schema).
+"""
+
+from __future__ import annotations
+
+import copy
+
+SCHEMA_ID = "urn:afpform:deck-schema:1"
+
+# A unit string must start with a number: "1.5 psi", "-9.81 m/s^2", ".5 mm".
+QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
+
+DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
+NODE_FIELDS = ["displacement", "velocity", "position", "force"]
+ELEMENT_FIELDS = ["stress", "strain", "thickness"]
+
+
+def prescribe_dim(type_: str | None, dof: str | None) -> str:
+    """Dimension of boundary[].prescribe.scale for a prescribed `type` and `dof`."""
+    rot = isinstance(dof, str) and dof.startswith("r")
+    if type_ == "displacement":
+        return "rotation" if rot else "length"
+    return "rate" if rot else "velocity"
+
+
+# ------------------------------------------------------------------------------ builders
+
+def _nullable(s: dict) -> dict:
+    t = s.get("type")
+    if isinstance(t, list):
+        s["type"] = t + ["null"]
+    elif isinstance(t, str):
+        s["type"] = [t, "null"]
+    return s
+
+
+def quantity(dim: str, description: str, default=None, nullable: bool = False, **constraints) -> dict:
+    """A number or a string with units of `dim`."""
+    unit_note = {"angle": " Bare numbers are degrees.", "rotation": " Bare numbers are radians."}
+    s = {
+        "description": description + unit_note.get(dim, ""),
+        "type": ["number", "string"],
+        "pattern": QUANTITY_PATTERN,
+        "x-dim": dim,
+    }
+    s.update(constraints)
+    if default is not None:
+        s["default"] = default
+    return _nullable(s) if nullable else s
+
+
+def number(description: str, default=None, **constraints) -> dict:
+    s = {"description": description, "type": "number"}
+    s.update(constraints)
+    if default is not None:
+        s["default"] = default
+    return s
+
+
+def integer(description: str, default=None, **constraints) -> dict:
+    s = {"description": description, "type": "integer"}
+    s.update(constraints)
+    if default is not None:
+        s["default"] = default
+    return s
+
+
+def string(description: str, default=None, nullable: bool = False, **kw) -> dict:
+    s = {"description": description, "type": "string"}
+    s.update(kw)
+    if default is not None:
+        s["default"] = default
+    return _nullable(s) if nullable else s
+
+
+def name_ref(what: str, description: str, nullable: bool = False) -> dict:
+    return string(description, nullable=nullable, minLength=1, **{"x-expected": f"the name of a {what}"})
+
+
+def enum(values: list, description: str, default=None) -> dict:
+    s = {"description": description, "type": "string", "enum": list(values)}
+    if default is not None:
+        s["default"] = default
+    return s
+
+
+def vector(dim: str, n: int, description: str, default=None, component: str = "component",
+           **item_constraints) -> dict:
+    s = {
+        "description": description,
+        "type": "array",
+        "items": quantity(dim, f"a {component} ({dim})", **item_constraints),
+        "minItems": n,
+        "maxItems": n,
+        "x-expected": f"a list of {n} numbers or strings with units of {dim}",
+    }
+    if default is not None:
+        s["default"] = default
+    return s
+
+
+def obj(description: str, properties: dict, required=(), nullable: bool = False,
+        exactly_one: list | None = None, **kw) -> dict:
+    """A mapping with exactly these keys. exactly_one: keys of which exactly one must be given."""
+    s = {
+        "description": description,
+        "type": "object",
+        "properties": properties,
+        "additionalProperties": False,
+    }
+    if required:
+        s["required"] = list(required)
+    if exactly_one:
+        s["oneOf"] = [{"required": [k]} for k in exactly_one]
+    s.update(kw)
+    return _nullable(s) if nullable else s
+
+
+def named_map(description: str, item: dict, what: str, **kw) -> dict:
+    s = {
+        "description": description,
+        "type": "object",
+        "propertyNames": {"minLength": 1},
+        "additionalProperties": item,
+        "x-expected": f"a mapping of {what} names to {what} definitions",
+    }
+    s.update(kw)
+    return s
+
+
+def array(description: str, items: dict, **kw) -> dict:
+    s = {"description": description, "type": "array", "items": items}
+    s.update(kw)
+    return s
+
+
+# ------------------------------------------------------------------------------ sections
+
+def _units() -> dict:
+    return obj(
+        "The deck's consistent unit system (also the solver's). Bare numbers in the deck are in "
+        "this system; derived units follow (mm/ms/kg: force kN, stress GPa, energy J, density "
+        "kg/mm^3, velocity mm/ms).",
+        {
+            "length": enum(["mm", "m", "cm", "in"], "Length unit.", default="mm"),
+            "time": enum(["ms", "s", "us"], "Time unit.", default="ms"),
+            "mass": enum(["kg", "g", "t", "lb"], "Mass unit.", default="kg"),
+        },
+        default={"length": "mm", "time": "ms", "mass": "kg"},
+    )
+
+
+def _curve() -> dict:
+    point = {
+        "description": "A point [x, y].",
+        "type": "array",
+        "items": {"type": "number", "description": "x or y"},
+        "minItems": 2,
+        "maxItems": 2,
+        "x-expected": "a point [x, y] of two numbers",
+    }
+    return obj(
+        "A tabulated function y(x), linear between points and constant beyond the ends. Give "
+        "exactly one of x/y, points or csv. x must be strictly increasing (after x_scale).",
+        {
+            "x": array("Abscissae (plain numbers, strictly increasing), same length as y.",
+                       {"type": "number", "description": "an x value"}, minItems=1),
+            "y": array("Ordinates (plain numbers), same length as x.",
+                       {"type": "number", "description": "a y value"}, minItems=1),
+            "points": array("Points [[x, y], ...] (x strictly increasing).", point, minItems=1),
+            "csv": string("CSV file with two numeric columns x, y (optional header line); path "
+                          "relative to the deck file.", minLength=1),
+            "scale": number("Multiplies y.", default=1),
+            "x_scale": number("Multiplies x (> 0).", default=1, exclusiveMinimum=0),
+        },
+        exactly_one=["x", "points", "csv"],
+        dependentRequired={"x": ["y"], "y": ["x"]},
+    )
+
+
+def _material() -> dict:
+    density = quantity("density", "Mass density (> 0).", exclusiveMinimum=0)
+    elastic = obj(
+        "Isotropic linear elastic material.",
+        {
+            "type": enum(["elastic", "orthotropic"], "Material model."),
+            "density": density,
+            "E": quantity("stress", "Young's modulus (> 0).", exclusiveMinimum=0),
+            "nu": quantity("dimensionless", "Poisson's ratio (-1 < nu < 0.5).",
+                           exclusiveMinimum=-1, exclusiveMaximum=0.5),
+        },
+        required=["type", "density", "E", "nu"],
+    )
+    ortho = obj(
+        "Orthotropic linear elastic material in the section's fibre frame (1: fibre direction).",
+        {
+            "type": enum(["elastic", "orthotropic"], "Material model."),
+            "density": copy.deepcopy(density),
+            "E1": quantity("stress", "Modulus in the fibre direction 1 (> 0).", exclusiveMinimum=0),
+            "E2": quantity("stress", "Modulus in the transverse direction 2 (> 0).",
+                           exclusiveMinimum=0),
+            "nu12": quantity("dimensionless", "Major Poisson's ratio nu12."),
+            "G12": quantity("stress", "In-plane shear modulus (> 0).", exclusiveMinimum=0),
+            "G13": quantity("stress", "Transverse shear modulus 1-3 (> 0); default G12.",
+                            exclusiveMinimum=0),
+            "G23": quantity("stress", "Transverse shear modulus 2-3 (> 0); default G12.",
+                            exclusiveMinimum=0),
+        },
+        required=["type", "density", "E1", "E2", "nu12", "G12"],
+    )
+    # The outer mapping lists every key of every type (editors complete them all); the
+    # `then` branch of the material's type allows only that type's keys.
+    union = {**copy.deepcopy(elastic["properties"]), **copy.deepcopy(ortho["properties"])}
+    return {
+        "description": "A material: `type: elastic` (density, E, nu) or `type: orthotropic` "
+                       "(density, E1, E2, nu12, G12, G13, G23).",
+        "type": "object",
+        "required": ["type"],
+        "properties": union,
+        "additionalProperties": False,
+        "allOf": [
+            {"if": {"properties": {"type": {"const": "elastic"}}, "required": ["type"]},
+             "then": elastic},
+            {"if": {"properties": {"type": {"const": "orthotropic"}}, "required": ["type"]},
+             "then": ortho},
+        ],
+    }
+
+
+def _part() -> dict:
+    plate = obj(
+        "A generated flat rectangular plate of quads. Give exactly one of elements or "
+        "element_size.",
+        {
+            "size": vector("length", 2, "Plate size [lx, ly] (> 0).", component="side length",
+                           exclusiveMinimum=0),
+            "elements": {
+                "description": "Number of elements [nx, ny] (each >= 1).",
+                "type": "array",
+                "items": integer("number of elements along one side (>= 1)", minimum=1),
+                "minItems": 2, "maxItems": 2,
+                "x-expected": "a list [nx, ny] of two integers >= 1",
+            },
+            "element_size": quantity("length", "Target element size (> 0); nx = round(lx / h), "
+                                     "at least 1.", exclusiveMinimum=0),
+            "origin": vector("length", 3, "The plate's first corner [x, y, z] before rotation.",
+                             default=[0, 0, 0]),
+            "rotation": quantity("angle", "In-plane rotation of the whole plate about its origin, "
+                                 "about z.", default=0),
+            "mesh_angle": quantity("angle", "Rotation of the mesh lines inside the rectangle; not "
+                                   "0 gives a mesh of rotated lines clipped to the rectangle.",
+                                   default=0),
+        },
+        required=["size"],
+        exactly_one=["elements", "element_size"],
+    )
+    mesh_file = obj(
+        "A mesh read from a file (any format meshio reads; shell cells: triangles and quads).",
+        {
+            "path": string("Mesh file, relative to the deck file.", minLength=1),
+            "scale": quantity("dimensionless", "Multiplies the file's coordinates (> 0).",
+                              default=1, exclusiveMinimum=0),
+            "translate": vector("length", 3, "Added to the (scaled) coordinates.",
+                                default=[0, 0, 0]),
+        },
+        required=["path"],
+    )
+    mesh = obj("The part's mesh: exactly one of plate or file.",
+               {"plate": plate, "file": mesh_file}, exactly_one=["plate", "file"])
+    section = obj(
+        "Shell section.",
+        {
+            "material": name_ref("material", "Name of a material defined under materials."),
+            "thickness": quantity("length", "Shell thickness (> 0).", exclusiveMinimum=0),
+            "fibre_angle": quantity("angle", "Direction 1 measured from the part's x axis, "
+                                    "projected on each element.", default=0),
+            "shear_factor": quantity("dimensionless", "Transverse shear correction factor (> 0).",
+                                     default=5 / 6, exclusiveMinimum=0),
+        },
+        required=["material", "thickness"],
+    )
+    hourglass = obj(
+        "Hourglass control of the one-point shell.",
+        {
+            "type": enum(["stiffness", "viscous"], "Hourglass control type.", default="stiffness"),
+            "membrane": quantity("dimensionless", "Membrane hourglass coefficient (>= 0).",
+                                 default=0.05, minimum=0),
+            "bending": quantity("dimensionless", "Bending hourglass coefficient (>= 0).",
+                                default=0.05, minimum=0),
+            "rotation": quantity("dimensionless", "Drilling-rotation hourglass coefficient (>= 0).",
+                                 default=0.05, minimum=0),
+        },
+        default={"type": "stiffness", "membrane": 0.05, "bending": 0.05, "rotation": 0.05},
+    )
+    damping = obj(
+        "Mass-proportional damping of this part, f = -m q v; null: none.",
+        {
+            "q": quantity("rate", "Damping rate q (1/time, >= 0).", minimum=0),
+            "curve": name_ref("curve", "Optional multiplier curve of time; null: constant.",
+                              nullable=True),
+        },
+        required=["q"],
+        nullable=True,
+    )
+    return obj(
+        "A part: one mesh with one shell section.",
+        {"mesh": mesh, "section": section, "hourglass": hourglass, "damping": damping},
+        required=["mesh", "section"],
+    )
+
+
+def _set() -> dict:
+    select = obj(
+        "How the set's members are selected: exactly one of box, plane, edge, ids, all.",
+        {
+            "box": obj("Nodes inside the box (elements: whose centre is inside).",
+                       {"min": vector("length", 3, "Lower corner [x, y, z]."),
+                        "max": vector("length", 3, "Upper corner [x, y, z] (>= min).")},
+                       required=["min", "max"]),
+            "plane": obj(
+                "Nodes on the plane (elements: whose centre is on it), within tol.",
+                {"point": vector("length", 3, "A point of the plane [x, y, z]."),
+                 "normal": vector("dimensionless", 3, "Plane normal [nx, ny, nz] (not zero)."),
+                 "tol": quantity("length", "Distance tolerance (> 0); null: 1e-6 x model size "
+                                 "(computed by the model builder).", nullable=True,
+                                 exclusiveMinimum=0)},
+                required=["point", "normal"]),
+            "edge": enum(["xmin", "xmax", "ymin", "ymax"],
+                         "An edge of a generated plate, in the plate's own unrotated frame "
+                         "(part required)."),
+            "ids": array("1-based node or element numbers within the part, as in mesh files "
+                         "(part required).", integer("a 1-based number", minimum=1), minItems=1),
+            "all": {"description": "Every node (or element) of the part, or of the model.",
+                    "const": True, "x-expected": "true"},
+        },
+        exactly_one=["box", "plane", "edge", "ids", "all"],
+    )
+    return obj(
+        "A named set of nodes or elements.",
+        {
+            "kind": enum(["nodes", "elements"], "What the set holds.", default="nodes"),
+            "part": name_ref("part", "Restrict the selection to this part; null: the whole "
+                             "model. Required for edge and ids.", nullable=True),
+            "select": select,
+        },
+        required=["select"],
+    )
+
+
+def _boundary() -> dict:
+    fix = {
+        "description": "Fixed DOFs: a list (any subset of ux, uy, uz, rx, ry, rz) or one of "
+                       "all, translations, rotations.",
+        "oneOf": [
+            {"type": "array", "items": {"type": "string", "enum": DOFS, "description": "a DOF"},
+             "minItems": 1, "uniqueItems": True, "description": "A list of DOF names."},
+            {"type": "string", "enum": ["all", "translations", "rotations"],
+             "description": "A group of DOFs."},
+        ],
+        "x-expected": "a list of DOFs (ux, uy, uz, rx, ry, rz) or one of all, translations, "
+                      "rotations",
+    }
+    prescribe = obj(
+        "Prescribed motion of one DOF: the DOF follows scale x curve(t).",
+        {
+            "dof": enum(DOFS, "The prescribed DOF."),
+            "type": enum(["velocity", "displacement"], "What is prescribed."),
+            "curve": name_ref("curve", "Name of a curve (the time history)."),
+            "scale": {
+                "description": "Multiplies the curve: a velocity or a length for ux/uy/uz, a "
+                               "rate (rad per time) or a rotation (rad) for rx/ry/rz, following "
+                               "type.",
+                "type": ["number", "string"],
+                "pattern": QUANTITY_PATTERN,
+                "x-dim": "velocity|length|rate|rotation",
+                "x-dim-by": ["type", "dof"],
+                "default": 1,
+            },
+        },
+        required=["dof", "type", "curve"],
+    )
+    item = obj(
+        "A boundary condition on a node set: exactly one of fix or prescribe.",
+        {"set": name_ref("node set", "Name of a node set."), "fix": fix, "prescribe": prescribe},
+        required=["set"],
+        exactly_one=["fix", "prescribe"],
+    )
+    return array("Boundary conditions.", item, default=[])
+
+
+def _loads() -> dict:
+    gravity = obj(
+        "Gravity (body acceleration); null: none.",
+        {"acceleration": vector("acceleration", 3, "Acceleration [gx, gy, gz]."),
+         "curve": name_ref("curve", "Optional multiplier curve; null: constant.", nullable=True)},
+        required=["acceleration"],
+        nullable=True,
+    )
+    pressure = obj(
+        "Follower pressure along the current element normal (positive along +normal).",
+        {"set": name_ref("element set", "Name of an element set."),
+         "value": quantity("stress", "Pressure."),
+         "curve": name_ref("curve", "Optional multiplier curve; null: constant.", nullable=True)},
+        required=["set", "value"],
+    )
+    point = obj(
+        "Point force and moment applied at every node of a node set.",
+        {"set": name_ref("node set", "Name of a node set."),
+         "force": vector("force", 3, "Force [fx, fy, fz] at each node.", default=[0, 0, 0]),
+         "moment": vector("moment", 3, "Moment [mx, my, mz] at each node.", default=[0, 0, 0]),
+         "curve": name_ref("curve", "Optional multiplier curve; null: constant.", nullable=True)},
+        required=["set"],
+    )
+    damping = obj(
+        "Mass-proportional damping f = -m q v.",
+        {"q": quantity("rate", "Damping rate q (1/time, >= 0).", minimum=0),
+         "curve": name_ref("curve", "Optional multiplier curve; null: constant.", nullable=True),
+         "parts": array("Damped parts (default: all parts).",
+                        name_ref("part", "a part name"), minItems=1)},
+        required=["q"],
+    )
+    return obj(
+        "External loads.",
+        {"gravity": gravity,
+         "pressure": array("Pressure loads.", pressure, default=[]),
+         "point": array("Point loads.", point, default=[]),
+         "damping": array("Global mass-proportional damping.", damping, default=[])},
+    )
+
+
+def _control() -> dict:
+    return obj(
+        "Time integration control.",
+        {
+            "end_time": quantity("time", "Simulated end time (> 0).", exclusiveMinimum=0),
+            "dt_scale": number("Safety factor on the stable time step (0 < dt_scale <= 1).",
+                               default=0.9, exclusiveMinimum=0, maximum=1),
+            "dt_fixed": quantity("time", "Fixed time step (> 0; checked against the stable step: "
+                                 "warning); null: automatic.", nullable=True, exclusiveMinimum=0),
+            "dt_update": integer("Recompute the stable step every N steps.", default=10,
+                                 minimum=1),
+            "mass_scaling": obj(
+                "Mass scaling; null: none.",
+                {"dt_min": quantity("time", "Add mass to elements whose stable step is below "
+                                    "dt_min (> 0).", exclusiveMinimum=0)},
+                required=["dt_min"], nullable=True),
+            "dt_collapse": number("Stop if the step falls below this fraction of the initial "
+                                  "step.", default=1e-3, minimum=0, exclusiveMaximum=1),
+            "energy_error_limit": number("Stop if the relative energy error exceeds this (checked "
+                                         "after 5 % of end_time).", default=0.10,
+                                         exclusiveMinimum=0),
+            "threads": integer("Worker threads; 0: all cores (--threads overrides).", default=0,
+                               minimum=0),
+        },
+        required=["end_time"],
+    )
+
+
+def _output() -> dict:
+    def hist(kind: str, fields: list) -> dict:
+        return array(
+            f"{kind.capitalize()} histories.",
+            obj(f"History of the {kind} of a set.",
+                {"set": name_ref(f"{kind[:-1]} set", f"Name of a {kind[:-1]} set."),
+                 "fields": array(f"Recorded fields (default: all of {', '.join(fields)}).",
+                                 enum(fields, "a field"), minItems=1, uniqueItems=True)},
+                required=["set"]),
+            default=[],
+        )
+
+    return obj(
+        "Result files.",
+        {
+            "dir": string("Output directory, relative to the current directory (--out "
+                          "overrides). Default results/<deck stem>.", minLength=1),
+            "name": string("Name of the .pvd series and the frame files. Default: the deck "
+                           "file's stem.", minLength=1, pattern=r"^[^/\\]+$",
+                           **{"x-expected": "a file name (no slashes)"}),
+            "histories": obj(
+                "Time histories of nodes and elements.",
+                {"every": quantity("time", "Sampling interval (> 0). Default end_time/200.",
+                                   exclusiveMinimum=0),
+                 "nodes": hist("nodes", NODE_FIELDS),
+                 "elements": hist("elements", ELEMENT_FIELDS)}),
+            "frames": obj(
+                "Full-field frames (VTK).",
+                {"every": quantity("time", "Interval between frames (>= 0; 0 writes only the "
+                                   "first and last frame). Default end_time/20.", minimum=0)}),
+            "progress": {"description": "Progress display on a terminal.", "type": "boolean",
+                         "default": True},
+        },
+    )
+
+
+def build_schema() -> dict:
+    """The deck schema (a new dict on every call)."""
+    body = obj(
+        "An afpform deck (format version 1): see docs/deck-format.md.",
+        {
+            "afpform": {"description": "Deck format version; must be 1.", "type": "integer",
+                        "const": 1, "x-expected": "the format version 1 (afpform: 1)"},
+            "title": string("Title of the analysis (stored in the results)."),
+            "units": _units(),
+            "include": array(
+                "YAML files merged into this deck before validation, relative to the including "
+                "file (recursively; cycles are an error). Mappings merge key by key, the "
+                "including file wins; lists are replaced; later includes win over earlier ones.",
+                string("a path", minLength=1),
+                **{"x-expected": "a list of file paths"}),
+            "curves": named_map("Named curves (tabulated functions of time or of another "
+                                "variable).", _curve(), "curve", default={}),
+            "materials": named_map("Named materials.", _material(), "material", default={}),
+            "parts": named_map("Named parts (at least one).", _part(), "part", minProperties=1),
+            "sets": named_map("Named node and element sets.", _set(), "set", default={}),
+            "boundary": _boundary(),
+            "loads": _loads(),
+            "control": _control(),
+            "output": _output(),
+        },
+        required=["afpform", "parts", "control"],
+    )
+    head = {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": SCHEMA_ID,
+            "title": "afpform deck"}
+    return {**head, **body}
+
+
+_SCHEMA: dict | None = None
+
+
+def deck_schema() -> dict:
+    """The shared (cached) schema; do not modify it."""
+    global _SCHEMA
+    if _SCHEMA is None:
+        _SCHEMA = build_schema()
+    return _SCHEMA
+
+
+def deck_json_schema() -> dict:
+    """The deck's JSON Schema, for `afpform schema` (a fresh copy)."""
+    return build_schema()

@@ -1,0 +1,1 @@
+"""Model builder: meshes, selections and the assembled model of a deck."""

@@ -1,0 +1,372 @@
+"""Deck -> Model: meshes, materials, sets, constraints, loads as flat arrays.
+
+``assemble_shells`` is the deck-free core (reference element data, lumped
+masses, rotational inertia, mass scaling, node->element CSR) that tests and
+benchmarks call directly; ``build_model`` maps a validated Deck onto it.
+
+Choices (documented in docs/model.md):
+  * lumped mass rho t A / 4 per quad node (A / 3 per triangle node);
+  * rotational inertia I = m_node (A/8 + t^2/12) per element contribution, so
+    that transverse-shear and bending modes never limit the membrane time step;
+  * mass scaling (control.mass_scaling.dt_min): elements whose step
+    dt_scale * dt_e is below dt_min get density * (dt_min / (dt_scale dt_e))^2;
+    the added mass is reported per part. Gravity acts on the physical mass only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import DeckError
+from ..physics.curves import pack_curves
+from ..physics.loads import BC_DISPLACEMENT, BC_FIXED, BC_VELOCITY
+from ..physics.materials import CWAVE, RHO, get_law
+from ..physics.shell_bt import (NREF, REF_A0, REF_B0X, REF_B0Y, REF_CA, REF_RHO, REF_SA,
+                                REF_SHEAR, REF_T0, reference_frame_data)
+from .model import Model
+
+DOFS = {"ux": 0, "uy": 1, "uz": 2, "rx": 3, "ry": 4, "rz": 5}
+HG_TYPES = {"stiffness": 0.0, "viscous": 1.0}
+
+
+def element_time_steps(x0, conn, rho, cwave):
+    """Stable step of each element: lc / c, lc = A / max edge (2A / max edge for triangles)."""
+    bx, by, area, e1, e2, e3 = reference_frame_data(x0, conn)
+    xs = x0[conn]                                   # (e,4,3)
+    edges = np.linalg.norm(np.roll(xs, -1, axis=1) - xs, axis=2)
+    lmax = edges.max(axis=1)
+    tri = conn[:, 3] == conn[:, 2]
+    lc = np.where(tri, 2.0 * area, area) / lmax
+    return lc * np.sqrt(rho / cwave)
+
+
+def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, shear_factor,
+                    npart, dt_min=0.0, dt_scale=0.9):
+    """Reference data and masses of a shell mesh.
+
+    x0 (n,3), conn (e,4) int64, epart/emat (e,), mprops (nmat,NPROP), mlaw (nmat,),
+    thickness (e,), fibre_dir (e,3) global direction 1 (projected on each element),
+    shear_factor (e,). Returns a dict of Model fields.
+    """
+    x0 = np.ascontiguousarray(x0, dtype=np.float64)
+    conn = np.ascontiguousarray(conn, dtype=np.int64)
+    n, ne = x0.shape[0], conn.shape[0]
+    bx, by, area, e1, e2, e3 = reference_frame_data(x0, conn)
+    if np.any(~(area > 0.0)):
+        bad = int(np.flatnonzero(~(area > 0.0))[0])
+        raise ValueError(f"element {bad} has zero or negative area (nodes {conn[bad].tolist()})")
+    rho = mprops[emat, RHO]
+    cwave = mprops[emat, CWAVE]
+    dte = element_time_steps(x0, conn, rho, cwave)
+    factor = np.ones(ne)
+    if dt_min > 0.0:
+        low = dt_scale * dte < dt_min
+        factor[low] = (dt_min / (dt_scale * dte[low])) ** 2
+    rho_eff = rho * factor
+    # fibre direction in each reference element frame
+    f = np.asarray(fibre_dir, dtype=np.float64)
+    ca = np.sum(f * e1, axis=1)
+    sa = np.sum(f * e2, axis=1)
+    fn = np.hypot(ca, sa)
+    if np.any(fn < 1e-8):
+        bad = int(np.flatnonzero(fn < 1e-8)[0])
+        raise ValueError(f"fibre direction is normal to element {bad}")
+    ca, sa = ca / fn, sa / fn
+    eref = np.zeros((ne, NREF))
+    eref[:, REF_B0X:REF_B0X + 4] = bx
+    eref[:, REF_B0Y:REF_B0Y + 4] = by
+    eref[:, REF_A0] = area
+    eref[:, REF_CA] = ca
+    eref[:, REF_SA] = sa
+    eref[:, REF_T0] = thickness
+    eref[:, REF_RHO] = rho_eff
+    eref[:, REF_SHEAR] = shear_factor
+    fibre0 = ca[:, None] * e1 + sa[:, None] * e2
+    # lumped masses
+    tri = conn[:, 3] == conn[:, 2]
+    me = rho * thickness * area                     # physical element mass
+    mes = rho_eff * thickness * area                # scaled
+    share = np.where(tri, 1.0 / 3.0, 0.25)
+    rot_arm = area / 8.0 + thickness ** 2 / 12.0
+    mass = np.zeros(n)
+    mphys = np.zeros(n)
+    inertia = np.zeros(n)
+    for a in range(4):
+        use = np.ones(ne, bool) if a < 3 else ~tri
+        idx = conn[use, a]
+        np.add.at(mass, idx, (mes * share)[use])
+        np.add.at(mphys, idx, (me * share)[use])
+        np.add.at(inertia, idx, (mes * share * rot_arm)[use])
+    # node -> (element, slot) CSR; degenerate slot 3 of a triangle also points at node 3
+    nodes = conn.reshape(-1)
+    order = np.argsort(nodes, kind="stable")
+    node_elem = (order // 4).astype(np.int64)
+    node_slot = (order % 4).astype(np.int64)
+    counts = np.bincount(nodes, minlength=n)
+    node_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(counts, out=node_ptr[1:])
+    added = np.zeros(npart)
+    np.add.at(added, epart, (mes - me))
+    pmass = np.zeros(npart)
+    np.add.at(pmass, epart, me)
+    dt_elem = dte * np.sqrt(factor)
+    return dict(x0=x0, conn=conn, eref=eref, fibre0=fibre0, mass=mass, mphys=mphys, inertia=inertia,
+                node_ptr=node_ptr, node_elem=node_elem, node_slot=node_slot, added_mass=added,
+                part_mass=pmass, dt_elem0=dt_elem)
+
+
+# ----------------------------------------------------------------------------- deck -> model
+def _mesh_for_part(deck, name, spec):
+    from .mesh import MeshError, plate_mesh, read_mesh
+    kp = ("parts", name, "mesh")
+    try:
+        if "plate" in spec:
+            p = spec["plate"]
+            return plate_mesh(tuple(p["size"]), elements=tuple(p["elements"]) if p.get("elements") else None,
+                              element_size=p.get("element_size"), origin=tuple(p.get("origin", (0, 0, 0))),
+                              rotation_deg=float(p.get("rotation", 0.0)))
+        f = spec["file"]
+        return read_mesh(f["path"], scale=float(f.get("scale", 1.0)),
+                         translate=tuple(f.get("translate", (0.0, 0.0, 0.0))))
+    except (MeshError, ValueError) as exc:
+        raise deck.error(kp, str(exc)) from None
+
+
+def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
+    from . import selectors as sel
+    kp = ("sets", name, "select")
+    kind = spec.get("kind", "nodes")
+    part = spec.get("part")
+    s = spec["select"]
+    if part is not None:
+        p = list(meshes).index(part)
+        mesh = meshes[part]
+        noff, eoff = offsets[p]
+        x, conn = mesh.x, mesh.conn
+    else:
+        mesh, noff, eoff, x, conn = None, 0, 0, x_all, conn_all
+    try:
+        if "box" in s:
+            lo, hi = np.asarray(s["box"]["min"], float), np.asarray(s["box"]["max"], float)
+            idx = sel.nodes_in_box(x, lo, hi) if kind == "nodes" else sel.elements_in_box(x, conn, lo, hi)
+        elif "plane" in s:
+            pl = s["plane"]
+            tol = pl.get("tol")
+            if tol is None:
+                tol = 1e-6 * float(np.ptp(x_all, axis=0).max() or 1.0)
+            args = (np.asarray(pl["point"], float), np.asarray(pl["normal"], float), float(tol))
+            idx = sel.nodes_on_plane(x, *args) if kind == "nodes" else sel.elements_on_plane(x, conn, *args)
+        elif "edge" in s:
+            idx = (sel.plate_edge_nodes(mesh, s["edge"]) if kind == "nodes"
+                   else sel.plate_edge_elements(mesh, s["edge"]))
+        elif "ids" in s:
+            orig = mesh.original_node_ids if kind == "nodes" else mesh.original_cell_ids
+            if orig is None:
+                orig = np.arange(1, (len(x) if kind == "nodes" else len(conn)) + 1)
+            idx = sel.by_ids(np.asarray(s["ids"], dtype=np.int64), orig)
+        else:   # all
+            idx = np.arange(len(x) if kind == "nodes" else len(conn), dtype=np.int64)
+    except (sel.SelectionError, ValueError) as exc:
+        raise deck.error(kp, str(exc)) from None
+    return kind, np.asarray(idx, dtype=np.int64) + (noff if kind == "nodes" else eoff)
+
+
+def build_model(deck) -> Model:
+    """Assemble the flat-array Model from a validated Deck (units already converted)."""
+    d = deck.data
+    control = dict(d["control"])
+    # curves
+    curve_names = list(d["curves"])
+    cid = {n: i for i, n in enumerate(curve_names)}
+    cx, cy, coff = pack_curves([(np.asarray(c["x"], float), np.asarray(c["y"], float))
+                                for c in d["curves"].values()])
+
+    def curve_id(c):
+        return -1 if c is None else cid[c]
+
+    # materials
+    mat_names = list(d["materials"])
+    rows, laws, nhist = [], [], 0
+    for name, card in d["materials"].items():
+        law = get_law(card["type"])
+        try:
+            rows.append(law.pack(card))
+        except ValueError as exc:
+            raise deck.error(("materials", name), str(exc)) from None
+        laws.append(law.law_id)
+        nhist = max(nhist, law.nhist)
+    mprops = np.ascontiguousarray(np.array(rows).reshape(len(rows), -1))
+    mlaw = np.array(laws, dtype=np.int64)
+    # parts
+    part_names = list(d["parts"])
+    meshes, offsets = {}, []
+    xs, conns, eparts, emats, thick, fibres, shear, nparts, phg = [], [], [], [], [], [], [], [], []
+    noff = eoff = 0
+    for p, (name, spec) in enumerate(d["parts"].items()):
+        mesh = _mesh_for_part(deck, name, spec["mesh"])
+        if mesh.conn.shape[0] == 0:
+            raise deck.error(("parts", name, "mesh"), "the mesh has no shell elements")
+        meshes[name] = mesh
+        offsets.append((noff, eoff))
+        ne = mesh.conn.shape[0]
+        sec = spec["section"]
+        xs.append(mesh.x)
+        conns.append(mesh.conn + noff)
+        eparts.append(np.full(ne, p))
+        emats.append(np.full(ne, mat_names.index(sec["material"])))
+        thick.append(np.full(ne, float(sec["thickness"])))
+        shear.append(np.full(ne, float(sec.get("shear_factor", 5.0 / 6.0))))
+        beta = np.radians(float(sec.get("fibre_angle", 0.0)))
+        ax, ay = ((mesh.plate.axis_x, mesh.plate.axis_y) if mesh.plate is not None
+                  else (np.array([1.0, 0, 0]), np.array([0, 1.0, 0])))
+        fibres.append(np.tile(np.cos(beta) * np.asarray(ax) + np.sin(beta) * np.asarray(ay), (ne, 1)))
+        nparts.append(np.full(mesh.x.shape[0], p))
+        hg = spec.get("hourglass") or {}
+        phg.append([HG_TYPES[hg.get("type", "stiffness")], hg.get("membrane", 0.05),
+                    hg.get("bending", 0.05), hg.get("rotation", 0.05)])
+        noff += mesh.x.shape[0]
+        eoff += ne
+    x_all = np.concatenate(xs)
+    conn_all = np.concatenate(conns)
+    ms = control.get("mass_scaling") or {}
+    try:
+        core = assemble_shells(x_all, conn_all, np.concatenate(eparts), np.concatenate(emats), mprops,
+                               mlaw, np.concatenate(thick), np.concatenate(fibres),
+                               np.concatenate(shear), len(part_names), float(ms.get("dt_min", 0.0)),
+                               float(control.get("dt_scale", 0.9)))
+    except ValueError as exc:
+        raise deck.error(("parts",), str(exc)) from None
+    n = x_all.shape[0]
+    # sets
+    sets = {name: _select(deck, name, spec, meshes, offsets, x_all, conn_all)
+            for name, spec in d["sets"].items()}
+    # constraints
+    bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group")}
+    groups: list[str] = []
+    for i, item in enumerate(d["boundary"]):
+        sname = item["set"]
+        if sname not in groups:
+            groups.append(sname)
+        g = groups.index(sname)
+        nodes = sets[sname][1]
+        if "fix" in item:
+            fix = item["fix"]
+            dofs = {"all": list(DOFS), "translations": ["ux", "uy", "uz"],
+                    "rotations": ["rx", "ry", "rz"]}.get(fix, fix) if isinstance(fix, str) else fix
+            entries = [(DOFS[dn], BC_FIXED, -1, 0.0) for dn in dofs]
+        else:
+            pr = item["prescribe"]
+            typ = BC_VELOCITY if pr["type"] == "velocity" else BC_DISPLACEMENT
+            entries = [(DOFS[pr["dof"]], typ, curve_id(pr.get("curve")), float(pr.get("scale", 1.0)))]
+        for dof, typ, c, sc in entries:
+            bc["node"].append(nodes)
+            bc["dof"].append(np.full(len(nodes), dof))
+            bc["type"].append(np.full(len(nodes), typ))
+            bc["curve"].append(np.full(len(nodes), c))
+            bc["scale"].append(np.full(len(nodes), sc))
+            bc["group"].append(np.full(len(nodes), g))
+
+    def cat(key, dtype):
+        return (np.ascontiguousarray(np.concatenate(bc[key]).astype(dtype)) if bc[key]
+                else np.zeros(0, dtype))
+
+    # loads
+    loads = d["loads"]
+    grav = np.zeros(3)
+    gcurve = -1
+    if loads.get("gravity"):
+        grav = np.asarray(loads["gravity"]["acceleration"], dtype=float)
+        gcurve = curve_id(loads["gravity"].get("curve"))
+    pr_elem, pr_val, pr_curve = [], [], []
+    for item in loads.get("pressure") or []:
+        idx = sets[item["set"]][1]
+        pr_elem.append(idx)
+        pr_val.append(np.full(len(idx), float(item["value"])))
+        pr_curve.append(np.full(len(idx), curve_id(item.get("curve"))))
+    pl_node, pl_val, pl_curve = [], [], []
+    for item in loads.get("point") or []:
+        idx = sets[item["set"]][1]
+        val = np.concatenate([np.asarray(item.get("force", [0, 0, 0]), float),
+                              np.asarray(item.get("moment", [0, 0, 0]), float)])
+        pl_node.append(idx)
+        pl_val.append(np.tile(val, (len(idx), 1)))
+        pl_curve.append(np.full(len(idx), curve_id(item.get("curve"))))
+    damp = list(loads.get("damping") or [])
+    for p, (name, spec) in enumerate(d["parts"].items()):
+        if spec.get("damping"):
+            damp.append({**spec["damping"], "parts": [name]})
+    node_part = np.concatenate(nparts)
+    dq = np.zeros((n, len(damp)))
+    dq_curve = np.zeros(len(damp), dtype=np.int64)
+    for j, item in enumerate(damp):
+        parts = item.get("parts") or part_names
+        mask = np.isin(node_part, [part_names.index(p) for p in parts])
+        dq[mask, j] = float(item["q"])
+        dq_curve[j] = curve_id(item.get("curve"))
+
+    def cat1(lst, dtype, shape=(0,)):
+        return np.ascontiguousarray(np.concatenate(lst).astype(dtype)) if lst else np.zeros(shape, dtype)
+
+    return Model(
+        **core, emat=np.concatenate(emats).astype(np.int64), epart=np.concatenate(eparts).astype(np.int64),
+        node_part=node_part.astype(np.int64), mprops=mprops, mlaw=mlaw, nhist=nhist,
+        phg=np.asarray(phg, dtype=float), cx=cx, cy=cy, coff=coff, grav=grav, grav_curve=gcurve,
+        pr_elem=cat1(pr_elem, np.int64), pr_val=cat1(pr_val, float), pr_curve=cat1(pr_curve, np.int64),
+        pl_node=cat1(pl_node, np.int64), pl_val=cat1(pl_val, float, (0, 6)),
+        pl_curve=cat1(pl_curve, np.int64), dq=np.ascontiguousarray(dq), dq_curve=dq_curve,
+        bc_node=cat("node", np.int64), bc_dof=cat("dof", np.int64), bc_type=cat("type", np.int64),
+        bc_curve=cat("curve", np.int64), bc_scale=cat("scale", float), bc_group=cat("group", np.int64),
+        part_names=part_names, mat_names=mat_names, curve_names=curve_names, bc_group_names=groups,
+        sets=sets, control=control)
+
+
+__all__ = ["assemble_shells", "build_model", "element_time_steps", "DeckError"]
+
+
+def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 0.0),
+                shear_factor=5.0 / 6.0, hourglass=("stiffness", 0.05, 0.05, 0.05), dt_min=0.0,
+                dt_scale=0.9, curves=()) -> Model:
+    """A one-part, one-material Model without loads or constraints (tests, benchmarks).
+
+    card: material card as in a deck ({type, density, ...}); curves: [(x, y), ...]
+    (ids in the order given). Add loads and constraints by setting the Model's arrays.
+    """
+    conn = np.ascontiguousarray(conn, dtype=np.int64)
+    ne, n = conn.shape[0], np.asarray(x0).shape[0]
+    law = get_law(card["type"])
+    mprops = law.pack(card)[None, :]
+    mlaw = np.array([law.law_id], dtype=np.int64)
+    core = assemble_shells(x0, conn, np.zeros(ne, np.int64), np.zeros(ne, np.int64), mprops, mlaw,
+                           np.full(ne, float(thickness)), np.tile(np.asarray(fibre_dir, float), (ne, 1)),
+                           np.full(ne, shear_factor), 1, dt_min, dt_scale)
+    cx, cy, coff = pack_curves([(np.asarray(a, float), np.asarray(b, float)) for a, b in curves])
+    zi, zf = np.zeros(0, np.int64), np.zeros(0)
+    return Model(**core, emat=np.zeros(ne, np.int64), epart=np.zeros(ne, np.int64),
+                 node_part=np.zeros(n, np.int64), mprops=mprops, mlaw=mlaw, nhist=law.nhist,
+                 phg=np.array([[HG_TYPES[hourglass[0]], *hourglass[1:]]], float),
+                 cx=cx, cy=cy, coff=coff, grav=np.zeros(3), grav_curve=-1,
+                 pr_elem=zi, pr_val=zf, pr_curve=zi, pl_node=zi, pl_val=np.zeros((0, 6)),
+                 pl_curve=zi, dq=np.zeros((n, 0)), dq_curve=zi, bc_node=zi, bc_dof=zi, bc_type=zi,
+                 bc_curve=zi, bc_scale=zf, bc_group=zi, part_names=["part"],
+                 mat_names=["material"], curve_names=[f"c{i}" for i in range(len(curves))],
+                 bc_group_names=[], sets={}, control={"dt_scale": dt_scale})
+
+
+def add_constraints(model: Model, nodes, dofs, kind="fixed", curve=-1, scale=0.0, group=None):
+    """Append constraints on nodes x dofs (names as in DOFS) to a Model (tests, benchmarks)."""
+    typ = {"fixed": BC_FIXED, "velocity": BC_VELOCITY, "displacement": BC_DISPLACEMENT}[kind]
+    nodes = np.asarray(nodes, dtype=np.int64)
+    if group is None:
+        group = f"group{len(model.bc_group_names)}"
+    if group not in model.bc_group_names:
+        model.bc_group_names.append(group)
+    g = model.bc_group_names.index(group)
+    for dn in dofs:
+        k = len(nodes)
+        model.bc_node = np.concatenate([model.bc_node, nodes])
+        model.bc_dof = np.concatenate([model.bc_dof, np.full(k, DOFS[dn], np.int64)])
+        model.bc_type = np.concatenate([model.bc_type, np.full(k, typ, np.int64)])
+        model.bc_curve = np.concatenate([model.bc_curve, np.full(k, curve, np.int64)])
+        model.bc_scale = np.concatenate([model.bc_scale, np.full(k, float(scale))])
+        model.bc_group = np.concatenate([model.bc_group, np.full(k, g, np.int64)])
+    return model

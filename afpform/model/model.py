@@ -1,0 +1,152 @@
+"""The assembled model (flat arrays, fixed at build time) and the run state.
+
+Model holds everything the kernels read and never write; State holds what the
+time loop updates. Both are plain containers of C-contiguous numpy arrays;
+``kernel_args`` lays them out in the order of ``solver.kernels.advance``.
+Units: the deck's system (default mm, ms, kg, kN, GPa).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..physics.shell_bt import NREF
+
+
+@dataclass
+class Model:
+    # nodes (n)
+    x0: np.ndarray            # (n,3) reference coordinates
+    mass: np.ndarray          # (n,) lumped translational mass incl. mass scaling
+    mphys: np.ndarray         # (n,) physical mass (gravity acts on it)
+    inertia: np.ndarray       # (n,) rotational inertia (isotropic, scaled for the time step)
+    node_part: np.ndarray     # (n,) part index
+    # shells (e)
+    conn: np.ndarray          # (e,4) int64, triangles as conn[:,3] == conn[:,2]
+    eref: np.ndarray          # (e,NREF) reference data, see physics.shell_bt.REF_*
+    emat: np.ndarray          # (e,) int64 material index
+    epart: np.ndarray         # (e,) int64 part index
+    fibre0: np.ndarray        # (e,3) reference fibre direction (global), for output
+    # materials and parts
+    mprops: np.ndarray        # (nmat,NPROP)
+    mlaw: np.ndarray          # (nmat,) int64 law id
+    nhist: int
+    phg: np.ndarray           # (npart,4) hourglass type and coefficients
+    # node -> element CSR for the race-free gather
+    node_ptr: np.ndarray      # (n+1,) int64
+    node_elem: np.ndarray     # (k,) int64
+    node_slot: np.ndarray     # (k,) int64
+    # curves
+    cx: np.ndarray
+    cy: np.ndarray
+    coff: np.ndarray
+    # loads
+    grav: np.ndarray          # (3,)
+    grav_curve: int
+    pr_elem: np.ndarray
+    pr_val: np.ndarray
+    pr_curve: np.ndarray
+    pl_node: np.ndarray
+    pl_val: np.ndarray        # (k,6)
+    pl_curve: np.ndarray
+    dq: np.ndarray            # (n, nd)
+    dq_curve: np.ndarray      # (nd,)
+    # constraints
+    bc_node: np.ndarray
+    bc_dof: np.ndarray
+    bc_type: np.ndarray
+    bc_curve: np.ndarray
+    bc_scale: np.ndarray
+    bc_group: np.ndarray
+    # names and bookkeeping (Python side only)
+    part_names: list[str]
+    mat_names: list[str]
+    curve_names: list[str]
+    bc_group_names: list[str]   # reaction group -> node set name
+    sets: dict[str, tuple[str, np.ndarray]]   # name -> ("nodes" | "elements", indices)
+    added_mass: np.ndarray      # (npart,) mass added by mass scaling
+    part_mass: np.ndarray       # (npart,) physical mass
+    dt_elem0: np.ndarray        # (e,) stable step of each element at build (after mass scaling)
+    control: dict = field(default_factory=dict)
+
+    @property
+    def n_nodes(self) -> int:
+        return self.x0.shape[0]
+
+    @property
+    def n_elems(self) -> int:
+        return self.conn.shape[0]
+
+    def summary(self) -> str:
+        lines = [f"nodes {self.n_nodes}, shells {self.n_elems} "
+                 f"({int(np.sum(self.conn[:, 2] == self.conn[:, 3]))} triangles), "
+                 f"parts {len(self.part_names)}, materials {len(self.mat_names)}"]
+        for p, name in enumerate(self.part_names):
+            ne = int(np.sum(self.epart == p))
+            nn = int(np.sum(self.node_part == p))
+            lines.append(f"  part {name}: {nn} nodes, {ne} shells, mass {self.part_mass[p]:.6g}"
+                         f", added mass {self.added_mass[p]:.6g}")
+        for name, (kind, idx) in self.sets.items():
+            lines.append(f"  set {name}: {len(idx)} {kind}")
+        dt = self.control.get("dt_scale", 0.9) * float(np.min(self.dt_elem0)) if self.n_elems else 0.0
+        lines.append(f"constraints {len(self.bc_node)} DOFs, point loads {len(self.pl_node)}, "
+                     f"pressure elements {len(self.pr_elem)}, gravity {list(self.grav)}")
+        lines.append(f"initial stable time step {dt:.6g} (element {int(np.argmin(self.dt_elem0))})")
+        return "\n".join(lines)
+
+
+@dataclass
+class State:
+    x: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+    rot: np.ndarray
+    hist: np.ndarray
+    Nm: np.ndarray
+    mom: np.ndarray
+    qs: np.ndarray
+    hgq: np.ndarray
+    Fst: np.ndarray
+    thick: np.ndarray
+    fe: np.ndarray
+    dte: np.ndarray
+    fext: np.ndarray
+    fint: np.ndarray
+    vold: np.ndarray
+    wold: np.ndarray
+    qnode: np.ndarray
+    reac: np.ndarray
+    bc_vprev: np.ndarray
+    sc: np.ndarray
+
+
+def init_state(model: Model) -> State:
+    """Zero state at the reference configuration (all arrays sized once, here)."""
+    from ..solver.kernels import NSC
+    n, e = model.n_nodes, model.n_elems
+    z = np.zeros
+    eye = z((e, 4))
+    eye[:, 0] = 1.0
+    eye[:, 3] = 1.0
+    return State(
+        x=model.x0.copy(), v=z((n, 3)), w=z((n, 3)), rot=z((n, 3)),
+        hist=z((e, max(model.nhist, 1))), Nm=z((e, 3)), mom=z((e, 3)), qs=z((e, 2)),
+        hgq=z((e, 5)), Fst=eye, thick=model.eref[:, 11].copy(), fe=z((e, 4, 6)), dte=z(e),
+        fext=z((n, 6)), fint=z((n, 6)), vold=z((n, 3)), wold=z((n, 3)), qnode=z(n),
+        reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC))
+
+
+def kernel_args(m: Model, s: State) -> tuple:
+    """Arguments of solver.kernels.advance after (t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor)."""
+    return (m.conn, m.x0, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, m.node_ptr,
+            m.node_elem, m.node_slot, m.mass, m.mphys, m.inertia,
+            m.cx, m.cy, m.coff, m.grav, m.grav_curve, m.pr_elem, m.pr_val, m.pr_curve,
+            m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_curve,
+            m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
+            s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
+            s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac)
+
+
+assert NREF == 16

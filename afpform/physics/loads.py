@@ -1,0 +1,129 @@
+"""External loads and kinematic constraints (kernels).
+
+Arrays (deck system of units):
+  pressure: pr_elem (k,) int64 element, pr_val (k,) pressure, pr_curve (k,) curve id
+  point:    pl_node (k,) int64, pl_val (k,6) force and moment, pl_curve (k,)
+  gravity:  grav (3,) acceleration, grav_curve (scalar id) - applied to the physical mass
+  damping:  dq (n, nd) per-node q of each damping entry, dq_curve (nd,) curve ids
+  constraints: bc_node (k,), bc_dof (k,) 0..5 = ux,uy,uz,rx,ry,rz, bc_type (k,)
+            (0 fixed, 1 velocity, 2 displacement), bc_curve (k,), bc_scale (k,),
+            bc_group (k,) reaction group, bc_vprev (k,) velocity of the last step
+"""
+
+import numpy as np
+
+from .curves import curve_value
+from .jit import kernel
+
+BC_FIXED, BC_VELOCITY, BC_DISPLACEMENT = 0, 1, 2
+
+
+@kernel
+def apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext):
+    """Follower pressure p * A * n on each element, lumped to its nodes, added to fext (n,6)."""
+    for k in range(pr_elem.shape[0]):
+        e = pr_elem[k]
+        p = pr_val[k] * curve_value(cx, cy, coff, pr_curve[k], t)
+        i1 = conn[e, 0]
+        i2 = conn[e, 1]
+        i3 = conn[e, 2]
+        i4 = conn[e, 3]
+        ax = x[i3, 0] - x[i1, 0]
+        ay = x[i3, 1] - x[i1, 1]
+        az = x[i3, 2] - x[i1, 2]
+        bx = x[i4, 0] - x[i2, 0]
+        by = x[i4, 1] - x[i2, 1]
+        bz = x[i4, 2] - x[i2, 2]
+        # (d13 x d24)/2 = A n
+        nx = 0.5 * (ay * bz - az * by)
+        ny = 0.5 * (az * bx - ax * bz)
+        nz = 0.5 * (ax * by - ay * bx)
+        if i4 == i3:
+            w = p / 3.0
+            for i in (i1, i2, i3):
+                fext[i, 0] += w * nx
+                fext[i, 1] += w * ny
+                fext[i, 2] += w * nz
+        else:
+            w = 0.25 * p
+            for i in (i1, i2, i3, i4):
+                fext[i, 0] += w * nx
+                fext[i, 1] += w * ny
+                fext[i, 2] += w * nz
+
+
+@kernel
+def apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext):
+    """Nodal forces and moments scaled by their curves, added to fext (n,6)."""
+    for k in range(pl_node.shape[0]):
+        s = curve_value(cx, cy, coff, pl_curve[k], t)
+        n = pl_node[k]
+        for d in range(6):
+            fext[n, d] += s * pl_val[k, d]
+
+
+@kernel
+def apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
+                      cx, cy, coff, t, dt, dt_prev, mass, inertia, qnode, x, x0, v, w, rot,
+                      reac):
+    """Impose constrained DOFs on the freshly integrated half-step velocities
+    (before positions are updated).
+
+    For each constraint, the free velocity vf from the integrator is replaced by
+    the target vt. Reaction R = m (vt - vf)(1 + q dt_avg/2)/dt_avg
+    (the force the support adds, consistent with the damped update) is summed
+    into reac (ngroups, 6). Returns the work done by the reactions in this step.
+    """
+    dta = 0.5 * (dt + dt_prev)
+    work = 0.0
+    th = t + 0.5 * dt   # velocity lives at the half step
+    for k in range(bc_node.shape[0]):
+        n = bc_node[k]
+        d = bc_dof[k]
+        typ = bc_type[k]
+        if d < 3:
+            vf = v[n, d]
+            m = mass[n]
+        else:
+            vf = w[n, d - 3]
+            m = inertia[n]
+        if typ == BC_FIXED:
+            vt = 0.0
+        elif typ == BC_VELOCITY:
+            vt = bc_scale[k] * curve_value(cx, cy, coff, bc_curve[k], th)
+        else:
+            # displacement: the velocity that carries the DOF onto u(t + dt)
+            u_now = x[n, d] - x0[n, d] if d < 3 else rot[n, d - 3]
+            ut = bc_scale[k] * curve_value(cx, cy, coff, bc_curve[k], t + dt)
+            vt = (ut - u_now) / dt if dt > 0.0 else 0.0
+        dv = vt - vf
+        if d < 3:
+            v[n, d] = vt
+        else:
+            w[n, d - 3] = vt
+        r = m * dv * (1.0 + 0.5 * qnode[n] * dta) / dta if dta > 0.0 else 0.0
+        reac[bc_group[k], d] += r
+        work += r * 0.5 * (dt_prev * bc_vprev[k] + dt * vt)
+        bc_vprev[k] = vt
+    return work
+
+
+@kernel
+def damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode):
+    """qnode (n,) = sum_j dq[:, j] * curve_j(t): mass-proportional damping coefficient [1/time]."""
+    nd = dq.shape[1]
+    if nd == 0:
+        return
+    for n in range(dq.shape[0]):
+        qnode[n] = 0.0
+    for j in range(nd):
+        s = curve_value(cx, cy, coff, dq_curve[j], t)
+        for n in range(dq.shape[0]):
+            qnode[n] += dq[n, j] * s
+
+
+def zeros_like_loads():
+    """Empty load arrays (no pressure, no point loads)."""
+    return dict(pr_elem=np.zeros(0, np.int64), pr_val=np.zeros(0), pr_curve=np.zeros(0, np.int64),
+                pl_node=np.zeros(0, np.int64), pl_val=np.zeros((0, 6)),
+                pl_curve=np.zeros(0, np.int64))

@@ -1,0 +1,316 @@
+"""Belytschko-Tsay 4-node shell: co-rotational frame, one-point quadrature.
+
+References: Belytschko, Lin & Tsay (1984) CMAME 42:225; Hallquist, LS-DYNA
+Theory Manual, ch. 7; Flanagan & Belytschko (1981) for the hourglass vectors.
+
+Per element, at the centre:
+  frame   e3 = d13 x d24 / |.|, e1 = in-plane part of (x2 + x3 - x1 - x4), e2 = e3 x e1
+  B       bx_I = dN_I/dx, by_I = dN_I/dy of the bilinear element at its centre
+          (exact constant-strain triangle for a degenerate quad, conn[3] == conn[2])
+  membrane  total Lagrangian in the co-rotational frame: F = sum_I x_I (x) B0_I with
+          B0 the reference gradients, so rigid rotations are exact and the
+          material sees F (objective through F^T F); N from the material law.
+  bending  rate form: kappa_xx = bx.thy, kappa_yy = -by.thx, 2kappa_xy = by.thy - bx.thx,
+          m += D kappa dt with D orthotropic in the current fibre frame.
+  tr. shear  2e_xz = bx.vz + thy/4 sum, 2e_yz = by.vz - thx/4 sum; q += k G t gamma dt.
+  hourglass  gamma_I = (h_I - (h.x) bx_I - (h.y) by_I)/4, h = (1,-1,1,-1); modes in-plane
+          x/y, out-of-plane w and two rotations; stiffness (Q += k qdot dt) or viscous
+          (Q = c qdot, a fraction of critical damping of the mode); none on triangles.
+
+Arrays (e elements, n nodes), units of the deck system:
+  conn (e,4) int64; x, v, w (n,3) positions, velocities, angular velocities;
+  eref (e,NREF) reference data (REF_* slots below); emat (e,) material index;
+  mprops (nmat,NPROP); mlaw (nmat,) law ids; epart (e,) part index;
+  phg (npart,4): hourglass type (0 stiffness, 1 viscous), membrane, bending, rotation coefficients.
+  State written: Nm (e,3) membrane force/length (xx,yy,xy, current element frame);
+  mom (e,3) moment/length; qs (e,2) shear force/length; hgq (e,5); Fst (e,4) F11,F12,F21,F22;
+  thick (e,) current thickness; fe (e,4,6) internal nodal forces and moments (global);
+  dte (e,) stable step of each element.
+"""
+
+import numpy as np
+from numba import prange
+
+from .jit import kernel
+from .materials import membrane_resultant
+from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23
+
+# reference data slots in eref
+REF_B0X = 0      # 0..3 dN/dX at the centre, reference element frame
+REF_B0Y = 4      # 4..7 dN/dY
+REF_A0 = 8       # reference area
+REF_CA = 9       # cos of the fibre angle in the reference element frame
+REF_SA = 10      # sin
+REF_T0 = 11      # reference thickness
+REF_RHO = 12     # density used for the time step (mass scaled)
+REF_SHEAR = 13   # transverse shear factor
+NREF = 16
+
+
+def reference_frame_data(x0, conn):
+    """Reference B0 (e,4)x2, area (e,), frame e1 (e,3), e2 (e,3), e3 (e,3) with the kernel's frame rule."""
+    x1, x2, x3, x4 = (x0[conn[:, i]] for i in range(4))
+    n = np.cross(x3 - x1, x4 - x2)
+    e3 = n / np.linalg.norm(n, axis=1)[:, None]
+    s = x2 + x3 - x1 - x4
+    s -= np.sum(s * e3, axis=1)[:, None] * e3
+    e1 = s / np.linalg.norm(s, axis=1)[:, None]
+    e2 = np.cross(e3, e1)
+    xl = np.stack([np.sum((xi - x1) * e1, axis=1) for xi in (x1, x2, x3, x4)], axis=1)
+    yl = np.stack([np.sum((xi - x1) * e2, axis=1) for xi in (x1, x2, x3, x4)], axis=1)
+    a2 = (xl[:, 2] - xl[:, 0]) * (yl[:, 3] - yl[:, 1]) - (xl[:, 3] - xl[:, 1]) * (yl[:, 2] - yl[:, 0])
+    bx = np.stack([yl[:, 1] - yl[:, 3], yl[:, 2] - yl[:, 0], yl[:, 3] - yl[:, 1], yl[:, 0] - yl[:, 2]], 1)
+    by = np.stack([xl[:, 3] - xl[:, 1], xl[:, 0] - xl[:, 2], xl[:, 1] - xl[:, 3], xl[:, 2] - xl[:, 0]], 1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bx = bx / a2[:, None]
+        by = by / a2[:, None]
+    return bx, by, 0.5 * a2, e1, e2, e3
+
+
+@kernel(parallel=True)
+def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
+                 Nm, mom, qs, hgq, Fst, thick, fe, dte):
+    """Internal forces of all shells at the current configuration.
+
+    Rates (bending, shear, hourglass) use v, w (the half-step velocities that
+    carried the mesh here) over dt_prev. Returns (hourglass energy increment,
+    index of an inverted element or -1).
+    """
+    ne = conn.shape[0]
+    dehg = 0.0
+    nbad = 0
+    for e in prange(ne):
+        i1 = conn[e, 0]
+        i2 = conn[e, 1]
+        i3 = conn[e, 2]
+        i4 = conn[e, 3]
+        tri = i4 == i3
+        # ---- co-rotational frame
+        d13x = x[i3, 0] - x[i1, 0]
+        d13y = x[i3, 1] - x[i1, 1]
+        d13z = x[i3, 2] - x[i1, 2]
+        d24x = x[i4, 0] - x[i2, 0]
+        d24y = x[i4, 1] - x[i2, 1]
+        d24z = x[i4, 2] - x[i2, 2]
+        nx = d13y * d24z - d13z * d24y
+        ny = d13z * d24x - d13x * d24z
+        nz = d13x * d24y - d13y * d24x
+        nn = np.sqrt(nx * nx + ny * ny + nz * nz)
+        if not nn > 0.0:
+            nbad += 1
+            dte[e] = 0.0
+            for a in range(4):
+                for b in range(6):
+                    fe[e, a, b] = 0.0
+            continue
+        e3x = nx / nn
+        e3y = ny / nn
+        e3z = nz / nn
+        sx = x[i2, 0] + x[i3, 0] - x[i1, 0] - x[i4, 0]
+        sy = x[i2, 1] + x[i3, 1] - x[i1, 1] - x[i4, 1]
+        sz = x[i2, 2] + x[i3, 2] - x[i1, 2] - x[i4, 2]
+        sd = sx * e3x + sy * e3y + sz * e3z
+        sx -= sd * e3x
+        sy -= sd * e3y
+        sz -= sd * e3z
+        sn = np.sqrt(sx * sx + sy * sy + sz * sz)
+        e1x = sx / sn
+        e1y = sy / sn
+        e1z = sz / sn
+        e2x = e3y * e1z - e3z * e1y
+        e2y = e3z * e1x - e3x * e1z
+        e2z = e3x * e1y - e3y * e1x
+        # ---- local in-plane coordinates (origin node 1)
+        r2x = x[i2, 0] - x[i1, 0]
+        r2y = x[i2, 1] - x[i1, 1]
+        r2z = x[i2, 2] - x[i1, 2]
+        r4x = x[i4, 0] - x[i1, 0]
+        r4y = x[i4, 1] - x[i1, 1]
+        r4z = x[i4, 2] - x[i1, 2]
+        xl2 = r2x * e1x + r2y * e1y + r2z * e1z
+        yl2 = r2x * e2x + r2y * e2y + r2z * e2z
+        xl3 = d13x * e1x + d13y * e1y + d13z * e1z
+        yl3 = d13x * e2x + d13y * e2y + d13z * e2z
+        xl4 = r4x * e1x + r4y * e1y + r4z * e1z
+        yl4 = r4x * e2x + r4y * e2y + r4z * e2z
+        a2 = xl3 * (yl4 - yl2) - (xl4 - xl2) * yl3
+        if not a2 > 0.0:
+            nbad += 1
+            dte[e] = 0.0
+            for a in range(4):
+                for b in range(6):
+                    fe[e, a, b] = 0.0
+            continue
+        area = 0.5 * a2
+        ia2 = 1.0 / a2
+        bx1 = (yl2 - yl4) * ia2
+        bx2 = yl3 * ia2
+        bx3 = (yl4 - yl2) * ia2
+        bx4 = -yl3 * ia2
+        by1 = (xl4 - xl2) * ia2
+        by2 = -xl3 * ia2
+        by3 = (xl2 - xl4) * ia2
+        by4 = xl3 * ia2
+        # ---- deformation gradient from the reference gradients (x1 local = 0)
+        F11 = xl2 * eref[e, 1] + xl3 * eref[e, 2] + xl4 * eref[e, 3]
+        F12 = xl2 * eref[e, 5] + xl3 * eref[e, 6] + xl4 * eref[e, 7]
+        F21 = yl2 * eref[e, 1] + yl3 * eref[e, 2] + yl4 * eref[e, 3]
+        F22 = yl2 * eref[e, 5] + yl3 * eref[e, 6] + yl4 * eref[e, 7]
+        Fst[e, 0] = F11
+        Fst[e, 1] = F12
+        Fst[e, 2] = F21
+        Fst[e, 3] = F22
+        m = emat[e]
+        props = mprops[m]
+        ca = eref[e, REF_CA]
+        sa = eref[e, REF_SA]
+        t0 = eref[e, REF_T0]
+        N11, N22, N12, tcur = membrane_resultant(mlaw[m], props, F11, F12, F21, F22, ca, sa, t0,
+                                                 hist[e], dt_prev)
+        Nm[e, 0] = N11
+        Nm[e, 1] = N22
+        Nm[e, 2] = N12
+        thick[e] = tcur
+        # ---- local nodal velocities and spins
+        v1x = v[i1, 0] * e1x + v[i1, 1] * e1y + v[i1, 2] * e1z
+        v2x = v[i2, 0] * e1x + v[i2, 1] * e1y + v[i2, 2] * e1z
+        v3x = v[i3, 0] * e1x + v[i3, 1] * e1y + v[i3, 2] * e1z
+        v4x = v[i4, 0] * e1x + v[i4, 1] * e1y + v[i4, 2] * e1z
+        v1y = v[i1, 0] * e2x + v[i1, 1] * e2y + v[i1, 2] * e2z
+        v2y = v[i2, 0] * e2x + v[i2, 1] * e2y + v[i2, 2] * e2z
+        v3y = v[i3, 0] * e2x + v[i3, 1] * e2y + v[i3, 2] * e2z
+        v4y = v[i4, 0] * e2x + v[i4, 1] * e2y + v[i4, 2] * e2z
+        v1z = v[i1, 0] * e3x + v[i1, 1] * e3y + v[i1, 2] * e3z
+        v2z = v[i2, 0] * e3x + v[i2, 1] * e3y + v[i2, 2] * e3z
+        v3z = v[i3, 0] * e3x + v[i3, 1] * e3y + v[i3, 2] * e3z
+        v4z = v[i4, 0] * e3x + v[i4, 1] * e3y + v[i4, 2] * e3z
+        w1x = w[i1, 0] * e1x + w[i1, 1] * e1y + w[i1, 2] * e1z
+        w2x = w[i2, 0] * e1x + w[i2, 1] * e1y + w[i2, 2] * e1z
+        w3x = w[i3, 0] * e1x + w[i3, 1] * e1y + w[i3, 2] * e1z
+        w4x = w[i4, 0] * e1x + w[i4, 1] * e1y + w[i4, 2] * e1z
+        w1y = w[i1, 0] * e2x + w[i1, 1] * e2y + w[i1, 2] * e2z
+        w2y = w[i2, 0] * e2x + w[i2, 1] * e2y + w[i2, 2] * e2z
+        w3y = w[i3, 0] * e2x + w[i3, 1] * e2y + w[i3, 2] * e2z
+        w4y = w[i4, 0] * e2x + w[i4, 1] * e2y + w[i4, 2] * e2z
+        # ---- bending and transverse shear rates
+        kxx = bx1 * w1y + bx2 * w2y + bx3 * w3y + bx4 * w4y
+        kyy = -(by1 * w1x + by2 * w2x + by3 * w3x + by4 * w4x)
+        kxy = (by1 * w1y + by2 * w2y + by3 * w3y + by4 * w4y
+               - bx1 * w1x - bx2 * w2x - bx3 * w3x - bx4 * w4x)
+        gxz = (bx1 * v1z + bx2 * v2z + bx3 * v3z + bx4 * v4z
+               + 0.25 * (w1y + w2y + w3y + w4y))
+        gyz = (by1 * v1z + by2 * v2z + by3 * v3z + by4 * v4z
+               - 0.25 * (w1x + w2x + w3x + w4x))
+        # current fibre direction in the element frame: a = F a0 / |F a0|
+        fx = F11 * ca + F12 * sa
+        fy = F21 * ca + F22 * sa
+        fn = np.sqrt(fx * fx + fy * fy)
+        c = fx / fn
+        s = fy / fn
+        cc = c * c
+        ss = s * s
+        cs = c * s
+        # bending: rotate the curvature increment to the fibre frame, D there, back
+        dt3 = dt_prev * t0 * t0 * t0 / 12.0
+        k1 = cc * kxx + ss * kyy + cs * kxy
+        k2 = ss * kxx + cc * kyy - cs * kxy
+        k12 = -2.0 * cs * kxx + 2.0 * cs * kyy + (cc - ss) * kxy
+        m1 = dt3 * (props[DB11] * k1 + props[DB12] * k2)
+        m2 = dt3 * (props[DB12] * k1 + props[DB22] * k2)
+        m12 = dt3 * props[DB66] * k12
+        mom[e, 0] += cc * m1 + ss * m2 - 2.0 * cs * m12
+        mom[e, 1] += ss * m1 + cc * m2 + 2.0 * cs * m12
+        mom[e, 2] += cs * (m1 - m2) + (cc - ss) * m12
+        # transverse shear in the fibre frame
+        kst = eref[e, REF_SHEAR] * t0 * dt_prev
+        g1 = c * gxz + s * gyz
+        g2 = -s * gxz + c * gyz
+        q1 = kst * props[G13] * g1
+        q2 = kst * props[G23] * g2
+        qs[e, 0] += c * q1 - s * q2
+        qs[e, 1] += s * q1 + c * q2
+        mxx = mom[e, 0]
+        myy = mom[e, 1]
+        mxy = mom[e, 2]
+        qx = qs[e, 0]
+        qy = qs[e, 1]
+        # ---- hourglass
+        Q1 = 0.0
+        Q2 = 0.0
+        Q3 = 0.0
+        Q4 = 0.0
+        Q5 = 0.0
+        ga1 = 0.0
+        ga2 = 0.0
+        ga3 = 0.0
+        ga4 = 0.0
+        if not tri:
+            hx = -xl2 + xl3 - xl4
+            hy = -yl2 + yl3 - yl4
+            ga1 = 0.25 * (1.0 - hx * bx1 - hy * by1)
+            ga2 = 0.25 * (-1.0 - hx * bx2 - hy * by2)
+            ga3 = 0.25 * (1.0 - hx * bx3 - hy * by3)
+            ga4 = 0.25 * (-1.0 - hx * bx4 - hy * by4)
+            qd1 = ga1 * v1x + ga2 * v2x + ga3 * v3x + ga4 * v4x
+            qd2 = ga1 * v1y + ga2 * v2y + ga3 * v3y + ga4 * v4y
+            qd3 = ga1 * v1z + ga2 * v2z + ga3 * v3z + ga4 * v4z
+            qd4 = ga1 * w1x + ga2 * w2x + ga3 * w3x + ga4 * w4x
+            qd5 = ga1 * w1y + ga2 * w2y + ga3 * w3y + ga4 * w4y
+            bb = (bx1 * bx1 + bx2 * bx2 + bx3 * bx3 + bx4 * bx4
+                  + by1 * by1 + by2 * by2 + by3 * by3 + by4 * by4)
+            p = epart[e]
+            ehg = props[EHG]
+            km = phg[p, 1] * ehg * t0 * area * bb * 0.125
+            kw = phg[p, 2] * eref[e, REF_SHEAR] * props[G13] * t0 * t0 * t0 * bb / 12.0
+            kr = phg[p, 3] * ehg * t0 * t0 * t0 * area * bb / 192.0
+            if phg[p, 0] == 0.0:
+                hgq[e, 0] += km * qd1 * dt_prev
+                hgq[e, 1] += km * qd2 * dt_prev
+                hgq[e, 2] += kw * qd3 * dt_prev
+                hgq[e, 3] += kr * qd4 * dt_prev
+                hgq[e, 4] += kr * qd5 * dt_prev
+            else:
+                # viscous: a fraction (the coefficient) of critical damping 2 sqrt(k m)
+                mn = 0.25 * eref[e, REF_RHO] * t0 * area
+                inn = mn * (0.125 * area + t0 * t0 / 12.0)
+                hgq[e, 0] = 2.0 * np.sqrt(km * phg[p, 1] * mn) * qd1
+                hgq[e, 1] = 2.0 * np.sqrt(km * phg[p, 1] * mn) * qd2
+                hgq[e, 2] = 2.0 * np.sqrt(kw * phg[p, 2] * mn) * qd3
+                hgq[e, 3] = 2.0 * np.sqrt(kr * phg[p, 3] * inn) * qd4
+                hgq[e, 4] = 2.0 * np.sqrt(kr * phg[p, 3] * inn) * qd5
+            Q1 = hgq[e, 0]
+            Q2 = hgq[e, 1]
+            Q3 = hgq[e, 2]
+            Q4 = hgq[e, 3]
+            Q5 = hgq[e, 4]
+            dehg += (Q1 * qd1 + Q2 * qd2 + Q3 * qd3 + Q4 * qd4 + Q5 * qd5) * dt_prev
+        # ---- internal nodal forces (local) and scatter to the element force array
+        for a in range(4):
+            if a == 0:
+                bxa, bya, ga = bx1, by1, ga1
+            elif a == 1:
+                bxa, bya, ga = bx2, by2, ga2
+            elif a == 2:
+                bxa, bya, ga = bx3, by3, ga3
+            else:
+                bxa, bya, ga = bx4, by4, ga4
+            fxl = area * (bxa * N11 + bya * N12) + Q1 * ga
+            fyl = area * (bya * N22 + bxa * N12) + Q2 * ga
+            fzl = area * (bxa * qx + bya * qy) + Q3 * ga
+            mxl = area * (-bya * myy - bxa * mxy - 0.25 * qy) + Q4 * ga
+            myl = area * (bxa * mxx + bya * mxy + 0.25 * qx) + Q5 * ga
+            fe[e, a, 0] = fxl * e1x + fyl * e2x + fzl * e3x
+            fe[e, a, 1] = fxl * e1y + fyl * e2y + fzl * e3y
+            fe[e, a, 2] = fxl * e1z + fyl * e2z + fzl * e3z
+            fe[e, a, 3] = mxl * e1x + myl * e2x
+            fe[e, a, 4] = mxl * e1y + myl * e2y
+            fe[e, a, 5] = mxl * e1z + myl * e2z
+        # ---- stable time step: characteristic length / plane-stress wave speed
+        l1 = xl2 * xl2 + yl2 * yl2
+        l2 = (xl3 - xl2) ** 2 + (yl3 - yl2) ** 2
+        l3 = (xl4 - xl3) ** 2 + (yl4 - yl3) ** 2
+        l4 = xl4 * xl4 + yl4 * yl4
+        lmax = np.sqrt(max(max(l1, l2), max(l3, l4)))
+        lc = a2 / lmax if tri else area / lmax
+        dte[e] = lc * np.sqrt(eref[e, REF_RHO] / props[CWAVE])
+    return dehg, nbad

@@ -1,0 +1,110 @@
+"""Python-side handle on the jitted time loop: advance to a time, read energies.
+
+The integrator advances *to* requested times (output times land exactly) in
+chunks of many steps inside numba; Python only checks status between chunks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SolverError
+from ..model.model import Model, State, init_state, kernel_args
+from . import kernels as K
+
+
+class Integrator:
+    """Explicit central-difference integration of a Model.
+
+    dt_scale: safety factor on the stable step; dt_fixed: fixed step (0: automatic);
+    dt_collapse: stop when the step falls below this fraction of the initial one.
+    """
+
+    def __init__(self, model: Model, state: State | None = None, *, dt_scale: float = 0.9,
+                 dt_fixed: float = 0.0, dt_collapse: float = 1e-3):
+        self.model = model
+        self.state = state if state is not None else init_state(model)
+        self.dt_scale = float(dt_scale)
+        self.dt_fixed = float(dt_fixed)
+        dt0 = self.dt_scale * float(np.min(model.dt_elem0))
+        self.dt_floor = float(dt_collapse) * dt0 if self.dt_fixed == 0.0 else 0.0
+        self._args = kernel_args(model, self.state)
+        self._initial_energy_pending = True
+
+    # -- time stepping
+    @property
+    def time(self) -> float:
+        return float(self.state.sc[K.SC_T])
+
+    @property
+    def steps(self) -> int:
+        return int(self.state.sc[K.SC_STEP])
+
+    @property
+    def dt(self) -> float:
+        return float(self.state.sc[K.SC_DTP])
+
+    def advance(self, t_target: float, max_steps: int = 1 << 62) -> bool:
+        """Step towards t_target; True when reached, False when max_steps ran out first.
+
+        Raises SolverError (NaN/Inf, inverted element, time-step collapse) naming
+        step, time and the offending node or element.
+        """
+        if self._initial_energy_pending:
+            # kinetic energy of the initial velocities enters the balance as E0
+            st = self.state
+            self.state.sc[K.SC_E0] = 0.5 * (np.sum(self.model.mass[:, None] * st.v ** 2)
+                                            + np.sum(self.model.inertia[:, None] * st.w ** 2))
+            self._initial_energy_pending = False
+        status, idx = K.advance(float(t_target), int(max_steps), self.state.sc, self.dt_scale,
+                                self.dt_fixed, self.dt_floor, *self._args)
+        if status == K.ST_TARGET:
+            return True
+        if status == K.ST_MAXSTEPS:
+            return False
+        self._fail(status, idx)
+        return False
+
+    def _fail(self, status, idx):
+        s, m = self.state, self.model
+        step, t = self.steps, self.time
+        if status == K.ST_NAN:
+            bad = ~np.isfinite(s.v).all(axis=1) | ~np.isfinite(s.w).all(axis=1)
+            node = int(np.flatnonzero(bad)[0]) if bad.any() else -1
+            part = m.part_names[int(m.node_part[node])] if node >= 0 else "?"
+            raise SolverError("numerical instability: non-finite velocity", step, t,
+                              f"node {node} of part {part}, at {m.x0[node].tolist()}")
+        part = m.part_names[int(m.epart[idx])]
+        if status == K.ST_INVERTED:
+            raise SolverError("element inverted or collapsed to zero area", step, t,
+                              f"element {idx} of part {part}")
+        if status == K.ST_COLLAPSE:
+            raise SolverError(f"time step collapsed below {self.dt_floor:.3g} "
+                              f"(initial {s.sc[K.SC_DT0]:.3g})", step, t, f"element {idx} of part {part}")
+        raise SolverError(f"unknown solver status {status}", step, t)
+
+    # -- energies and reactions
+    def energies(self) -> dict[str, float]:
+        """Energy balance at the current time (deck energy unit, J in mm/ms/kg).
+
+        error = kinetic + internal + hourglass + damping - external work - initial
+        kinetic energy, where the external work includes the work of reactions at
+        constrained DOFs; relative_error divides by the largest energy term.
+        """
+        sc = self.state.sc
+        hg = float(sc[K.SC_EHG])
+        ke = float(sc[K.SC_KE])
+        wint = float(sc[K.SC_WINT])
+        wext = float(sc[K.SC_WEXT] + sc[K.SC_WREAC])
+        damp = float(sc[K.SC_WDAMP])
+        e0 = float(sc[K.SC_E0])
+        if self.steps == 0:
+            ke = e0
+        err = ke + wint + damp - wext - e0
+        scale = max(abs(wext) + e0, ke + abs(wint) + abs(damp), 1e-300)
+        return {"kinetic": ke, "internal": wint - hg, "hourglass": hg, "damping": damp,
+                "external": wext, "error": err, "relative_error": abs(err) / scale}
+
+    def reactions(self) -> dict[str, np.ndarray]:
+        """Reaction force and moment (6,) of each constrained set at the last step."""
+        return {name: self.state.reac[g].copy() for g, name in enumerate(self.model.bc_group_names)}

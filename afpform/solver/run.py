@@ -1,0 +1,233 @@
+"""Run a deck: build, integrate to each output time, write histories and frames.
+
+Monitors between chunks (PyFR-style): output times are registered up front and
+the integrator advances *to* each one; the progress display, the energy check
+and the failure handling run in Python between chunks of jitted steps. Every
+history row and frame is written as soon as it exists; any exit (success,
+SolverError, Ctrl-C, crash) closes the files with a /summary of what happened.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import SolverError
+from ..model.build import build_model
+from ..model.model import Model
+from . import fields
+from .integrator import Integrator
+
+log = logging.getLogger(__name__)
+
+ENERGY_NAMES = ("kinetic", "internal", "hourglass", "damping", "external", "error")
+
+
+@dataclass
+class RunResult:
+    status: str                 # completed | failed | interrupted
+    out_dir: Path
+    steps: int
+    time: float
+    wall_s: float
+    energies: dict
+    message: str = ""
+    warnings: list = field(default_factory=list)
+
+
+class Progress:
+    """Progress on a terminal (one updating line) or plain log lines every 10 s."""
+
+    def __init__(self, end_time: float, enabled: bool, stream=sys.stderr):
+        self.end = end_time
+        self.stream = stream
+        self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
+        self.enabled = enabled
+        self.t_wall0 = time.perf_counter()
+        self.last = 0.0
+
+    def update(self, t: float, steps: int, dt: float, force: bool = False):
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and now - self.last < (0.25 if self.tty else 10.0):
+            return
+        self.last = now
+        el = now - self.t_wall0
+        frac = t / self.end if self.end > 0 else 1.0
+        eta = el * (1 - frac) / frac if frac > 0 else math.inf
+        rate = steps / el if el > 0 else 0.0
+        msg = (f"t = {t:.5g} / {self.end:.5g} ({100 * frac:5.1f} %)  step {steps}  dt {dt:.3g}  "
+               f"{rate:,.0f} steps/s  ETA {eta:,.0f} s")
+        if self.tty:
+            self.stream.write("\r" + msg + "   ")
+            if force:
+                self.stream.write("\n")
+        else:
+            self.stream.write(msg + "\n")
+        self.stream.flush()
+
+
+def output_times(end: float, every: float) -> np.ndarray:
+    """0, every, 2 every, ..., end (end always included); every <= 0 gives [0, end]."""
+    if every <= 0 or every >= end:
+        return np.array([0.0, end])
+    n = int(math.floor(end / every + 1e-9))
+    ts = every * np.arange(n + 1)
+    if end - ts[-1] > 1e-9 * end:
+        ts = np.append(ts, end)
+    return ts
+
+
+def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None,
+             progress: bool | None = None, command_line: str = "") -> RunResult:
+    """Build and run a validated deck. Raises SolverError after flushing outputs on failure."""
+    from ..output import FrameWriter, HistoryWriter
+
+    d = deck.data
+    control, output = d["control"], d["output"]
+    _set_threads(threads if threads is not None else control.get("threads", 0))
+    model = build_model(deck)
+    out = Path(out_dir) if out_dir is not None else Path(output["dir"])
+    out.mkdir(parents=True, exist_ok=True)
+    name = output.get("name") or deck.path.stem
+    end = float(control["end_time"])
+    integ = Integrator(model, dt_scale=control.get("dt_scale", 0.9), dt_fixed=control.get("dt_fixed") or 0.0,
+                       dt_collapse=control.get("dt_collapse", 1e-3))
+    warnings = _check_fixed_step(model, integ)
+    meta = {"afpform_version": __version__, "title": d.get("title", ""), "units": deck.units,
+            "deck_file": str(deck.path), "command_line": command_line, "deck_text": deck.text,
+            "deck_resolved": deck.resolved_yaml()}
+    hist = HistoryWriter(out / "results.h5", meta)
+    frames = FrameWriter(out, name, model.conn)
+    series = _define_series(hist, model, deck)
+    h_times = output_times(end, float(output["histories"]["every"]))
+    f_times = output_times(end, float(output["frames"]["every"]))
+    targets = np.union1d(h_times, f_times)
+    show = output.get("progress", True) if progress is None else progress
+    prog = Progress(end, show)
+    energy_limit = float(control.get("energy_error_limit", 0.10))
+    t_wall0 = time.perf_counter()
+    status, message = "completed", ""
+    chunk = 64
+    try:
+        for tgt in targets:
+            while True:
+                c0 = time.perf_counter()
+                done = integ.advance(tgt, chunk) if tgt > integ.time else True
+                el = time.perf_counter() - c0
+                # aim at ~0.2 s per chunk so Ctrl-C and progress stay responsive
+                chunk = int(min(max(chunk * (0.2 / el if el > 0 else 2.0), 16), 1 << 20))
+                prog.update(integ.time, integ.steps, integ.dt)
+                if done:
+                    break
+            if np.any(np.isclose(tgt, h_times, rtol=0, atol=1e-12 * max(end, 1))):
+                _write_history(hist, integ, series)
+                en = integ.energies()
+                if integ.time > 0.05 * end and en["relative_error"] > energy_limit:
+                    raise SolverError(f"energy balance error {en['relative_error']:.3g} exceeds the limit "
+                                      f"{energy_limit:g} (control.energy_error_limit)", integ.steps,
+                                      integ.time, "whole model")
+            if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-12 * max(end, 1))):
+                fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state))
+                hist.add_frame(integ.time, fname)
+        prog.update(integ.time, integ.steps, integ.dt, force=True)
+    except SolverError as exc:
+        status, message = "failed", str(exc)
+        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0)
+        raise
+    except KeyboardInterrupt:
+        status, message = "interrupted", "interrupted by the user (Ctrl-C)"
+        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0)
+        raise
+    except BaseException as exc:
+        status, message = "failed", f"internal error: {exc!r}"
+        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=False)
+        raise
+    _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=False)
+    return RunResult(status, out, integ.steps, integ.time, time.perf_counter() - t_wall0,
+                     integ.energies(), message, warnings)
+
+
+def _set_threads(n):
+    import numba
+    n = int(n or 0)
+    if n <= 0:
+        n = numba.config.NUMBA_NUM_THREADS
+    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))
+
+
+def _check_fixed_step(model: Model, integ: Integrator) -> list[str]:
+    out = []
+    if integ.dt_fixed > 0:
+        stable = float(np.min(model.dt_elem0))
+        if integ.dt_fixed > stable:
+            out.append(f"control.dt_fixed = {integ.dt_fixed:g} exceeds the stable step {stable:g}")
+            log.warning(out[-1])
+    return out
+
+
+def _define_series(hist, model: Model, deck) -> list:
+    """Register all history series; returns [(name, getter)]."""
+    units = deck.units
+    eu, fu = units.get("energy", ""), units.get("force", "")
+    series = []
+    for en in ENERGY_NAMES:
+        hist.add_series(f"energy/{en}", 1, eu, description=f"{en} energy")
+        series.append((f"energy/{en}", lambda i, en=en: i.energies()[en]))
+    hist.add_series("dt", 1, units.get("time", ""), description="time step")
+    series.append(("dt", lambda i: i.dt))
+    hist.add_series("added_mass", 1, units.get("mass", ""), description="mass added by mass scaling")
+    added = float(model.added_mass.sum())
+    series.append(("added_mass", lambda i: added))
+    for g, sname in enumerate(model.bc_group_names):
+        hist.add_series(f"reaction/{sname}/force", 3, fu, ["x", "y", "z"], "reaction force of the set")
+        hist.add_series(f"reaction/{sname}/moment", 3, units.get("moment", ""), ["x", "y", "z"],
+                        "reaction moment of the set")
+        series.append((f"reaction/{sname}/force", lambda i, g=g: i.state.reac[g, :3].copy()))
+        series.append((f"reaction/{sname}/moment", lambda i, g=g: i.state.reac[g, 3:].copy()))
+    for req in deck.data["output"]["histories"].get("nodes", []) or []:
+        idx = model.sets[req["set"]][1]
+        for fld in req.get("fields", ["displacement"]):
+            name = f"nodes/{req['set']}/{fld}"
+            hist.add_series(name, (len(idx), 3), fields.NODE_UNITS[fld](units), ["x", "y", "z"],
+                            f"{fld} of the nodes of set {req['set']}")
+            series.append((name, lambda i, idx=idx, fld=fld: fields.node_field(i.model, i.state, fld)[idx]))
+    for req in deck.data["output"]["histories"].get("elements", []) or []:
+        idx = model.sets[req["set"]][1]
+        for fld in req.get("fields", ["stress"]):
+            arr = fields.element_field(model, None, fld)
+            shape = (len(idx),) + arr.shape[1:]
+            name = f"elements/{req['set']}/{fld}"
+            hist.add_series(name, shape if len(shape) > 1 else (len(idx),), fields.ELEM_UNITS[fld](units),
+                            description=f"{fld} of the elements of set {req['set']}")
+            series.append((name, lambda i, idx=idx, fld=fld: fields.element_field(i.model, i.state, fld)[idx]))
+    return series
+
+
+def _write_history(hist, integ: Integrator, series):
+    hist.append(integ.time, {name: get(integ) for name, get in series})
+
+
+def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=True):
+    try:
+        if frame and integ.steps > 0 and np.isfinite(integ.state.x).all():
+            fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state))
+            hist.add_frame(integ.time, fname)
+        if status != "completed" and np.isfinite(integ.state.x).all():
+            _write_history(hist, integ, series)
+        en = integ.energies()
+        hist.write_summary({"status": status, "message": message, "steps": integ.steps,
+                            "time": integ.time, "wall_time_s": time.perf_counter() - t_wall0,
+                            "energy_error": en["relative_error"],
+                            "dt_min": float(integ.state.sc[9]),
+                            "added_mass": float(model.added_mass.sum())})
+    finally:
+        hist.close()

@@ -1,0 +1,12 @@
+# expect: 10:9 unknown key 'elments' (did you mean 'elements'?)
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh:
+      plate:
+        size: [100, 10]
+        elments: [20, 2]
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}

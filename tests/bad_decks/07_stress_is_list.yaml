@@ -1,0 +1,9 @@
+# expect: 4:47 expected a number or a string with units of stress, found list [1, 2]
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: [1, 2], nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}

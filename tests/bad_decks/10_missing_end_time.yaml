@@ -1,0 +1,10 @@
+# expect: 9:1 missing required key 'end_time'
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control:
+  dt_scale: 0.8

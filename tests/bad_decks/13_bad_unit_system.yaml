@@ -1,0 +1,10 @@
+# expect: 3:17 expected one of mm, m, cm, in, found string 'km'
+afpform: 1
+units: {length: km, time: ms, mass: kg}
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}

@@ -1,0 +1,11 @@
+# expect: 10:18 thickness must be > 0, found -0.508 mm ('-0.02 in')
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section:
+      material: steel
+      thickness: "-0.02 in"
+control: {end_time: 10}

@@ -1,0 +1,9 @@
+# expect: 7:48 elements[0] must be >= 1, found 0
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [0, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}

@@ -1,0 +1,15 @@
+# expect: 15:48 curve 'rmp' is not defined (did you mean 'ramp'?)
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}
+curves:
+  ramp: {x: [0, 10], y: [0, 1]}
+sets:
+  tip: {part: plate, select: {edge: xmax}}
+loads:
+  point: [{set: tip, force: [0, 0, -1], curve: rmp}]

@@ -1,0 +1,14 @@
+# expect: 13:10 set 'root' is an element set, but a boundary condition needs a node set
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}
+sets:
+  root: {kind: elements, part: plate, select: {edge: xmin}}
+boundary:
+  - set: root
+    fix: all

@@ -1,0 +1,10 @@
+# expect: inc/cycle_b.yaml:3:5 include cycle:
+afpform: 1
+include: [inc/cycle_b.yaml]
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}

@@ -1,0 +1,12 @@
+# expect: 5:5 include file not found: 'inc/no_such_file.yaml'
+afpform: 1
+include:
+  - inc/materials.yaml
+  - inc/no_such_file.yaml
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}

@@ -1,0 +1,11 @@
+# expect: inc/bad_curve.csv:4:3 expected two numeric columns x, y, found 'oops'
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}
+curves:
+  load: {csv: inc/bad_curve.csv}

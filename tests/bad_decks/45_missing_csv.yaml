@@ -1,0 +1,11 @@
+# expect: 11:15 csv file not found: 'inc/missing.csv'
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 10}
+curves:
+  load: {csv: inc/missing.csv, scale: 2}

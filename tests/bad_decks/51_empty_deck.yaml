@@ -1,0 +1,2 @@
+# expect: 1:1 the deck is empty
+# nothing else
