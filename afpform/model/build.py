@@ -21,8 +21,18 @@ from ..errors import DeckError
 from ..physics.curves import pack_curves
 from ..physics.loads import BC_DISPLACEMENT, BC_FIXED, BC_VELOCITY
 from ..physics.materials import CWAVE, RHO, get_law
-from ..physics.shell_bt import (NREF, REF_A0, REF_B0X, REF_B0Y, REF_CA, REF_RHO, REF_SA,
-                                REF_SHEAR, REF_T0, reference_frame_data)
+from ..physics.shell_bt import (
+    NREF,
+    REF_A0,
+    REF_B0X,
+    REF_B0Y,
+    REF_CA,
+    REF_RHO,
+    REF_SA,
+    REF_SHEAR,
+    REF_T0,
+    reference_frame_data,
+)
 from .model import Model
 
 DOFS = {"ux": 0, "uy": 1, "uz": 2, "rx": 3, "ry": 4, "rz": 5}
@@ -243,7 +253,7 @@ def build_model(deck) -> Model:
     # constraints
     bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group")}
     groups: list[str] = []
-    for i, item in enumerate(d["boundary"]):
+    for item in d["boundary"]:
         sname = item["set"]
         if sname not in groups:
             groups.append(sname)
@@ -292,7 +302,7 @@ def build_model(deck) -> Model:
         pl_val.append(np.tile(val, (len(idx), 1)))
         pl_curve.append(np.full(len(idx), curve_id(item.get("curve"))))
     damp = list(loads.get("damping") or [])
-    for p, (name, spec) in enumerate(d["parts"].items()):
+    for name, spec in d["parts"].items():
         if spec.get("damping"):
             damp.append({**spec["damping"], "parts": [name]})
     node_part = np.concatenate(nparts)

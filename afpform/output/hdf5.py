@@ -18,8 +18,8 @@ attribute ``/histories.attrs["nrows"]`` (and ``/frames.attrs["nframes"]``) and c
 ``H5Fflush`` again. Between flushes the HDF5 library does no I/O on the file at all, so a
 process killed at any moment outside a flush (exception, Ctrl-C, SIGKILL) leaves a file that
 h5py opens normally, holding every row up to the last flush, all series of exactly
-``nrows`` rows. A kill that lands inside a flush (rare: a flush takes well under a
-millisecond for typical histories) can leave some datasets one flush longer than others;
+``nrows`` rows. A kill that lands inside a flush (rare: a flush takes a few
+milliseconds for ~20 series) can leave some datasets one flush longer than others;
 ``nrows`` still names the rows complete in all of them, so careful readers use
 ``ds[:nrows]``. Data reach the operating system at each flush; no fsync is done, so a power
 loss may lose more.

@@ -165,7 +165,7 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
         ca = eref[e, REF_CA]
         sa = eref[e, REF_SA]
         t0 = eref[e, REF_T0]
-        N11, N22, N12, tcur = membrane_resultant(mlaw[m], props, F11, F12, F21, F22, ca, sa, t0,
+        N11, N22, N12, tcur, cfac = membrane_resultant(mlaw[m], props, F11, F12, F21, F22, ca, sa, t0,
                                                  hist[e], dt_prev)
         Nm[e, 0] = N11
         Nm[e, 1] = N22
@@ -312,5 +312,5 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
         l4 = xl4 * xl4 + yl4 * yl4
         lmax = np.sqrt(max(max(l1, l2), max(l3, l4)))
         lc = a2 / lmax if tri else area / lmax
-        dte[e] = lc * np.sqrt(eref[e, REF_RHO] / props[CWAVE])
+        dte[e] = lc * np.sqrt(eref[e, REF_RHO] / (props[CWAVE] * cfac))
     return dehg, nbad

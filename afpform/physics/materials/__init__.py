@@ -22,14 +22,13 @@ membrane function, register it in LAWS, add one branch to ``membrane_resultant``
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
 from ..jit import kernel
 from . import elastic
-
 from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, LAW0, NPROP, RHO, TEXP  # noqa: F401
 
 LAW_SVK = 0
@@ -66,8 +65,10 @@ def membrane_resultant(law, props, F11, F12, F21, F22, ca, sa, t0, hist, dt):
 
     F: in-plane deformation gradient (current element frame <- reference element frame).
     (ca, sa): reference fibre direction in the reference element frame.
-    Returns (N11, N22, N12, t) in the current element frame [force/length, length].
+    Returns (N11, N22, N12, t, cfac): membrane forces in the current element frame
+    [force/length], current thickness [length] and the factor by which the wave
+    modulus CWAVE has grown (tangent stiffening, >= 1) for the stable time step.
     """
     if law == LAW_SVK:
         return elastic.svk_membrane(props, F11, F12, F21, F22, ca, sa, t0)
-    return 0.0, 0.0, 0.0, t0
+    return 0.0, 0.0, 0.0, t0, 1.0

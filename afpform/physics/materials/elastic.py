@@ -4,7 +4,9 @@ Large-strain extension: St. Venant-Kirchhoff in the reference fibre frame,
     E = (F^T F - I)/2,  S = Q : E  (plane-stress Q in the fibre frame),
     N = t0 F S F^T / J  (membrane force per current length, J = det F).
 This is exact linear elasticity for small strain and objective for any
-rotation, because only F^T F enters the stress.
+rotation, because only F^T F enters the stress. The law also returns the
+factor by which its spatial tangent has stiffened (lambda_max^4 / J, at least
+1), which shortens the stable time step under large stretch.
 """
 
 from __future__ import annotations
@@ -87,4 +89,9 @@ def svk_membrane(props, F11, F12, F21, F22, ca, sa, t0):
     N22 = k * (a21 * F21 + a22 * F22)
     N12 = k * (a11 * F21 + a12 * F22)
     t = t0 * J ** (-props[TEXP])
-    return N11, N22, N12, t
+    # stiffening of the spatial tangent (~ lambda_max^4 / J) for the stable time step
+    c11 = F11 * F11 + F21 * F21
+    c22 = F12 * F12 + F22 * F22
+    c12 = F11 * F12 + F21 * F22
+    lmax2 = 0.5 * (c11 + c22) + np.sqrt(0.25 * (c11 - c22) ** 2 + c12 * c12)
+    return N11, N22, N12, t, max(1.0, lmax2 * lmax2 / J)

@@ -1,0 +1,166 @@
+"""`make bench`: cost of the explicit shell loop per element-cycle.
+
+Cases: square elastic plates of 100 x 100 and 200 x 200 Belytschko-Tsay shells
+(one integration point through the thickness), one edge clamped, an initial
+velocity field so that every kernel does real work. For 1 and 2 threads it
+prints microseconds per element-cycle of the whole step (element + material +
+assembly + integration + constraints), the share of each kernel, and the cold
+compile time of the kernels (measured in a fresh process with an empty numba
+cache). Results go to stdout and benchmarks/results/shell_<date>.json
+(+ shell_latest.json).
+
+Peer (issue 2): OpenRadioss on this machine, 10,000 BT shells: 0.22 us on one
+thread, 0.14 us on two.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from afpform.model.build import add_constraints, shell_model  # noqa: E402
+from afpform.model.mesh import plate_mesh  # noqa: E402
+from afpform.physics.shell_bt import shell_forces  # noqa: E402
+from afpform.solver import kernels as K  # noqa: E402
+from afpform.solver.integrator import Integrator  # noqa: E402
+
+STEEL = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.3}
+
+
+def plate_case(n: int):
+    m = plate_mesh((float(n), float(n)), elements=(n, n))
+    model = shell_model(m.x, m.conn, STEEL, 0.5)
+    add_constraints(model, np.flatnonzero(m.x[:, 0] < 1e-9), ["ux", "uy", "uz", "rx", "ry", "rz"],
+                    group="root")
+    it = Integrator(model)
+    x, y = m.x[:, 0] / n, m.x[:, 1] / n
+    it.state.v[:, 2] = 1e-3 * np.sin(np.pi * x / 2) * (1 + 0.3 * np.sin(3 * np.pi * y))
+    it.state.v[:, 0] = 1e-4 * np.sin(2 * np.pi * y)
+    return model, it
+
+
+def time_steps(it: Integrator, steps: int, repeats: int = 3) -> float:
+    """Best wall time per step over repeats."""
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        it.advance(1e30, steps)
+        best = min(best, (time.perf_counter() - t0) / steps)
+    return best
+
+
+def kernel_shares(model, it: Integrator, reps: int = 20) -> dict:
+    """Time of the element kernel and of the nodal part per step (us per element)."""
+    s = it.state
+    args = (model.conn, s.x, s.v, s.w, model.eref, model.emat, model.mprops, model.mlaw,
+            model.epart, model.phg, s.hist, 1e-6, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte)
+    shell_forces(*args)
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        shell_forces(*args)
+    t_el = (time.perf_counter() - t0) / reps
+    g = (model.node_ptr, model.node_elem, model.node_slot, s.fe, s.fext, model.mass, model.mphys,
+         model.inertia, model.grav, 1.0, s.qnode, 1e-9, 1e-9, s.v, s.w, s.vold, s.wold, s.fint)
+    K.gather_and_update_velocity(*g)
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        K.gather_and_update_velocity(*g)
+    t_ga = (time.perf_counter() - t0) / reps
+    p = (model.mass, model.mphys, model.inertia, model.grav, 1.0, s.qnode, 0.0, 0.0, s.v, s.w,
+         s.vold, s.wold, s.fint, s.fext, s.x, s.rot)
+    K.update_positions_and_work(*p)
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        K.update_positions_and_work(*p)
+    t_up = (time.perf_counter() - t0) / reps
+    ne = model.n_elems
+    return {"element_material_us": 1e6 * t_el / ne, "gather_velocity_us": 1e6 * t_ga / ne,
+            "positions_work_us": 1e6 * t_up / ne}
+
+
+COLD = """
+import time, sys
+sys.path.insert(0, {root!r})
+t0 = time.perf_counter()
+from benchmarks.bench_shell import plate_case
+model, it = plate_case(4)
+t1 = time.perf_counter()
+it.advance(1e30, 2)
+print(t1 - t0, time.perf_counter() - t1)
+"""
+
+
+def compile_time() -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        out = {}
+        for label in ("cold", "cached"):
+            r = subprocess.run([sys.executable, "-c", COLD.format(root=str(ROOT))], env=env,
+                               capture_output=True, text=True, check=True)
+            imp, first = (float(v) for v in r.stdout.split())
+            out[f"{label}_first_step_s"] = first
+            out[f"{label}_import_build_s"] = imp
+        return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[100, 200])
+    ap.add_argument("--steps", type=int, default=0, help="steps per timing (default: ~2e7 element-cycles)")
+    ap.add_argument("--no-compile", action="store_true", help="skip the cold-compile measurement")
+    args = ap.parse_args()
+    maxthreads = numba.config.NUMBA_NUM_THREADS
+    results = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "machine": platform.node(),
+               "cpu_count": os.cpu_count(), "numba": numba.__version__,
+               "threading_layer": None, "cases": []}
+    print(f"afpform shell benchmark: numba {numba.__version__}, {maxthreads} threads available")
+    if not args.no_compile:
+        ct = compile_time()
+        results["compile"] = ct
+        print(f"compile: cold first step {ct['cold_first_step_s']:.1f} s, "
+              f"cached first step {ct['cached_first_step_s']:.2f} s")
+    for n in args.sizes:
+        model, it = plate_case(n)
+        it.advance(1e30, 5)
+        steps = args.steps or max(50, int(2e7 / model.n_elems))
+        case = {"elements": model.n_elems, "nodes": model.n_nodes, "steps": steps, "threads": {}}
+        for th in sorted({1, min(2, maxthreads)}):
+            numba.set_num_threads(th)
+            per_step = time_steps(it, steps)
+            us = 1e6 * per_step / model.n_elems
+            shares = kernel_shares(model, it)
+            case["threads"][th] = {"us_per_element_cycle": us, "step_ms": 1e3 * per_step, **shares}
+            print(f"{n}x{n} ({model.n_elems} shells), {th} thread(s): {us:.4f} us/element-cycle "
+                  f"(element+material {shares['element_material_us']:.4f}, gather+velocity "
+                  f"{shares['gather_velocity_us']:.4f}, positions+work {shares['positions_work_us']:.4f})")
+        if 2 in case["threads"]:
+            sp = case["threads"][1]["us_per_element_cycle"] / case["threads"][2]["us_per_element_cycle"]
+            case["speedup_2_threads"] = sp
+            print(f"   speed-up on 2 threads: {sp:.2f}x   (peer OpenRadioss: 0.22 us, 0.14 us, 1.5x)")
+        results["cases"].append(case)
+        numba.set_num_threads(maxthreads)
+    results["threading_layer"] = numba.threading_layer()
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    for name in (f"shell_{stamp}.json", "shell_latest.json"):
+        (out / name).write_text(json.dumps(results, indent=2))
+    print(f"written: benchmarks/results/shell_{stamp}.json")
+
+
+if __name__ == "__main__":
+    main()

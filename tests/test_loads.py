@@ -1,0 +1,120 @@
+"""Loads, constraints, mass scaling and hourglass control against independent references."""
+
+import numpy as np
+import pytest
+
+from afpform.model.build import add_constraints, shell_model
+from afpform.model.mesh import plate_mesh
+from afpform.model.model import init_state
+from afpform.physics.shell_bt import shell_forces
+from afpform.solver.integrator import Integrator
+
+from .helpers import STEEL, distorted_patch, set_damping
+
+
+def _clamped_square(n=16, a=100.0, t=1.0, **kw):
+    m = plate_mesh((a, a), elements=(n, n))
+    model = shell_model(m.x, m.conn, STEEL, t, **kw)
+    x, y = m.x[:, 0], m.x[:, 1]
+    edge = np.flatnonzero(np.isclose(x, 0) | np.isclose(x, a) | np.isclose(y, 0) | np.isclose(y, a))
+    add_constraints(model, edge, ["ux", "uy", "uz", "rx", "ry", "rz"], group="edge")
+    centre = int(np.argmin((x - a / 2) ** 2 + (y - a / 2) ** 2))
+    return model, m, centre
+
+
+def test_pressure_on_clamped_plate_equilibrium_and_kirchhoff_deflection():
+    a, t, p = 100.0, 1.0, 1.0e-7
+    model, m, centre = _clamped_square(20, a, t, curves=[([0.0, 15.0, 1e9], [0.0, 1.0, 1.0])])
+    model.pr_elem = np.arange(model.n_elems, dtype=np.int64)
+    model.pr_val = np.full(model.n_elems, p)
+    model.pr_curve = np.zeros(model.n_elems, dtype=np.int64)
+    D = 210.0 * t ** 3 / (12 * (1 - 0.09))
+    omega = 36.0 / a ** 2 * np.sqrt(D / (7.85e-6 * t))     # first mode of a clamped square plate
+    set_damping(model, 1.5 * omega)
+    it = Integrator(model)
+    it.advance(30.0)
+    # equilibrium: the clamp carries the whole pressure resultant
+    assert it.reactions()["edge"][2] == pytest.approx(-p * a * a, rel=2e-3)
+    # Timoshenko & Woinowsky-Krieger, table 35: w_max = 0.00126 p a^4 / D
+    w_ref = 0.00126 * p * a ** 4 / D
+    assert it.state.x[centre, 2] == pytest.approx(w_ref, rel=0.04)
+
+
+def test_uniaxial_tension_by_prescribed_displacement_follows_svk():
+    L, b, t = 50.0, 10.0, 1.0
+    card = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.0}
+    m = plate_mesh((L, b), elements=(10, 2))
+    d_end = 5.0        # 10 % engineering strain
+    model = shell_model(m.x, m.conn, card, t, curves=[([0.0, 2.0, 1e9], [0.0, 1.0, 1.0])])
+    left = np.flatnonzero(np.isclose(m.x[:, 0], 0))
+    right = np.flatnonzero(np.isclose(m.x[:, 0], L))
+    add_constraints(model, left, ["ux", "uy", "uz", "rx", "ry", "rz"], group="left")
+    add_constraints(model, right, ["uy", "uz", "rx", "ry", "rz"], group="right")
+    add_constraints(model, right, ["ux"], kind="displacement", curve=0, scale=d_end, group="right")
+    set_damping(model, 2.0)
+    it = Integrator(model)
+    it.advance(6.0)
+    lam = 1 + d_end / L
+    force = t * lam * 210.0 * (lam ** 2 - 1) / 2 * b      # N11 * width, SVK with nu = 0
+    assert it.state.x[right, 0] == pytest.approx(L + d_end, abs=1e-9)
+    assert it.reactions()["right"][0] == pytest.approx(force, rel=2e-3)
+    assert it.reactions()["left"][0] == pytest.approx(-force, rel=2e-3)
+    en = it.energies()
+    assert en["relative_error"] < 1e-3
+
+
+def test_gravity_acts_on_physical_mass_with_mass_scaling():
+    model0, m, _ = _clamped_square(8)
+    dt0 = 0.9 * model0.dt_elem0.min()
+    model, m, centre = _clamped_square(8, dt_min=4 * dt0)
+    phys = float(model.mphys.sum())
+    # density scaled by (dt_min / (0.9 dt_e))^2 = 16 for every element of this uniform mesh
+    assert model.added_mass.sum() == pytest.approx(15 * phys, rel=1e-12)
+    assert model.mass.sum() == pytest.approx(16 * phys, rel=1e-12)
+    model.grav = np.array([0.0, 0.0, -9.81e-3])
+    set_damping(model, 0.5)
+    assert 0.9 * model.dt_elem0.min() == pytest.approx(4 * dt0, rel=1e-12)
+    it = Integrator(model)
+    it.advance(80.0)
+    assert it.dt == pytest.approx(4 * dt0, rel=1e-3)
+    assert it.reactions()["edge"][2] == pytest.approx(phys * 9.81e-3, rel=2e-3)
+
+
+@pytest.mark.parametrize("hg_type", ["stiffness", "viscous"])
+def test_hourglass_forces_vanish_for_linear_velocity_fields(hg_type):
+    x0, conn = distorted_patch(5)
+    model = shell_model(x0, conn, STEEL, 1.0, hourglass=(hg_type, 0.1, 0.1, 0.1))
+    s = init_state(model)
+    L = np.array([[1e-3, 2e-4, 0.0], [-3e-4, 5e-4, 0.0], [1e-4, -2e-4, 0.0]])
+    s.v[:] = x0 @ L.T                       # linear in x, y (incl. linear out-of-plane vz)
+    s.w[:] = np.array([3e-6, -1e-6, 0.0])   # uniform spin
+    shell_forces(model.conn, s.x, s.v, s.w, model.eref, model.emat, model.mprops, model.mlaw,
+                 model.epart, model.phg, s.hist, 1e-3, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick,
+                 s.fe, s.dte)
+    assert np.abs(s.hgq).max() < 1e-18
+    # a non-linear field does excite them (the test can fail)
+    s.v[:, 2] = 1e-3 * x0[:, 0] * x0[:, 1]
+    shell_forces(model.conn, s.x, s.v, s.w, model.eref, model.emat, model.mprops, model.mlaw,
+                 model.epart, model.phg, s.hist, 1e-3, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick,
+                 s.fe, s.dte)
+    assert np.abs(s.hgq[:, 2]).max() > 1e-12
+
+
+def test_hourglass_mode_stiffness_conserves_viscous_dissipates():
+    """Single square element, free, out-of-plane hourglass velocity pattern (1, -1, 1, -1)."""
+    x0 = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    conn = np.array([[0, 1, 2, 3]])
+    out = {}
+    for typ in ("stiffness", "viscous"):
+        model = shell_model(x0, conn, STEEL, 0.1, hourglass=(typ, 0.1, 0.1, 0.1))
+        it = Integrator(model)
+        it.state.v[:, 2] = 1e-3 * np.array([1.0, -1.0, 1.0, -1.0])
+        it.advance(200 * model.dt_elem0.min())
+        out[typ] = it.energies()
+    e0 = 0.5 * 7.85e-6 * 0.1 * 1e-6 * 1.0
+    s = out["stiffness"]
+    assert s["hourglass"] > 0.05 * e0                       # the mode is resisted by the hourglass spring
+    assert abs(s["kinetic"] + s["hourglass"] + s["internal"] - e0) < 1e-2 * e0
+    v = out["viscous"]
+    assert v["kinetic"] < 0.5 * e0 and v["hourglass"] > 0.5 * e0   # energy dissipated by the damper
+    assert v["relative_error"] < 1e-3
