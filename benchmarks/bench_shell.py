@@ -34,6 +34,7 @@ sys.path.insert(0, str(ROOT))
 
 from afpform.model.build import add_constraints, shell_model  # noqa: E402
 from afpform.model.mesh import plate_mesh  # noqa: E402
+from afpform.model.model import shell_force_args  # noqa: E402
 from afpform.physics.shell_bt import shell_forces  # noqa: E402
 from afpform.solver import kernels as K  # noqa: E402
 from afpform.solver.integrator import Integrator  # noqa: E402
@@ -66,8 +67,7 @@ def time_steps(it: Integrator, steps: int, repeats: int = 3) -> float:
 def kernel_shares(model, it: Integrator, reps: int = 20) -> dict:
     """Time of the element kernel and of the nodal part per step (us per element)."""
     s = it.state
-    args = (model.conn, s.x, s.v, s.w, model.eref, model.emat, model.mprops, model.mlaw,
-            model.epart, model.phg, s.hist, 1e-6, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte)
+    args = shell_force_args(model, s, 1e-6)
     shell_forces(*args)
     t0 = time.perf_counter()
     for _ in range(reps):

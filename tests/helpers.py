@@ -41,3 +41,32 @@ def set_point_loads(model, nodes, values, curve=-1):
     model.pl_node = nodes
     model.pl_val = np.tile(np.asarray(values, float), (len(nodes), 1))
     model.pl_curve = np.full(len(nodes), curve, dtype=np.int64)
+
+
+def diamond_strip(m: int, n: int, h: float):
+    """Strip [0, 2 m h] x [0, 2 n h] meshed with element edges at +-45 degrees to its length.
+
+    Nodes on the lattice (i h, j h) with i + j even; interior cells are diamonds
+    centred at i + j odd, cut in half (triangles) along the four sides.
+    Returns (x (k,3), conn (e,4)) with triangles as degenerate quads.
+    """
+    ids = {}
+    pts = []
+    for j in range(2 * n + 1):
+        for i in range(2 * m + 1):
+            if (i + j) % 2 == 0:
+                ids[i, j] = len(pts)
+                pts.append((i * h, j * h, 0.0))
+    cells = []
+    for j in range(2 * n + 1):
+        for i in range(2 * m + 1):
+            if (i + j) % 2 == 0:
+                continue
+            ring = [(i, j - 1), (i + 1, j), (i, j + 1), (i - 1, j)]   # counter-clockwise
+            inside = [p for p in ring if p in ids]
+            if len(inside) == 4:
+                cells.append([ids[p] for p in ring])
+            elif len(inside) == 3:
+                tri = [ids[p] for p in inside]
+                cells.append(tri + [tri[-1]])
+    return np.array(pts, float), np.array(cells, dtype=np.int64)

@@ -5,7 +5,7 @@ import pytest
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state
+from afpform.model.model import init_state, shell_force_args
 from afpform.physics.shell_bt import shell_forces
 from afpform.solver.integrator import Integrator
 
@@ -88,15 +88,11 @@ def test_hourglass_forces_vanish_for_linear_velocity_fields(hg_type):
     L = np.array([[1e-3, 2e-4, 0.0], [-3e-4, 5e-4, 0.0], [1e-4, -2e-4, 0.0]])
     s.v[:] = x0 @ L.T                       # linear in x, y (incl. linear out-of-plane vz)
     s.w[:] = np.array([3e-6, -1e-6, 0.0])   # uniform spin
-    shell_forces(model.conn, s.x, s.v, s.w, model.eref, model.emat, model.mprops, model.mlaw,
-                 model.epart, model.phg, s.hist, 1e-3, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick,
-                 s.fe, s.dte)
+    shell_forces(*shell_force_args(model, s, 1e-3))
     assert np.abs(s.hgq).max() < 1e-18
     # a non-linear field does excite them (the test can fail)
     s.v[:, 2] = 1e-3 * x0[:, 0] * x0[:, 1]
-    shell_forces(model.conn, s.x, s.v, s.w, model.eref, model.emat, model.mprops, model.mlaw,
-                 model.epart, model.phg, s.hist, 1e-3, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick,
-                 s.fe, s.dte)
+    shell_forces(*shell_force_args(model, s, 1e-3))
     assert np.abs(s.hgq[:, 2]).max() > 1e-12
 
 

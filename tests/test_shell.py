@@ -6,7 +6,7 @@ from scipy.integrate import cumulative_trapezoid, solve_bvp
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state
+from afpform.model.model import init_state, shell_force_args
 from afpform.physics.shell_bt import reference_frame_data, shell_forces
 from afpform.solver.integrator import Integrator
 
@@ -15,9 +15,7 @@ from .helpers import STEEL, distorted_patch, set_damping, set_point_loads, strip
 
 def _evaluate(model, state, dt_prev=0.0):
     """One internal-force evaluation at state.x; returns nodal internal forces (n,6)."""
-    shell_forces(model.conn, state.x, state.v, state.w, model.eref, model.emat, model.mprops,
-                 model.mlaw, model.epart, model.phg, state.hist, dt_prev, state.Nm, state.mom,
-                 state.qs, state.hgq, state.Fst, state.thick, state.fe, state.dte)
+    shell_forces(*shell_force_args(model, state, dt_prev))
     f = np.zeros((model.n_nodes, 6))
     for a in range(4):
         np.add.at(f, model.conn[:, a], state.fe[:, a, :])

@@ -426,6 +426,44 @@ def _exclusive_keys(schema) -> list | None:
     return keys
 
 
+def _exclusive_groups(schema) -> list | None:
+    """[['E1', 'E2'], ['B1', 'B2']] for an `x-exactly-one` schema (null counts as absent)."""
+    if isinstance(schema, dict) and "oneOf" in schema and schema.get("x-exactly-one"):
+        return [list(g) for g in schema["x-exactly-one"]]
+    return None
+
+
+def _groups_phrase(groups: list) -> str:
+    if all(len(g) == 1 for g in groups):
+        return ", ".join(g[0] for g in groups)
+    what = "pairs" if all(len(g) == 2 for g in groups) else "groups"
+    return f"the {what} " + " or ".join("(" + ", ".join(g) + ")" for g in groups)
+
+
+def _describe_exclusive_groups(path: tuple, groups: list, inst) -> _Problem:
+    """The message of an 'exactly one of these keys (groups)' error; null counts as absent."""
+    name = _item_name(path)
+    alts = _groups_phrase(groups)
+    given = [k for k, v in inst.items() if v is not None] if isinstance(inst, dict) else []
+    present = [k for k in given if any(k in g for g in groups)]
+    hit = [g for g in groups if any(k in given for k in g)]
+    if len(hit) > 1:
+        first = next(k for k in present if k in hit[0])
+        second = next(k for k in present if k in hit[1])
+        a, b = sorted((first, second), key=present.index)
+        return _Problem(path + (b,), f"give exactly one of {alts} in {name}, found both "
+                        f"'{a}' and '{b}'", "key")
+    if len(hit) == 1:
+        g = hit[0]
+        have = next(k for k in present if k in g)
+        missing = [k for k in g if k not in given]
+        if missing:
+            return _Problem(path + (have,), f"'{have}' needs '{missing[0]}' too: missing key "
+                            f"'{missing[0]}' in {name} (give exactly one of {alts})", "key",
+                            weak=True)
+    return _Problem(path, f"{name} needs exactly one of {alts}, found none", "key", weak=True)
+
+
 class _Problem:
     """A formatted schema error: where, what, and how it ranks."""
 
@@ -436,7 +474,8 @@ class _Problem:
 
 def _refine(err) -> list:
     """Replace a oneOf/anyOf error by the errors of its only plausible branch, if any."""
-    if err.validator not in ("oneOf", "anyOf") or not err.context or _exclusive_keys(err.schema):
+    if (err.validator not in ("oneOf", "anyOf") or not err.context or _exclusive_keys(err.schema)
+            or _exclusive_groups(err.schema)):
         return [err]
     branches = defaultdict(list)
     for c in err.context:
@@ -474,7 +513,9 @@ def _describe(err) -> _Problem:
         desc = sub.get("description", "") if isinstance(sub, dict) else ""
         where = f"in {_item_name(path)}" if path else "at the top level"
         msg = f"missing required key '{k}' {where}"
-        if desc:
+        if schema.get("x-required-note"):
+            msg += f": {schema['x-required-note']}"
+        elif desc:
             msg += f" ({desc.rstrip('.')})"
         return _Problem(path, msg, "key", weak=True)
     if v == "dependentRequired":
@@ -484,6 +525,8 @@ def _describe(err) -> _Problem:
                     if n not in inst:
                         return _Problem(path + (k,), f"'{k}' needs '{n}' too: missing key '{n}' "
                                         f"in {_item_name(path)}", "key", weak=True)
+    if v == "oneOf" and _exclusive_groups(schema):
+        return _describe_exclusive_groups(path, _exclusive_groups(schema), inst)
     if v == "oneOf" and _exclusive_keys(schema):
         keys = _exclusive_keys(schema)
         present = [k for k in inst if k in keys] if isinstance(inst, dict) else []
@@ -610,7 +653,7 @@ def _fill_defaults(value, schema: dict, path: tuple, skip: tuple = ("curves",)) 
         schemas = _deref_branches(schema, value)
         for s in schemas:
             for k, sub in s.get("properties", {}).items():
-                if k in value or not isinstance(sub, dict):
+                if k in value or not isinstance(sub, dict) or sub.get("x-no-fill"):
                     continue
                 if "default" in sub:
                     value[k] = _copy(sub["default"])
@@ -741,60 +784,104 @@ def _read_csv(path: Path, ld: _Loader, at: tuple, curve: str):
     return xs, ys, rows, name, text
 
 
+def _normalise_curve(c: dict, base: tuple, label: str, ld: _Loader) -> dict:
+    """{x: [...], y: [...]} of a validated curve table at keypath base (label names it in
+    messages): scales applied, x strictly increasing, values finite."""
+    rows = None
+    if "x" in c:
+        x, y = c["x"], c["y"]
+        if len(x) != len(y):
+            raise ld.error(base + ("y",), f"x and y must have the same length: x has "
+                           f"{len(x)} values, y has {len(y)}", at="key")
+
+        def locate(i, _b=base):
+            return _b + ("x", i)
+    elif "points" in c:
+        x = [p[0] for p in c["points"]]
+        y = [p[1] for p in c["points"]]
+
+        def locate(i, _b=base):
+            return _b + ("points", i, 0)
+    else:
+        csv_at = base + ("csv",)
+        p = Path(os.path.expanduser(c["csv"]))
+        if not p.is_absolute():
+            p = ld.base_dir(csv_at) / p
+        p = p.resolve()
+        if not p.is_file():
+            raise ld.error(csv_at, f"csv file not found: '{c['csv']}' (looked for {p})")
+        x, y, rows, csv_name, csv_text = _read_csv(p, ld, csv_at, label)
+
+        def locate(i, _b=base):
+            return _b + ("csv",)
+    xs = float(c.get("x_scale", 1))
+    ys = float(c.get("scale", 1))
+    x = [float(v) * xs for v in x]
+    y = [float(v) * ys for v in y]
+    for i, (a, b) in enumerate(zip(x, y, strict=True)):
+        if not (math.isfinite(a) and math.isfinite(b)):
+            msg = f"curve '{label}': point {i} ({_num(a)}, {_num(b)}) is not finite"
+            if rows:
+                raise DeckError(msg, file=csv_name, line=rows[i], col=1,
+                                keypath=base + ("csv",),
+                                excerpt=make_excerpt(csv_text, rows[i], 1))
+            raise ld.error(locate(i), msg)
+    for i in range(1, len(x)):
+        if not x[i] > x[i - 1]:
+            msg = (f"x must be strictly increasing: x[{i}] = {_num(x[i])} is not greater "
+                   f"than x[{i - 1}] = {_num(x[i - 1])}")
+            if xs != 1:
+                msg += f" (after x_scale {_num(xs)})"
+            if rows:
+                raise DeckError(f"{msg} (curve '{label}')", file=csv_name, line=rows[i],
+                                col=1, keypath=base + ("csv",),
+                                excerpt=make_excerpt(csv_text, rows[i], 1))
+            raise ld.error(locate(i), msg)
+    return {"x": x, "y": y}
+
+
 def _normalise_curves(data: dict, ld: _Loader) -> None:
     for name, c in list(data["curves"].items()):
-        base = ("curves", name)
-        rows = None
-        if "x" in c:
-            x, y = c["x"], c["y"]
-            if len(x) != len(y):
-                raise ld.error(base + ("y",), f"x and y must have the same length: x has "
-                               f"{len(x)} values, y has {len(y)}", at="key")
+        data["curves"][name] = _normalise_curve(c, ("curves", name), name, ld)
 
-            def locate(i, _b=base):
-                return _b + ("x", i)
-        elif "points" in c:
-            x = [p[0] for p in c["points"]]
-            y = [p[1] for p in c["points"]]
 
-            def locate(i, _b=base):
-                return _b + ("points", i, 0)
-        else:
-            csv_at = base + ("csv",)
-            p = Path(os.path.expanduser(c["csv"]))
-            if not p.is_absolute():
-                p = ld.base_dir(csv_at) / p
-            p = p.resolve()
-            if not p.is_file():
-                raise ld.error(csv_at, f"csv file not found: '{c['csv']}' (looked for {p})")
-            x, y, rows, csv_name, csv_text = _read_csv(p, ld, csv_at, name)
+# Curve references of an afp_ud material (keypaths inside the material) and what they give.
+AFP_CURVE_REFS = (("fibre", "curve"), ("transverse", "curve"), ("shear", "curve"))
 
-            def locate(i, _b=base):
-                return _b + ("csv",)
-        xs = float(c.get("x_scale", 1))
-        ys = float(c.get("scale", 1))
-        x = [float(v) * xs for v in x]
-        y = [float(v) * ys for v in y]
-        for i, (a, b) in enumerate(zip(x, y, strict=True)):
-            if not (math.isfinite(a) and math.isfinite(b)):
-                msg = f"curve '{name}': point {i} ({_num(a)}, {_num(b)}) is not finite"
-                if rows:
-                    raise DeckError(msg, file=csv_name, line=rows[i], col=1,
-                                    keypath=base + ("csv",),
-                                    excerpt=make_excerpt(csv_text, rows[i], 1))
-                raise ld.error(locate(i), msg)
-        for i in range(1, len(x)):
-            if not x[i] > x[i - 1]:
-                msg = (f"x must be strictly increasing: x[{i}] = {_num(x[i])} is not greater "
-                       f"than x[{i - 1}] = {_num(x[i - 1])}")
-                if xs != 1:
-                    msg += f" (after x_scale {_num(xs)})"
-                if rows:
-                    raise DeckError(f"{msg} (curve '{name}')", file=csv_name, line=rows[i],
-                                    col=1, keypath=base + ("csv",),
-                                    excerpt=make_excerpt(csv_text, rows[i], 1))
-                raise ld.error(locate(i), msg)
-        data["curves"][name] = {"x": x, "y": y}
+
+def _normalise_afp_materials(data: dict, ld: _Loader) -> None:
+    """afp_ud materials: inline curve references normalised like top-level curves, the
+    shear reference table checked, plain numbers as floats."""
+    for mname, m in data["materials"].items():
+        if m.get("type") != "afp_ud":
+            continue
+        at = ("materials", mname)
+        for sub, key in AFP_CURVE_REFS:
+            ref = m[sub].get(key)
+            if isinstance(ref, dict):
+                kp = at + (sub, key)
+                m[sub][key] = _normalise_curve(ref, kp, _keypath_str(kp), ld)
+        sh = m["shear"]
+        rt = sh.get("reference_table")
+        if rt is not None:
+            rat = at + ("shear", "reference_table")
+            c, g = rt["cos_phi"], rt["G_cos_phi"]
+            if len(c) != len(g):
+                raise ld.error(rat + ("G_cos_phi",), f"cos_phi and G_cos_phi must have the "
+                               f"same length: cos_phi has {len(c)} values, G_cos_phi has "
+                               f"{len(g)}", at="key")
+            c = [float(v) for v in c]
+            for i in range(1, len(c)):
+                if not c[i] > c[i - 1]:
+                    raise ld.error(rat + ("cos_phi", i), f"cos_phi must be strictly "
+                                   f"increasing: cos_phi[{i}] = {_num(c[i])} is not greater "
+                                   f"than cos_phi[{i - 1}] = {_num(c[i - 1])}")
+            rt["cos_phi"] = c
+            rt["G_cos_phi"] = [float(v) for v in g]
+        visc = sh["viscosity"]
+        for k in ("K", "n"):
+            if isinstance(visc.get(k), (int, float)) and not isinstance(visc[k], bool):
+                visc[k] = float(visc[k])
 
 
 # ================================================================================ checks
@@ -841,6 +928,13 @@ def _check(data: dict, ld: _Loader) -> None:
     def curve_ref(obj: dict, at: tuple):
         if obj.get("curve") is not None:
             _require_name(ld, curves, obj["curve"], at + ("curve",), "curve", "curves")
+
+    for mname, m in materials.items():
+        if m.get("type") == "afp_ud":
+            for sub, key in AFP_CURVE_REFS:
+                if isinstance(m[sub].get(key), str):
+                    _require_name(ld, curves, m[sub][key], ("materials", mname, sub, key),
+                                  "curve", "curves")
 
     for pname, part in parts.items():
         at = ("parts", pname)
@@ -964,6 +1058,7 @@ def load_deck(path: str | Path, overrides: Sequence[str] = ()) -> Deck:
         data.setdefault(s, [] if s == "boundary" else {})
     _complete(data, ld)
     _normalise_curves(data, ld)
+    _normalise_afp_materials(data, ld)
     _resolve_paths(data, ld)
     _check(data, ld)
     return Deck(p, data, ld.units.names(), ld.sources[ld.display], ld.marks, ld.sources,

@@ -9,6 +9,15 @@ annotation keywords (ignored by JSON Schema validators, used by the loader):
   ``"x-dim": "velocity|length|rate|rotation"``: its dimension follows the item's
   ``type`` and ``dof`` (see ``prescribe_dim``).
 - ``x-expected``: a human phrase for what a field expects, used in error messages.
+- ``x-exactly-one``: on a mapping whose ``oneOf`` says "exactly one of these keys (or groups
+  of keys) is given, not null": the groups, e.g. ``[["E1", "E2"], ["B1", "B2"]]``. The loader
+  uses it to name the alternatives in messages (see ``exactly_one_of``).
+- ``x-required-note``: on an ``if``/``then`` branch that requires keys: why they are needed
+  (e.g. "viscosity model 'constant' needs eta"), added to "missing required key" messages.
+- ``x-no-fill``: a property that the loader never fills (no default, no null, no ``{}``): the
+  outer list of every material key, whose ``then`` branch of the material's type fills.
+- ``x-curve-ref``: a curve reference (a curve name or an inline curve table); the loader
+  normalises inline tables like top-level curves and checks names.
 
 Optional keys without a default accept ``null`` (the loader fills them with
 null, so the resolved deck validates against the same schema).
@@ -26,6 +35,19 @@ QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
 DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
 NODE_FIELDS = ["displacement", "velocity", "position", "force"]
 ELEMENT_FIELDS = ["stress", "strain", "thickness"]
+MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud"]
+VISCOSITY_MODELS = {  # model -> keys it needs (not null)
+    "none": [],
+    "constant": ["eta"],
+    "power_law": ["K", "n"],
+    "cross": ["eta", "n", "lambda"],
+}
+VISCOSITY_FORMULAS = {
+    "constant": "tau_v = eta * rate",
+    "power_law": "eta = K * rate^(n-1)",
+    "cross": "eta(rate) = eta_inf + (eta - eta_inf) / (1 + (lambda * rate)^(1-n)), eta the "
+             "zero-rate viscosity",
+}
 
 
 def prescribe_dim(type_: str | None, dof: str | None) -> str:
@@ -129,6 +151,25 @@ def obj(description: str, properties: dict, required=(), nullable: bool = False,
     return _nullable(s) if nullable else s
 
 
+def exactly_one_of(groups: list) -> dict:
+    """Schema keywords for "exactly one of these keys (or groups of keys) is given".
+
+    groups: keys or lists of keys (a group is given as a whole). A key counts as given when
+    present and not null (null-filled optional keys keep the resolved deck valid), and the
+    keys of the other groups must then be absent or null.
+    """
+    groups = [[g] if isinstance(g, str) else list(g) for g in groups]
+    branches = []
+    for i, g in enumerate(groups):
+        props = {k: {"description": "given (not null)", "not": {"type": "null"}} for k in g}
+        for j, other in enumerate(groups):
+            if j != i:
+                for k in other:
+                    props[k] = {"description": "not given (absent or null)", "type": "null"}
+        branches.append({"required": list(g), "properties": props})
+    return {"oneOf": branches, "x-exactly-one": groups}
+
+
 def named_map(description: str, item: dict, what: str, **kw) -> dict:
     s = {
         "description": description,
@@ -191,12 +232,230 @@ def _curve() -> dict:
     )
 
 
+def _curve_ref(description: str, nullable: bool = False) -> dict:
+    """A curve reference: the name of a deck curve or an inline curve table."""
+    branches = [
+        name_ref("curve", "The name of a curve defined under curves."),
+        _curve(),
+    ]
+    if nullable:
+        branches.append({"description": "No curve.", "type": "null"})
+    expected = ("a curve name or an inline curve {x: [...], y: [...]} or {points: [[x, y], "
+                "...]}")
+    return {
+        "description": description + " A curve name (defined under curves) or an inline curve "
+                       "({x, y}, {points} or {csv}, optional scale and x_scale).",
+        "type": ["string", "object"] + (["null"] if nullable else []),
+        "oneOf": branches,
+        "x-curve-ref": True,
+        "x-expected": expected + (" or null" if nullable else ""),
+    }
+
+
+def _nullable_number(description: str, **constraints) -> dict:
+    return _nullable(number(description, **constraints))
+
+
+def _afp_ud() -> dict:
+    """The `afp_ud` material: one shell layer = one AFP ply (see docs/deck-format.md)."""
+    fibre = obj(
+        "Fibre direction 1 (nearly inextensible).",
+        {
+            "E1": quantity("stress", "Tensile modulus along the fibres (> 0).",
+                           exclusiveMinimum=0),
+            "curve": _curve_ref("sigma1 [stress] versus log strain 1 (tension); null: linear "
+                                "E1.", nullable=True),
+            "compression_modulus": quantity("stress", "Modulus in fibre compression (> 0); "
+                                            "null: 0.01 * E1.", nullable=True,
+                                            exclusiveMinimum=0),
+        },
+        required=["E1"],
+    )
+    transverse = obj(
+        "Transverse (matrix) direction 2.",
+        {
+            "curve": _curve_ref("sigma2 [stress] versus log strain 2 (tension; may soften "
+                                "after a peak)."),
+            "scale": quantity("dimensionless", "Multiplies the curve's stresses (> 0).",
+                              default=1, exclusiveMinimum=0),
+            "compression_modulus": quantity("stress", "Modulus in transverse compression "
+                                            "(> 0); null: the initial slope of the curve.",
+                                            nullable=True, exclusiveMinimum=0),
+        },
+        required=["curve"],
+    )
+    reference_table = obj(
+        "Shear modulus table in the PAM-FORM convention: cos(phi) (phi = frame angle = 90 deg "
+        "- gamma, so cos(phi) = sin(gamma)) and G*cos(phi); G = G_cos_phi / cos_phi; null: not "
+        "this form.",
+        {
+            "cos_phi": array("cos(phi) = sin(gamma), in [0, 1), strictly increasing; same "
+                             "length as G_cos_phi.",
+                             number("a cos(phi) value (0 <= cos_phi < 1)", minimum=0,
+                                    exclusiveMaximum=1), minItems=2),
+            "G_cos_phi": array("G*cos(phi) (stress, >= 0); same length as cos_phi.",
+                               quantity("stress", "a G*cos(phi) value (stress, >= 0)",
+                                        minimum=0), minItems=2),
+        },
+        required=["cos_phi", "G_cos_phi"],
+        nullable=True,
+    )
+    bilinear = obj(
+        "Bilinear shear modulus: G up to the locking angle, G_lock beyond; null: not this "
+        "form.",
+        {
+            "G": quantity("stress", "Shear modulus below gamma_lock (> 0).", exclusiveMinimum=0),
+            "G_lock": quantity("stress", "Shear modulus beyond gamma_lock (> 0).",
+                               exclusiveMinimum=0),
+            "gamma_lock": quantity("angle", "Locking shear angle (0 < gamma_lock < 90 deg).",
+                                   exclusiveMinimum=0, exclusiveMaximum=90),
+        },
+        required=["G", "G_lock", "gamma_lock"],
+        nullable=True,
+    )
+    visc_props = {
+        "model": enum(list(VISCOSITY_MODELS), "Viscosity model.", default="none"),
+        "eta": quantity("viscosity", "Viscosity (> 0): constant eta, or the zero-rate eta0 of "
+                        "the Cross model. Needed by constant and cross.", nullable=True,
+                        exclusiveMinimum=0),
+        "K": _nullable_number("Power-law consistency (> 0), eta = K * rate^(n-1), a plain "
+                              "number in deck units. Needed by power_law.", exclusiveMinimum=0),
+        "n": _nullable_number("Rate exponent (>= 0) of power_law and cross. Needed by both.",
+                              minimum=0),
+        "lambda": quantity("time", "Cross time constant (> 0), eta = eta_inf + (eta0 - eta_inf)"
+                           " / (1 + (lambda * rate)^(1-n)). Needed by cross.", nullable=True,
+                           exclusiveMinimum=0),
+        "eta_inf": quantity("viscosity", "Infinite-rate viscosity of the Cross model (>= 0).",
+                            default=0, minimum=0),
+        "modulus": quantity("stress", "Maxwell spring modulus in series with the dashpot "
+                            "(> 0); null: the builder's default.", nullable=True,
+                            exclusiveMinimum=0),
+    }
+    visc_rules = []
+    for model, keys in VISCOSITY_MODELS.items():
+        if not keys:
+            continue
+        props = {}
+        for k in keys:
+            sub = copy.deepcopy(visc_props[k])
+            sub["type"] = [t for t in sub["type"] if t != "null"]
+            sub["description"] = f"Needed by viscosity model '{model}'. " + sub["description"]
+            base = _expected_phrase(sub)
+            sub["x-expected"] = f"{base} (viscosity model '{model}' needs {k})"
+            props[k] = sub
+        need = keys[0] if len(keys) == 1 else ", ".join(keys[:-1]) + " and " + keys[-1]
+        note = f"viscosity model '{model}' needs {need} ({VISCOSITY_FORMULAS[model]})"
+        visc_rules.append({
+            "if": {"properties": {"model": {"const": model}}, "required": ["model"]},
+            "then": {"required": list(keys), "properties": props, "x-required-note": note},
+        })
+    viscosity = obj(
+        "Shear viscosity (a Maxwell branch in parallel with the elastic shear); model none: "
+        "no viscosity.",
+        visc_props,
+        default={"model": "none", "eta": None, "K": None, "n": None, "lambda": None,
+                 "eta_inf": 0, "modulus": None},
+        allOf=visc_rules,
+    )
+    shear = obj(
+        "In-plane shear: exactly one of curve, reference_table, bilinear gives G(gamma); "
+        "tau = G(gamma) tan(gamma).",
+        {
+            "curve": _curve_ref("G [stress] versus shear angle gamma [deg]; null: not this "
+                                "form.", nullable=True),
+            "reference_table": reference_table,
+            "bilinear": bilinear,
+            "scale": quantity("dimensionless", "Multiplies G (> 0).", default=1,
+                              exclusiveMinimum=0),
+            "poisson": quantity("dimensionless", "Poisson's ratio of the parent sheet "
+                                "(-1 < nu < 0.5).", default=0.3, exclusiveMinimum=-1,
+                                exclusiveMaximum=0.5),
+            "viscosity": viscosity,
+        },
+        **exactly_one_of(["curve", "reference_table", "bilinear"]),
+    )
+    bending = obj(
+        "Bending, decoupled from the membrane: exactly one of the pairs (E1, E2) (bending "
+        "moduli) or (B1, B2) (bending stiffness per unit width, B = E t^3 / 12).",
+        {
+            "E1": quantity("stress", "Bending modulus along the fibres (> 0).", nullable=True,
+                           exclusiveMinimum=0),
+            "E2": quantity("stress", "Bending modulus across the fibres (> 0).", nullable=True,
+                           exclusiveMinimum=0),
+            "B1": quantity("moment", "Bending stiffness per unit width along the fibres, "
+                           "B = E t^3 / 12 (> 0; force * length^2 / length = force * length, "
+                           "the dimension of a moment: e.g. '1.742 N*mm^2/mm').", nullable=True,
+                           exclusiveMinimum=0),
+            "B2": quantity("moment", "Bending stiffness per unit width across the fibres (> 0; "
+                           "force * length).", nullable=True, exclusiveMinimum=0),
+            "G12": quantity("stress", "Twisting modulus (> 0); null: E2 / 2.", nullable=True,
+                            exclusiveMinimum=0),
+            "nu12": quantity("dimensionless", "Bending Poisson's ratio (0 <= nu12 < 0.5).",
+                             default=0, minimum=0, exclusiveMaximum=0.5),
+        },
+        **exactly_one_of([["E1", "E2"], ["B1", "B2"]]),
+    )
+    separation = obj(
+        "Tow separation: what happens when the log strain in direction 2 reaches strain.",
+        {
+            "mode": enum(["none", "zero_transverse", "erode"], "none: nothing; "
+                         "zero_transverse: the transverse stress drops to zero; erode: the "
+                         "element is removed.", default="none"),
+            "strain": quantity("dimensionless", "Log strain in direction 2 at which tows "
+                               "separate (> 0).", default=0.3, exclusiveMinimum=0),
+        },
+        default={"mode": "none", "strain": 0.3},
+    )
+    return obj(
+        "AFP ply (one shell layer = one ply): fibre phase, transverse and shear curves, "
+        "decoupled bending.",
+        {
+            "type": enum(MATERIAL_TYPES, "Material model."),
+            "density": quantity("density", "Mass density (> 0).", exclusiveMinimum=0),
+            "kinematics": enum(["ud", "fabric"], "ud: direction 2 stays perpendicular to the "
+                               "fibres (tows slip past each other); fabric: both directions "
+                               "convected (non-orthogonal).", default="ud"),
+            "coupled": {"description": "Add the parent sheet's normal stresses (the reference "
+                                       "code's parasitic coupling, for comparison).",
+                        "type": "boolean", "default": False},
+            "rupture_strain": quantity("dimensionless", "Output indicator threshold on the log "
+                                       "strain in direction 2 (> 0).", default=0.10,
+                                       exclusiveMinimum=0),
+            "transverse_shear_factor": quantity("dimensionless", "Multiplies the transverse "
+                                                "shear moduli (> 0).", default=1,
+                                                exclusiveMinimum=0),
+            "fibre": fibre,
+            "transverse": transverse,
+            "shear": shear,
+            "bending": bending,
+            "separation": separation,
+        },
+        required=["type", "density", "fibre", "transverse", "shear", "bending"],
+    )
+
+
+def _expected_phrase(schema: dict) -> str:
+    dim = schema.get("x-dim")
+    if dim:
+        return f"a number or a string with units of {dim}"
+    return "a number"
+
+
+def _annotation_only(prop: dict) -> dict:
+    """A copy of a property schema for the outer union of material keys: without a default,
+    so a key of one material type is never filled into a material of another type."""
+    p = copy.deepcopy(prop)
+    p.pop("default", None)
+    p["x-no-fill"] = True
+    return p
+
+
 def _material() -> dict:
     density = quantity("density", "Mass density (> 0).", exclusiveMinimum=0)
     elastic = obj(
         "Isotropic linear elastic material.",
         {
-            "type": enum(["elastic", "orthotropic"], "Material model."),
+            "type": enum(MATERIAL_TYPES, "Material model."),
             "density": density,
             "E": quantity("stress", "Young's modulus (> 0).", exclusiveMinimum=0),
             "nu": quantity("dimensionless", "Poisson's ratio (-1 < nu < 0.5).",
@@ -207,7 +466,7 @@ def _material() -> dict:
     ortho = obj(
         "Orthotropic linear elastic material in the section's fibre frame (1: fibre direction).",
         {
-            "type": enum(["elastic", "orthotropic"], "Material model."),
+            "type": enum(MATERIAL_TYPES, "Material model."),
             "density": copy.deepcopy(density),
             "E1": quantity("stress", "Modulus in the fibre direction 1 (> 0).", exclusiveMinimum=0),
             "E2": quantity("stress", "Modulus in the transverse direction 2 (> 0).",
@@ -223,10 +482,14 @@ def _material() -> dict:
     )
     # The outer mapping lists every key of every type (editors complete them all); the
     # `then` branch of the material's type allows only that type's keys.
-    union = {**copy.deepcopy(elastic["properties"]), **copy.deepcopy(ortho["properties"])}
+    afp = _afp_ud()
+    union = {k: _annotation_only(v) for t in (elastic, ortho, afp)
+             for k, v in t["properties"].items()}
     return {
-        "description": "A material: `type: elastic` (density, E, nu) or `type: orthotropic` "
-                       "(density, E1, E2, nu12, G12, G13, G23).",
+        "description": "A material: `type: elastic` (density, E, nu), `type: orthotropic` "
+                       "(density, E1, E2, nu12, G12, G13, G23) or `type: afp_ud` (density, "
+                       "kinematics, coupled, rupture_strain, transverse_shear_factor, fibre, "
+                       "transverse, shear, bending, separation).",
         "type": "object",
         "required": ["type"],
         "properties": union,
@@ -236,6 +499,8 @@ def _material() -> dict:
              "then": elastic},
             {"if": {"properties": {"type": {"const": "orthotropic"}}, "required": ["type"]},
              "then": ortho},
+            {"if": {"properties": {"type": {"const": "afp_ud"}}, "required": ["type"]},
+             "then": afp},
         ],
     }
 

@@ -34,6 +34,7 @@ DIMENSIONS: dict[str, tuple[int, int, int]] = {
     "velocity": (1, -1, 0),
     "acceleration": (1, -2, 0),
     "rate": (0, -1, 0),
+    "viscosity": (-1, -1, 1),   # stress * time
     "angle": (0, 0, 0),
     "rotation": (0, 0, 0),
     "dimensionless": (0, 0, 0),
@@ -52,6 +53,7 @@ EXAMPLES = {
     "velocity": "mm/s, m/min",
     "acceleration": "m/s^2",
     "rate": "1/s, 1/ms",
+    "viscosity": "Pa*s, MPa*s",
     "angle": "deg, rad",
     "rotation": "rad, deg",
     "dimensionless": "%",
@@ -137,6 +139,10 @@ class UnitSystem:
             force = self._named(self.si_factor("force"), "N")
             if force:
                 return f"{force}*{self.length}"
+        if dim == "viscosity":
+            stress = self._named(self.si_factor("stress"), "Pa")
+            if stress:
+                return f"{stress}*{self.time}"
         a, b, c = DIMENSIONS[dim]
         return self._compound(a, b, c)
 

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import DeckError
 from ..physics.curves import pack_curves
 from ..physics.loads import BC_DISPLACEMENT, BC_FIXED, BC_VELOCITY
-from ..physics.materials import CWAVE, RHO, get_law
+from ..physics.materials import CWAVE, RHO, PackContext, get_law
 from ..physics.shell_bt import (
     NREF,
     REF_A0,
@@ -185,28 +185,36 @@ def build_model(deck) -> Model:
     """Assemble the flat-array Model from a validated Deck (units already converted)."""
     d = deck.data
     control = dict(d["control"])
-    # curves
+    # curves of the deck (ids 0..k-1); materials may add their own after them
     curve_names = list(d["curves"])
     cid = {n: i for i, n in enumerate(curve_names)}
-    cx, cy, coff = pack_curves([(np.asarray(c["x"], float), np.asarray(c["y"], float))
-                                for c in d["curves"].values()])
+    ctx = PackContext({n: (c["x"], c["y"]) for n, c in d["curves"].items()})
 
     def curve_id(c):
         return -1 if c is None else cid[c]
 
-    # materials
-    mat_names = list(d["materials"])
-    rows, laws, nhist = [], [], 0
-    for name, card in d["materials"].items():
-        law = get_law(card["type"])
-        try:
-            rows.append(law.pack(card))
-        except ValueError as exc:
-            raise deck.error(("materials", name), str(exc)) from None
-        laws.append(law.law_id)
-        nhist = max(nhist, law.nhist)
-    mprops = np.ascontiguousarray(np.array(rows).reshape(len(rows), -1))
-    mlaw = np.array(laws, dtype=np.int64)
+    # materials: one props row per (material, section thickness) - bending given as
+    # stiffness per unit width depends on the thickness
+    rows, laws, row_names, nhist = [], [], [], 0
+    row_of: dict[tuple, int] = {}
+
+    def material_row(name, thickness, part):
+        nonlocal nhist
+        key = (name, thickness)
+        if key not in row_of:
+            card = d["materials"][name]
+            law = get_law(card["type"])
+            ctx.thickness = thickness
+            try:
+                rows.append(law.pack(card, ctx))
+            except (ValueError, KeyError) as exc:
+                raise deck.error(("materials", name), f"{exc} (used by part {part})") from None
+            laws.append(law.law_id)
+            row_names.append(name)
+            nhist = max(nhist, law.nhist)
+            row_of[key] = len(rows) - 1
+        return row_of[key]
+
     # parts
     part_names = list(d["parts"])
     meshes, offsets = {}, []
@@ -223,7 +231,7 @@ def build_model(deck) -> Model:
         xs.append(mesh.x)
         conns.append(mesh.conn + noff)
         eparts.append(np.full(ne, p))
-        emats.append(np.full(ne, mat_names.index(sec["material"])))
+        emats.append(np.full(ne, material_row(sec["material"], float(sec["thickness"]), name)))
         thick.append(np.full(ne, float(sec["thickness"])))
         shear.append(np.full(ne, float(sec.get("shear_factor", 5.0 / 6.0))))
         beta = np.radians(float(sec.get("fibre_angle", 0.0)))
@@ -236,6 +244,9 @@ def build_model(deck) -> Model:
                     hg.get("bending", 0.05), hg.get("rotation", 0.05)])
         noff += mesh.x.shape[0]
         eoff += ne
+    mprops = np.ascontiguousarray(np.array(rows))
+    mlaw = np.array(laws, dtype=np.int64)
+    cx, cy, coff = pack_curves(ctx.all_curves())
     x_all = np.concatenate(xs)
     conn_all = np.concatenate(conns)
     ms = control.get("mass_scaling") or {}
@@ -326,7 +337,7 @@ def build_model(deck) -> Model:
         pl_curve=cat1(pl_curve, np.int64), dq=np.ascontiguousarray(dq), dq_curve=dq_curve,
         bc_node=cat("node", np.int64), bc_dof=cat("dof", np.int64), bc_type=cat("type", np.int64),
         bc_curve=cat("curve", np.int64), bc_scale=cat("scale", float), bc_group=cat("group", np.int64),
-        part_names=part_names, mat_names=mat_names, curve_names=curve_names, bc_group_names=groups,
+        part_names=part_names, mat_names=row_names, curve_names=curve_names, bc_group_names=groups,
         sets=sets, control=control)
 
 
@@ -344,12 +355,13 @@ def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 
     conn = np.ascontiguousarray(conn, dtype=np.int64)
     ne, n = conn.shape[0], np.asarray(x0).shape[0]
     law = get_law(card["type"])
-    mprops = law.pack(card)[None, :]
+    ctx = PackContext({f"c{i}": xy for i, xy in enumerate(curves)}, thickness)
+    mprops = law.pack(card, ctx)[None, :]
     mlaw = np.array([law.law_id], dtype=np.int64)
     core = assemble_shells(x0, conn, np.zeros(ne, np.int64), np.zeros(ne, np.int64), mprops, mlaw,
                            np.full(ne, float(thickness)), np.tile(np.asarray(fibre_dir, float), (ne, 1)),
                            np.full(ne, shear_factor), 1, dt_min, dt_scale)
-    cx, cy, coff = pack_curves([(np.asarray(a, float), np.asarray(b, float)) for a, b in curves])
+    cx, cy, coff = pack_curves(ctx.all_curves())
     zi, zf = np.zeros(0, np.int64), np.zeros(0)
     return Model(**core, emat=np.zeros(ne, np.int64), epart=np.zeros(ne, np.int64),
                  node_part=np.zeros(n, np.int64), mprops=mprops, mlaw=mlaw, nhist=law.nhist,

@@ -150,3 +150,9 @@ def kernel_args(m: Model, s: State) -> tuple:
 
 
 assert NREF == 16
+
+
+def shell_force_args(m: Model, s: State, dt_prev: float) -> tuple:
+    """Arguments of physics.shell_bt.shell_forces for one evaluation (tests, benchmarks)."""
+    return (m.conn, s.x, s.v, s.w, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, s.hist,
+            float(dt_prev), m.cx, m.cy, m.coff, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte)

@@ -20,7 +20,8 @@ Per element, at the centre:
 Arrays (e elements, n nodes), units of the deck system:
   conn (e,4) int64; x, v, w (n,3) positions, velocities, angular velocities;
   eref (e,NREF) reference data (REF_* slots below); emat (e,) material index;
-  mprops (nmat,NPROP); mlaw (nmat,) law ids; epart (e,) part index;
+  mprops (nmat,NPROP); mlaw (nmat,) law ids; epart (e,) part index; hist (e,k)
+  material history (slot 0: element status, 2 = eroded); cx, cy, coff packed curves;
   phg (npart,4): hourglass type (0 stiffness, 1 viscous), membrane, bending, rotation coefficients.
   State written: Nm (e,3) membrane force/length (xx,yy,xy, current element frame);
   mom (e,3) moment/length; qs (e,2) shear force/length; hgq (e,5); Fst (e,4) F11,F12,F21,F22;
@@ -33,7 +34,7 @@ from numba import prange
 
 from .jit import kernel
 from .materials import membrane_resultant
-from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23
+from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, ST_ERODED
 
 # reference data slots in eref
 REF_B0X = 0      # 0..3 dN/dX at the centre, reference element frame
@@ -69,7 +70,7 @@ def reference_frame_data(x0, conn):
 
 @kernel(parallel=True)
 def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
-                 Nm, mom, qs, hgq, Fst, thick, fe, dte):
+                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte):
     """Internal forces of all shells at the current configuration.
 
     Rates (bending, shear, hourglass) use v, w (the half-step velocities that
@@ -80,6 +81,13 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
     dehg = 0.0
     nbad = 0
     for e in prange(ne):
+        if hist[e, 0] >= ST_ERODED:
+            # eroded by the material law: no forces, never limits the time step
+            dte[e] = np.inf
+            for a in range(4):
+                for b in range(6):
+                    fe[e, a, b] = 0.0
+            continue
         i1 = conn[e, 0]
         i2 = conn[e, 1]
         i3 = conn[e, 2]
@@ -165,8 +173,8 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
         ca = eref[e, REF_CA]
         sa = eref[e, REF_SA]
         t0 = eref[e, REF_T0]
-        N11, N22, N12, tcur, cfac = membrane_resultant(mlaw[m], props, F11, F12, F21, F22, ca, sa, t0,
-                                                 hist[e], dt_prev)
+        N11, N22, N12, tcur, cfac = membrane_resultant(mlaw[m], props, cx, cy, coff, F11, F12, F21,
+                                                       F22, ca, sa, t0, hist[e], dt_prev)
         Nm[e, 0] = N11
         Nm[e, 1] = N22
         Nm[e, 2] = N12

@@ -142,7 +142,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             return ST_TARGET, -1
         dt_prev = sc[SC_DTP]
         dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
-                                  dt_prev, Nm, mom, qs, hgq, Fst, thick, fe, dte)
+                                  dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte)
         sc[SC_EHG] += dehg
         if nbad > 0:
             for e in range(dte.shape[0]):

@@ -13,7 +13,9 @@ slot  name       meaning
 4     G23        transverse shear modulus, direction 2 - normal [stress]
 5-8   DB11..66   plane-stress bending moduli in the fibre frame (D = t0^3/12 * DB) [stress]
 9     TEXP       thickness law t = t0 * J^(-TEXP), J the in-plane area ratio
-10-   law slots  law-specific
+10    KINEM      0: direction 2 perpendicular to the fibres (ud), 1: both convected
+11    RUPT       rupture indicator threshold on the log strain in direction 2
+12-   law slots  law-specific
 ====  =========  ==============================================================
 
 Adding a law: write its module with ``pack(card) -> props row`` and a jitted
@@ -28,17 +30,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..jit import kernel
-from . import elastic
-from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, LAW0, NPROP, RHO, TEXP  # noqa: F401
+from . import afp_ud, elastic
+from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, KINEM, LAW0, NPROP, RHO, RUPT, TEXP  # noqa: F401
 
 LAW_SVK = 0
+LAW_AFP = 1
 
 
 @dataclass(frozen=True)
 class Law:
     name: str
     law_id: int
-    pack: Callable[[dict], np.ndarray]
+    pack: Callable[[dict, PackContext], np.ndarray]
     nhist: int = 0
     description: str = ""
 
@@ -48,7 +51,43 @@ LAWS: dict[str, Law] = {
                    "isotropic linear elastic (St. Venant-Kirchhoff at large strain)"),
     "orthotropic": Law("orthotropic", LAW_SVK, elastic.pack_orthotropic, 0,
                        "orthotropic linear elastic in the fibre frame (St. Venant-Kirchhoff)"),
+    "afp_ud": Law("afp_ud", LAW_AFP, afp_ud.pack, afp_ud.NHIST,
+                  "AFP ply: fibre phase, transverse and shear curves, decoupled bending"),
 }
+
+
+class PackContext:
+    """What a law's pack() may use: the deck's curves and a place to add its own.
+
+    deck_curves: {name: (x, y)} of the deck (ids 0..k-1 in order); curves added by
+    materials get the following ids. thickness: section thickness of the part
+    (for bending stiffness per unit width). After packing, ``all_curves()``
+    gives the list to pack into the kernel arrays.
+    """
+
+    def __init__(self, deck_curves: dict | None = None, thickness: float = 1.0):
+        self.names = list(deck_curves or {})
+        self.curves = [(np.asarray(x, float), np.asarray(y, float)) for x, y in (deck_curves or {}).values()]
+        self.thickness = float(thickness)
+
+    def curve_xy(self, ref):
+        """(x, y) of a curve reference: a deck curve name or an inline {x, y} table."""
+        if isinstance(ref, str):
+            return self.curves[self.names.index(ref)]
+        return np.asarray(ref["x"], float), np.asarray(ref["y"], float)
+
+    def add(self, x, y) -> int:
+        self.curves.append((np.asarray(x, float), np.asarray(y, float)))
+        return len(self.curves) - 1
+
+    def curve(self, ref) -> int:
+        """Kernel id of a curve reference (a name reuses the deck curve)."""
+        if isinstance(ref, str):
+            return self.names.index(ref)
+        return self.add(*self.curve_xy(ref))
+
+    def all_curves(self):
+        return self.curves
 
 
 def get_law(name: str) -> Law:
@@ -60,7 +99,7 @@ def get_law(name: str) -> Law:
 
 
 @kernel
-def membrane_resultant(law, props, F11, F12, F21, F22, ca, sa, t0, hist, dt):
+def membrane_resultant(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
     """Membrane force per unit current length N (N11, N22, N12) and thickness t.
 
     F: in-plane deformation gradient (current element frame <- reference element frame).
@@ -71,4 +110,6 @@ def membrane_resultant(law, props, F11, F12, F21, F22, ca, sa, t0, hist, dt):
     """
     if law == LAW_SVK:
         return elastic.svk_membrane(props, F11, F12, F21, F22, ca, sa, t0)
+    if law == LAW_AFP:
+        return afp_ud.afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt)
     return 0.0, 0.0, 0.0, t0, 1.0

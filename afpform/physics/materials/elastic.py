@@ -14,12 +14,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import kernel
-from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, NPROP, RHO, TEXP
+from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, KINEM, NPROP, RHO, RUPT, TEXP
 from .slots import G13 as sG13
 from .slots import G23 as sG23
 
 # law-specific slots (after the common slots 0-9 of the registry)
-Q11, Q22, Q12, Q66 = 10, 11, 12, 13
+Q11, Q22, Q12, Q66 = 12, 13, 14, 15
 
 
 def _common(row, rho, Q, G13, G23, texp):
@@ -31,10 +31,12 @@ def _common(row, rho, Q, G13, G23, texp):
     row[sG23] = G23
     row[DB11], row[DB22], row[DB12], row[DB66] = q11, q22, q12, q66
     row[TEXP] = texp
+    row[RUPT] = np.inf
+    row[KINEM] = 1.0     # a continuum: both material directions convect (for output)
     row[Q11], row[Q22], row[Q12], row[Q66] = q11, q22, q12, q66
 
 
-def pack_isotropic(card: dict) -> np.ndarray:
+def pack_isotropic(card: dict, ctx=None) -> np.ndarray:
     """Card {density, E, nu} -> props row (units: the deck system)."""
     E, nu = float(card["E"]), float(card["nu"])
     row = np.zeros(NPROP)
@@ -44,7 +46,7 @@ def pack_isotropic(card: dict) -> np.ndarray:
     return row
 
 
-def pack_orthotropic(card: dict) -> np.ndarray:
+def pack_orthotropic(card: dict, ctx=None) -> np.ndarray:
     """Card {density, E1, E2, nu12, G12, G13?, G23?} -> props row."""
     E1, E2, nu12, G12 = (float(card[k]) for k in ("E1", "E2", "nu12", "G12"))
     G13 = float(card.get("G13") or G12)

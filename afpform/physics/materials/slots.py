@@ -1,4 +1,7 @@
 """Slot numbers of the common part of a material props row (see the package docstring)."""
 
-NPROP = 32
-RHO, CWAVE, EHG, G13, G23, DB11, DB22, DB12, DB66, TEXP, LAW0 = range(11)
+NPROP = 48
+RHO, CWAVE, EHG, G13, G23, DB11, DB22, DB12, DB66, TEXP, KINEM, RUPT, LAW0 = range(13)
+
+# history slot 0 is the element status for every law
+ST_INTACT, ST_SEPARATED, ST_ERODED = 0.0, 1.0, 2.0

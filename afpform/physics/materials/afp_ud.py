@@ -1,0 +1,292 @@
+"""AFP ply law `afp_ud`: fibre phase + shear "parent sheet" + decoupled bending.
+
+Kinematics from the in-plane deformation gradient F (current element frame <-
+reference element frame) and the reference fibre frame a0 = (ca, sa),
+b0 = (-sa, ca), so large rotations are exact and nothing is integrated in rate
+form (no locking at any shear angle, no drift away from the input curves):
+
+  fibre          lambda1 = |F a0|, a = F a0 / lambda1 (convected fibre direction)
+  ud             QR of F [a0 b0] = [a b] [[lambda1, k], [0, lambda2]]: b is a turned by
+                 90 deg (direction 2 stays perpendicular to the fibres), lambda2 the
+                 stretch of the fibre spacing, shear angle gamma = atan(k / lambda2)
+  fabric         both directions convected: b = F b0 / lambda2, gamma = asin(a . b)
+  strains        eps1 = ln lambda1, eps2 = ln lambda2; thickness t = t0 / det F
+
+Cauchy stresses in the fibre frame:
+  sigma1 = E1 eps1 (or the fibre curve) in tension, Ec1 eps1 in compression
+  sigma2 = curve(eps2) in tension (secant unloading to the origin once past the
+           peak: damage of the tow bond), Ec2 eps2 in compression
+  tau    = G(gamma) tan(gamma) [+ Maxwell viscous part] ; the ud frame gives
+           sigma = s1 a(x)a + s2 b(x)b + tau (a(x)b + b(x)a), the fabric frame the
+           form conjugate to the shear-angle rate (power tau * dgamma/dt per volume,
+           as in the picture-frame analysis F_m dd/dt = F_s l cos(gamma) dgamma/dt):
+           sigma = s1 a(x)a + s2 b(x)b + tau/cos(gamma) [a(x)b + b(x)a - sin(gamma) (a(x)a + b(x)b)]
+  coupled: true adds the isotropic parent sheet's normal stresses
+           E_ps/(1-nu^2) (eps1 + nu eps2), ... with E_ps = 2 G0 (1 + nu) (the
+           reference code's parasitic coupling, for comparison only)
+Membrane force per current length N = t sigma.
+
+History (hist[e, :]): 0 status (0 intact, 1 transverse separated, 2 eroded),
+1 eps1, 2 eps2, 3 gamma [rad], 4 sigma1, 5 sigma2, 6 tau, 7 viscous tau (Maxwell),
+8 gamma of the last step, 9 largest eps2 so far.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..curves import curve_slope, curve_value
+from ..jit import kernel
+from .slots import (
+    CWAVE,
+    DB11,
+    DB12,
+    DB22,
+    DB66,
+    EHG,
+    KINEM,
+    NPROP,
+    RHO,
+    RUPT,
+    ST_ERODED,
+    ST_SEPARATED,
+    TEXP,
+)
+from .slots import G13 as sG13
+from .slots import G23 as sG23
+
+NHIST = 10
+H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX = range(NHIST)
+
+# law slots
+(P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
+ P_GAMLOCK, P_COUPLED, P_NU, P_G0, P_VMODEL, P_ETA, P_N, P_LAMBDA, P_ETAINF, P_GV, P_SEPMODE,
+ P_SEPSTRAIN) = range(12, 37)
+VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}
+SEP = {"none": 0, "zero_transverse": 1, "erode": 2}
+
+
+def reference_table_to_G(cos_phi, g_cos_phi):
+    """Convert the reference code's (cos phi, G cos phi) table to (gamma [deg], G).
+
+    cos phi = sin gamma, so gamma = asin(cos phi) and G = (G cos phi) / cos phi; at
+    cos phi = 0 the ratio is undefined and takes the value of the next point.
+    """
+    c = np.asarray(cos_phi, dtype=float)
+    gc = np.asarray(g_cos_phi, dtype=float)
+    gam = np.degrees(np.arcsin(c))
+    G = np.empty_like(c)
+    nz = c > 0
+    G[nz] = gc[nz] / c[nz]
+    if not nz.all():
+        first = np.flatnonzero(nz)[0]
+        G[~nz] = G[first]
+    return gam, G
+
+
+def pack(card: dict, ctx) -> np.ndarray:
+    """afp_ud card (validated deck dict) -> props row; ctx registers curves (see PackContext)."""
+    row = np.zeros(NPROP)
+    fib, tr, sh, be = card["fibre"], card["transverse"], card["shear"], card["bending"]
+    E1 = float(fib["E1"])
+    row[RHO] = float(card["density"])
+    row[P_E1] = E1
+    row[P_E1C] = float(fib.get("compression_modulus") or 0.01 * E1)
+    row[P_C1] = ctx.curve(fib.get("curve")) if fib.get("curve") is not None else -1
+    row[P_C1S] = 1.0
+    # transverse curve (stress vs log strain)
+    x2, y2 = ctx.curve_xy(tr["curve"])
+    y2 = y2 * float(tr.get("scale", 1.0))
+    row[P_C2] = ctx.add(x2, y2)
+    row[P_C2S] = 1.0
+    slope0 = (y2[1] - y2[0]) / (x2[1] - x2[0]) if len(x2) > 1 and x2[0] <= 0.0 else (
+        y2[0] / x2[0] if x2[0] > 0 else 0.0)
+    row[P_E2C] = float(tr.get("compression_modulus") or slope0)
+    row[P_E2PEAK] = float(x2[int(np.argmax(y2))])
+    # shear
+    gscale = float(sh.get("scale", 1.0))
+    if sh.get("bilinear"):
+        bl = sh["bilinear"]
+        row[P_SHMODE] = 1
+        row[P_GB] = float(bl["G"]) * gscale
+        row[P_GLOCK] = float(bl["G_lock"]) * gscale
+        row[P_GAMLOCK] = np.radians(float(bl["gamma_lock"]))
+        G0 = row[P_GB]
+    else:
+        if sh.get("reference_table"):
+            rt = sh["reference_table"]
+            gdeg, G = reference_table_to_G(rt["cos_phi"], rt["G_cos_phi"])
+        else:
+            gdeg, G = ctx.curve_xy(sh["curve"])
+        G = np.asarray(G, float) * gscale
+        row[P_SHMODE] = 0
+        row[P_CG] = ctx.add(np.radians(gdeg), G)
+        G0 = float(G[0])
+    row[P_GS] = 1.0
+    row[P_G0] = G0
+    row[P_COUPLED] = 1.0 if card.get("coupled") else 0.0
+    row[P_NU] = float(sh.get("poisson", 0.3))
+    visc = sh.get("viscosity") or {}
+    row[P_VMODEL] = VISC[visc.get("model") or "none"]
+    row[P_ETA] = float(visc.get("eta") or visc.get("K") or 0.0)
+    row[P_N] = float(visc.get("n") or 1.0)
+    row[P_LAMBDA] = float(visc.get("lambda") or 0.0)
+    row[P_ETAINF] = float(visc.get("eta_inf") or 0.0)
+    row[P_GV] = float(visc.get("modulus") or 10.0 * max(G0, 1e-30))
+    sep = card.get("separation") or {}
+    row[P_SEPMODE] = SEP[sep.get("mode") or "none"]
+    row[P_SEPSTRAIN] = float(sep.get("strain") or 0.3)
+    # common slots: time step and hourglass from the stiffest in-plane modulus
+    e2max = float(np.max(np.diff(y2) / np.diff(x2))) if len(x2) > 1 else row[P_E2C]
+    row[CWAVE] = max(E1, e2max, row[P_E2C], 2.0 * G0 * (1 + row[P_NU]) if row[P_COUPLED] else 0.0)
+    row[EHG] = max(e2max, row[P_E2C], G0)     # hourglass: matrix-dominated stiffness
+    # bending in the fibre frame
+    t = ctx.thickness
+    if be.get("E1") is not None:
+        Eb1, Eb2 = float(be["E1"]), float(be["E2"])
+    else:
+        Eb1, Eb2 = 12.0 * float(be["B1"]) / t ** 3, 12.0 * float(be["B2"]) / t ** 3
+    nub = float(be.get("nu12") or 0.0)
+    row[DB11], row[DB22] = Eb1, Eb2
+    row[DB12] = nub * Eb2
+    # Twisting and transverse shear default to the along-fibre bending modulus / 2:
+    # with matrix-level values (E2 / 2) the one-point shell has near-free twist and
+    # transverse-shear modes, and a self-weight cantilever sways sideways and sags
+    # ~40 % too far (tests/test_afp_ud.py); the user can set bending.G12.
+    row[DB66] = float(be.get("G12") or 0.5 * Eb1)
+    f = float(card.get("transverse_shear_factor", 1.0))
+    row[sG13] = f * Eb1 / 2.0
+    row[sG23] = f * Eb1 / 2.0
+    row[TEXP] = 1.0                      # incompressible: t = t0 / det F
+    row[KINEM] = 1.0 if card.get("kinematics") == "fabric" else 0.0
+    row[RUPT] = float(card.get("rupture_strain", 0.10))
+    return row
+
+
+@kernel
+def _shear_modulus(props, cx, cy, coff, gam):
+    """G(|gamma|) from the curve (x in rad) or the bilinear law."""
+    g = abs(gam)
+    if props[P_SHMODE] == 1.0:
+        return props[P_GB] if g <= props[P_GAMLOCK] else props[P_GLOCK]
+    return props[P_GS] * curve_value(cx, cy, coff, int(props[P_CG]), g)
+
+
+@kernel
+def _viscosity(props, rate):
+    """Shear viscosity eta(rate) of the Maxwell branch [stress * time]."""
+    m = props[P_VMODEL]
+    r = abs(rate)
+    if m == 1.0:
+        return props[P_ETA]
+    if m == 2.0:
+        return props[P_ETA] * max(r, 1e-30) ** (props[P_N] - 1.0)
+    if m == 3.0:
+        return props[P_ETAINF] + (props[P_ETA] - props[P_ETAINF]) / (
+            1.0 + (props[P_LAMBDA] * r) ** (1.0 - props[P_N]))
+    return 0.0
+
+
+@kernel
+def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
+    """Membrane force per current length (N11, N22, N12), thickness, time-step factor."""
+    ax = F11 * ca + F12 * sa
+    ay = F21 * ca + F22 * sa
+    l1 = np.sqrt(ax * ax + ay * ay)
+    ux = ax / l1
+    uy = ay / l1
+    bx = -F11 * sa + F12 * ca
+    by = -F21 * sa + F22 * ca
+    fabric = props[KINEM] == 1.0
+    if fabric:
+        l2 = np.sqrt(bx * bx + by * by)
+        vx = bx / l2
+        vy = by / l2
+        sg = ux * vx + uy * vy                 # cos of the fibre angle = sin(gamma)
+        gam = np.arcsin(min(1.0, max(-1.0, sg)))
+    else:
+        k = bx * ux + by * uy
+        l2 = -bx * uy + by * ux
+        vx = -uy
+        vy = ux
+        gam = np.arctan2(k, l2)
+        sg = 0.0
+    J = F11 * F22 - F12 * F21
+    e1 = np.log(l1)
+    e2 = np.log(l2)
+    status = h[H_STATUS]
+    # fibre phase
+    if e1 >= 0.0:
+        c1 = int(props[P_C1])
+        s1 = props[P_E1] * e1 if c1 < 0 else curve_value(cx, cy, coff, c1, e1)
+    else:
+        s1 = props[P_E1C] * e1
+    # transverse: curve in tension with secant unloading once past the peak
+    e2max = max(h[H_E2MAX], e2)
+    h[H_E2MAX] = e2max
+    c2 = int(props[P_C2])
+    if e2 >= 0.0:
+        if status >= ST_SEPARATED:
+            s2 = 0.0
+        elif e2 < e2max and e2max > props[P_E2PEAK]:
+            s2 = curve_value(cx, cy, coff, c2, e2max) * e2 / e2max
+        else:
+            s2 = curve_value(cx, cy, coff, c2, e2)
+    else:
+        s2 = props[P_E2C] * e2
+    if props[P_SEPMODE] > 0.0 and status == 0.0 and e2 > props[P_SEPSTRAIN]:
+        status = ST_SEPARATED if props[P_SEPMODE] == 1.0 else ST_ERODED
+        h[H_STATUS] = status
+    # shear: elastic part from the total angle, Maxwell viscous part from its rate
+    tau = _shear_modulus(props, cx, cy, coff, gam) * np.tan(gam)
+    tv = h[H_TAUV]
+    if props[P_VMODEL] > 0.0 and dt > 0.0:
+        rate = (gam - h[H_GPREV]) / dt
+        eta = _viscosity(props, rate)
+        if eta > 0.0:
+            trel = eta / props[P_GV]
+            dec = np.exp(-dt / trel)
+            tv = tv * dec + eta * rate * (1.0 - dec)
+        else:
+            tv = 0.0
+    h[H_TAUV] = tv
+    h[H_GPREV] = gam
+    tau += tv
+    if props[P_COUPLED] == 1.0:
+        nu = props[P_NU]
+        eps = 2.0 * props[P_G0] * (1.0 + nu) / (1.0 - nu * nu)
+        s1 += eps * (e1 + nu * e2)
+        s2 += eps * (e2 + nu * e1)
+    h[H_E1] = e1
+    h[H_E2] = e2
+    h[H_GAM] = gam
+    h[H_S1] = s1
+    h[H_S2] = s2
+    h[H_TAU] = tau
+    t = t0 / J
+    # sigma in the element frame
+    uu11 = ux * ux
+    uu22 = uy * uy
+    uu12 = ux * uy
+    vv11 = vx * vx
+    vv22 = vy * vy
+    vv12 = vx * vy
+    uv11 = 2.0 * ux * vx
+    uv22 = 2.0 * uy * vy
+    uv12 = ux * vy + vx * uy
+    if fabric:
+        tf = tau / np.sqrt(max(1.0 - sg * sg, 1e-12))
+        S11 = s1 * uu11 + s2 * vv11 + tf * (uv11 - sg * (uu11 + vv11))
+        S22 = s1 * uu22 + s2 * vv22 + tf * (uv22 - sg * (uu22 + vv22))
+        S12 = s1 * uu12 + s2 * vv12 + tf * (uv12 - sg * (uu12 + vv12))
+    else:
+        S11 = s1 * uu11 + s2 * vv11 + tau * uv11
+        S22 = s1 * uu22 + s2 * vv22 + tau * uv22
+        S12 = s1 * uu12 + s2 * vv12 + tau * uv12
+    cfac = 1.0
+    c1 = int(props[P_C1])
+    if c1 >= 0 and e1 > 0.0:
+        cfac = max(1.0, curve_slope(cx, cy, coff, c1, e1) / props[CWAVE])
+    if status == ST_ERODED:
+        return 0.0, 0.0, 0.0, t, 1.0
+    return t * S11, t * S22, t * S12, t, cfac

@@ -1,0 +1,18 @@
+# expect: 11:5 shear needs exactly one of curve, reference_table, bilinear, found none
+afpform: 1
+curves:
+  transverse: {x: [0, 0.08, 0.3], y: [0, 3.8e-5, 2.5e-5]}
+materials:
+  ply:
+    type: afp_ud
+    density: 1.193e-6
+    fibre: {E1: 20}
+    transverse: {curve: transverse}
+    shear:
+      poisson: 0.3
+    bending: {E1: 1.727, E2: 7.19e-4}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: ply, thickness: 0.23}
+control: {end_time: 10}

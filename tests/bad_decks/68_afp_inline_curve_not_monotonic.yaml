@@ -1,0 +1,19 @@
+# expect: 11:28 x must be strictly increasing: x[2] = 0.05 is not greater than x[1] = 0.08
+afpform: 1
+curves:
+  transverse: {x: [0, 0.08, 0.3], y: [0, 3.8e-5, 2.5e-5]}
+materials:
+  ply:
+    type: afp_ud
+    density: 1.193e-6
+    fibre: {E1: 20}
+    transverse:
+      curve: {x: [0, 0.08, 0.05, 0.3], y: [0, 3.8e-5, 3.7e-5, 2.5e-5]}
+    shear:
+      reference_table: {cos_phi: [0, 0.1, 0.5], G_cos_phi: [0, 1.5e-5, 1.0e-9]}
+    bending: {E1: 1.727, E2: 7.19e-4}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: ply, thickness: 0.23}
+control: {end_time: 10}

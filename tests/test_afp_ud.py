@@ -1,0 +1,329 @@
+"""AFP ply law afp_ud against the input curves, analytic kinematics and the power balance."""
+
+import numpy as np
+import pytest
+
+from afpform.model.build import add_constraints, shell_model
+from afpform.model.mesh import plate_mesh
+from afpform.model.model import init_state, shell_force_args
+from afpform.physics.materials import afp_ud
+from afpform.physics.shell_bt import shell_forces
+from afpform.solver.fields import forming_fields
+from afpform.solver.integrator import Integrator
+
+from .helpers import diamond_strip, set_damping
+
+# the brief's measured card (T800/3900-2, 65.5 degC), GPa
+E2_EPS = [0.0, 0.02, 0.04, 0.06, 0.08, 0.10, 0.15, 0.20, 0.30]
+E2_SIG = [0.0, 2.1e-5, 3.1e-5, 3.7e-5, 3.8e-5, 3.7e-5, 3.1e-5, 2.7e-5, 2.5e-5]
+COS_PHI = [0, 0.000707, 0.001415, 0.001769, 0.002122, 0.00283, 0.003539, 0.00531, 0.007084,
+           0.010635, 0.014192, 0.017756, 0.021326, 0.028484, 0.035668, 0.042876, 0.05011,
+           0.057369, 0.071961, 0.108879, 0.146421, 0.223382, 0.2628, 0.302843, 0.343511,
+           0.384803, 0.426721, 0.469264, 0.512432, 0.556225, 0.600643, 0.645685]
+G_COS_PHI = [0, 5.0e-6, 6.0e-6, 7.0e-6, 7.0e-6, 8.0e-6, 9.0e-6, 1.0e-5, 1.1e-5, 1.1e-5, 1.2e-5,
+             1.2e-5, 1.2e-5, 1.3e-5, 1.4e-5, 1.4e-5, 1.4e-5, 1.5e-5, 1.5e-5, 1.5e-5, 1.4e-5,
+             1.3e-5, 1.1e-5, 9.0e-6, 6.0e-6, 4.0e-6, 1.0e-9, 1.0e-9, 1.0e-9, 1.0e-9, 1.0e-9, 1.0e-9]
+
+
+def afp_card(**over):
+    card = {
+        "type": "afp_ud", "density": 1.193e-6, "kinematics": "ud", "coupled": False,
+        "rupture_strain": 0.10, "transverse_shear_factor": 1.0,
+        "fibre": {"E1": 20.0, "curve": None, "compression_modulus": 0.2},
+        "transverse": {"curve": {"x": E2_EPS, "y": E2_SIG}, "scale": 1.0, "compression_modulus": None},
+        "shear": {"curve": None, "reference_table": {"cos_phi": COS_PHI, "G_cos_phi": G_COS_PHI},
+                  "bilinear": None, "scale": 2.0, "poisson": 0.3,
+                  "viscosity": {"model": "none"}},
+        "bending": {"E1": 1.727, "E2": 7.19e-4, "B1": None, "B2": None, "G12": None, "nu12": 0.0},
+        "separation": {"mode": "none", "strain": 0.3},
+    }
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(card.get(k), dict):
+            card[k] = {**card[k], **v}
+        else:
+            card[k] = v
+    return card
+
+
+def _square(card, fibre_deg=0.0, t=0.23):
+    m = plate_mesh((1.0, 1.0), elements=(1, 1))
+    b = np.radians(fibre_deg)
+    model = shell_model(m.x, m.conn, card, t, fibre_dir=(np.cos(b), np.sin(b), 0.0))
+    return model, m.x.copy(), init_state(model)
+
+
+def _apply(model, s, x0, F2, dt=1e-3):
+    """Set x = F x0 (in plane) and evaluate the element; returns the element-frame N (3,)."""
+    s.x[:, :2] = x0[:, :2] @ np.asarray(F2).T
+    s.x[:, 2] = 0.0
+    shell_forces(*shell_force_args(model, s, dt))
+    return s.Nm[0].copy()
+
+
+def test_transverse_tension_single_element_follows_curve_and_softening():
+    model, x0, s = _square(afp_card(), fibre_deg=0.0)
+    eps = np.linspace(0.0, 0.3, 121)[1:]
+    sig = []
+    for e in eps:
+        _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(e)]])
+        sig.append(s.Nm[0, 1] / s.thick[0])          # Cauchy sigma_22
+        assert s.thick[0] == pytest.approx(0.23 * np.exp(-e), rel=1e-12)   # t = t0 l0 / l
+    ref = np.interp(eps, E2_EPS, E2_SIG)
+    sig = np.array(sig)
+    up = eps <= 0.08
+    assert np.abs(sig[up] / ref[up] - 1).max() < 0.01
+    assert np.abs(sig[~up] / ref[~up] - 1).max() < 0.05
+    # unloading from past the peak follows the damaged secant, not the curve
+    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.1)]])
+    assert s.Nm[0, 1] / s.thick[0] == pytest.approx(np.interp(0.3, E2_EPS, E2_SIG) * 0.1 / 0.3, rel=1e-6)
+
+
+def test_fibre_tension_and_compression_moduli():
+    model, x0, s = _square(afp_card(), fibre_deg=30.0)
+    b = np.radians(30.0)
+    a = np.array([np.cos(b), np.sin(b)])
+    n = np.array([-np.sin(b), np.cos(b)])
+    for lam, E in ((1.002, 20.0), (0.998, 0.2)):
+        F = lam * np.outer(a, a) + np.outer(n, n)          # stretch along the fibres only
+        _apply(model, s, x0, F)
+        h = s.hist[0]
+        assert h[afp_ud.H_S1] == pytest.approx(E * np.log(lam), rel=5e-3)
+        assert abs(h[afp_ud.H_S2]) < 1e-12 and abs(h[afp_ud.H_TAU]) < 1e-12
+
+
+def _power_tau(model, s, x0, Fs, gam, dt=1e-3):
+    """Shear stress from the power balance sigma : d / (d gamma / dt) along a path of F."""
+    out = []
+    for k in range(1, len(Fs) - 1):
+        _apply(model, s, x0, Fs[k], dt)
+        # Cauchy stress in global x-y from the element frame (single flat element)
+        from afpform.physics.shell_bt import reference_frame_data
+        _, _, _, e1, e2, _ = reference_frame_data(s.x, model.conn)
+        R = np.stack([e1[0, :2], e2[0, :2]], axis=1)
+        N = np.array([[s.Nm[0, 0], s.Nm[0, 2]], [s.Nm[0, 2], s.Nm[0, 1]]])
+        sig = R @ N @ R.T / s.thick[0]
+        Fd = (np.asarray(Fs[k + 1]) - np.asarray(Fs[k - 1])) / (2 * dt)
+        L = Fd @ np.linalg.inv(Fs[k])
+        d = 0.5 * (L + L.T)
+        gd = (gam[k + 1] - gam[k - 1]) / (2 * dt)
+        out.append(np.sum(sig * d) / gd)
+    return np.array(out)
+
+
+def _tau_ref(gam):
+    gdeg, G = afp_ud.reference_table_to_G(COS_PHI, G_COS_PHI)
+    return 2.0 * np.interp(gam, np.radians(gdeg), G) * np.tan(gam)
+
+
+def test_simple_shear_ud_to_60_degrees_follows_G_tan_gamma():
+    """Slide along the fibres (x): the Cauchy shear stress in the fibre frame is G tan(gamma)."""
+    model, x0, s = _square(afp_card(), fibre_deg=0.0)
+    gam = np.radians(np.linspace(0.0, 60.0, 241))[1:]
+    tau = []
+    for g in gam:
+        _apply(model, s, x0, [[1.0, np.tan(g)], [0.0, 1.0]])
+        f = forming_fields(model, s)
+        tau.append(f["stress_fibre"][0, 2])
+        assert f["shear_angle"][0] == pytest.approx(np.degrees(g), abs=1e-9)
+    ref = _tau_ref(gam)
+    assert np.abs(np.array(tau) - ref).max() < 0.01 * np.abs(ref).max()
+    ok = ref > 1e-7
+    assert np.abs(np.array(tau)[ok] / ref[ok] - 1).max() < 0.01
+
+
+def test_ud_under_picture_frame_kinematics_does_shear_work_tau_dgamma():
+    """In the picture frame the tows converge (spacing cos gamma): the power of the UD stress
+    per volume is tau * dgamma/dt, the relation the frame's force analysis uses."""
+    card = afp_card(transverse={"compression_modulus": 1e-12})
+    model, x0, s = _square(card, fibre_deg=0.0)
+    gam = np.radians(np.linspace(0.0, 60.0, 241))
+    # fibres stay along x; the tied frame turns the other edge by gamma
+    Fs = [np.array([[1.0, np.sin(g)], [0.0, np.cos(g)]]) for g in gam]
+    tau = _power_tau(model, s, x0, Fs, gam)
+    ref = _tau_ref(gam[1:-1])
+    ok = ref > 1e-7
+    assert np.abs(tau[ok] / ref[ok] - 1).max() < 0.01
+
+
+def test_pure_shear_fabric_to_60_degrees_follows_G_tan_gamma_and_convects_both_yarns():
+    model, x0, s = _square(afp_card(kinematics="fabric"), fibre_deg=0.0)
+    gam = np.radians(np.linspace(0.0, 60.0, 241))
+    # picture-frame kinematics: each yarn family turns by gamma/2 towards the other
+    Fs = [np.array([[np.cos(g / 2), np.sin(g / 2)], [np.sin(g / 2), np.cos(g / 2)]]) for g in gam]
+    tau = _power_tau(model, s, x0, Fs, gam)
+    ref = _tau_ref(gam[1:-1])
+    ok = ref > 1e-7
+    assert np.abs(tau[ok] / ref[ok] - 1).max() < 0.01
+    # thickness by volume conservation, t = t0 / cos(gamma)
+    _apply(model, s, x0, Fs[-1])
+    assert s.thick[0] == pytest.approx(0.23 / np.cos(np.radians(60.0)), rel=1e-12)
+    f = forming_fields(model, s)
+    g = np.radians(60.0)
+    a_ref = np.array([np.cos(g / 2), np.sin(g / 2), 0.0])
+    b_ref = np.array([np.sin(g / 2), np.cos(g / 2), 0.0])
+    assert np.degrees(np.arccos(np.clip(f["fibre1"][0] @ a_ref, -1, 1))) < 0.1
+    assert np.degrees(np.arccos(np.clip(f["fibre2"][0] @ b_ref, -1, 1))) < 0.1
+    assert f["shear_angle"][0] == pytest.approx(60.0, abs=1e-9)
+
+
+def test_ud_fibre_direction_convects_under_general_deformation():
+    model, x0, s = _square(afp_card(), fibre_deg=30.0)
+    F = np.array([[1.1, 0.35], [-0.05, 0.95]])
+    _apply(model, s, x0, F)
+    f = forming_fields(model, s)
+    a0 = np.array([np.cos(np.radians(30)), np.sin(np.radians(30))])
+    a = F @ a0
+    a /= np.linalg.norm(a)
+    ang = np.degrees(np.arccos(np.clip(f["fibre1"][0, :2] @ a, -1, 1)))
+    assert ang < 0.1
+    assert abs(f["fibre2"][0, :2] @ a) < 1e-12                  # direction 2 perpendicular (ud)
+    assert f["eps1"][0] == pytest.approx(np.log(np.linalg.norm(F @ a0)), rel=1e-12)
+
+
+def test_rotation_after_straining_keeps_fibre_frame_stresses():
+    model, x0, s = _square(afp_card(), fibre_deg=20.0)
+    F = np.array([[1.01, 0.3], [0.02, 1.06]])
+    _apply(model, s, x0, F)
+    h0 = s.hist[0].copy()
+    f0 = forming_fields(model, s)
+    ax = np.array([1.0, 2.0, 0.5]) / np.linalg.norm([1.0, 2.0, 0.5])
+    K = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
+    R = np.eye(3) + K + K @ K            # 90 degrees
+    s.x[:] = s.x @ R.T
+    shell_forces(*shell_force_args(model, s, 1e-3))
+    for k in (afp_ud.H_S1, afp_ud.H_S2, afp_ud.H_TAU, afp_ud.H_GAM, afp_ud.H_E1, afp_ud.H_E2):
+        assert s.hist[0, k] == pytest.approx(h0[k], rel=1e-10, abs=1e-16)
+    f1 = forming_fields(model, s)
+    assert np.abs(f1["fibre1"][0] - R @ f0["fibre1"][0]).max() < 1e-12
+
+
+def test_reference_table_import_matches_hand_evaluation():
+    gdeg, G = afp_ud.reference_table_to_G(COS_PHI, G_COS_PHI)
+    model, x0, s = _square(afp_card(shear={"scale": 1.0}), fibre_deg=0.0)
+    for i in (3, 10, 20, 25):
+        # by hand: gamma = asin(cos phi), tau = G tan(gamma) = (G cos phi / cos phi) tan(gamma)
+        g = np.arcsin(COS_PHI[i])
+        tau_hand = G_COS_PHI[i] / COS_PHI[i] * np.tan(g)
+        _apply(model, s, x0, [[1.0, np.tan(g)], [0.0, 1.0]])
+        assert s.hist[0, afp_ud.H_TAU] == pytest.approx(tau_hand, rel=1e-9)
+        assert gdeg[i] == pytest.approx(np.degrees(g), rel=1e-12)
+
+
+def test_maxwell_viscous_shear_approaches_eta_rate_with_its_time_constant():
+    eta, Gv = 1e-3, 1e-2          # GPa ms, GPa -> time constant 0.1 ms
+    card = afp_card(shear={"bilinear": {"G": 1e-12, "G_lock": 1e-12, "gamma_lock": 80.0},
+                           "reference_table": None, "scale": 1.0,
+                           "viscosity": {"model": "constant", "eta": eta, "modulus": Gv}})
+    model, x0, s = _square(card, fibre_deg=0.0)
+    rate, dt = 0.05, 1e-3         # rad/ms
+    times, taus = [], []
+    for k in range(1, 800):
+        g = rate * k * dt
+        _apply(model, s, x0, [[1.0, np.tan(g)], [0.0, 1.0]], dt)
+        times.append(k * dt)
+        taus.append(s.hist[0, afp_ud.H_TAUV])
+    times, taus = np.array(times), np.array(taus)
+    ref = eta * rate * (1 - np.exp(-times / (eta / Gv)))
+    assert np.abs(taus - ref).max() < 0.01 * eta * rate
+
+
+def _afp_strip(mesh, load=8.0):
+    """Self-weight cantilever of AFP tape (fibres along x, soft fibres for a fast test)."""
+    x, conn = mesh
+    L, t, rho, g = 100.0, 1.0, 1.193e-6, 9.81e-3
+    Eb1 = 12 * L ** 3 * rho * g * t / (load * t ** 3)      # L^3 w / B = load
+    card = afp_card(density=rho, fibre={"E1": 0.05, "compression_modulus": 0.05},
+                    bending={"E1": Eb1, "E2": Eb1 / 100})
+    omega1 = 3.516 * np.sqrt(g / (8 * L))
+    T1 = 2 * np.pi / omega1
+    model = shell_model(x, conn, card, t, curves=[([0.0, 3 * T1, 1e9], [0.0, 1.0, 1.0])])
+    root = np.flatnonzero(np.isclose(x[:, 0], 0))
+    tip = np.flatnonzero(np.isclose(x[:, 0], L))
+    add_constraints(model, root, ["ux", "uy", "uz", "rx", "ry", "rz"], group="root")
+    model.grav = np.array([0.0, 0.0, -g])
+    model.grav_curve = 0
+    set_damping(model, 1.6 * omega1)
+    it = Integrator(model)
+    it.advance(5 * T1)
+    return it.state.x[tip].mean(axis=0)
+
+
+def test_bending_does_not_depend_on_mesh_orientation():
+    along = plate_mesh((100.0, 10.0), elements=(40, 4))
+    tip_a = _afp_strip((along.x, along.conn))
+    tip_d = _afp_strip(diamond_strip(20, 2, 2.5))              # element edges at +-45 degrees
+    da, dd = 0.0 - tip_a[2], 0.0 - tip_d[2]
+    assert abs(dd / da - 1) < 0.05, (da, dd)
+    assert abs(tip_d[0] - tip_a[0]) / 100.0 < 0.05
+    # and both agree with the elastica (scipy BVP) within 2 % of the length
+    from .test_shell import _elastica_tip
+    xr, zr = _elastica_tip(8.0)
+    for tip in (tip_a, tip_d):
+        assert abs(tip[0] / 100 - xr) < 0.02 and abs(tip[2] / 100 - zr) < 0.02
+
+
+def test_transverse_tension_strip_10x6_follows_curve(capsys):
+    """The brief's tensile test in small: pull across the fibres in displacement, sigma_T =
+    F / (b t) with t = t0 l0 / l against eps_ln = ln(l / l0); report localisation."""
+    L, b, t0 = 30.0, 18.0, 0.23
+    m = plate_mesh((L, b), elements=(10, 6))
+    card = afp_card()
+    # 0.021 mm/ms (a tenth of the brief's test speed): the matrix is so soft (c2 ~ 30 mm/ms)
+    # that inertia and damping of the moving strip would otherwise show in the force
+    v, tr = 0.021, 10.0                                  # mm/ms, velocity ramp-in time
+    d_end = L * (np.exp(0.3) - 1)
+    t_end = d_end / v + tr / 2
+    curve = ([0.0, tr, t_end], [0.0, v * tr / 2, d_end])   # displacement: smooth start
+    model = shell_model(m.x, m.conn, card, t0, fibre_dir=(0.0, 1.0, 0.0), curves=[curve])
+    x = m.x
+    bottom = np.flatnonzero(np.isclose(x[:, 0], 0))
+    top = np.flatnonzero(np.isclose(x[:, 0], L))
+    add_constraints(model, bottom, ["ux", "uy", "uz", "rx", "ry", "rz"], group="bottom")
+    add_constraints(model, top, ["uy", "uz", "rx", "ry", "rz"], group="top")
+    add_constraints(model, top, ["ux"], kind="displacement", curve=0, scale=1.0, group="top")
+    set_damping(model, 0.3)
+    it = Integrator(model)
+    eps_sim, sig_sim, eps_loc, sig_loc = [], [], [], []
+    for tt in np.linspace(tr, t_end, 600):
+        it.advance(tt)
+        d = it.state.x[top, 0].mean() - L
+        lam = (L + d) / L
+        F = -it.reactions()["bottom"][0]
+        eps_sim.append(np.log(lam))
+        sig_sim.append(F / (b * t0 / lam))
+        # the most strained element row: the same force over its own thickness
+        e2 = forming_fields(model, it.state)["eps2"].max()
+        eps_loc.append(e2)
+        sig_loc.append(F / (b * t0 * np.exp(-e2)))
+    eps_sim, sig_sim = np.array(eps_sim), np.array(sig_sim)
+    eps_loc, sig_loc = np.array(eps_loc), np.array(sig_loc)
+    ref = np.interp(eps_sim, E2_EPS, E2_SIG)
+    up = (eps_sim > 0.01) & (eps_loc <= 0.08)           # every row still before the peak
+    err_up = np.abs(sig_sim[up] / ref[up] - 1).max()
+    eps2 = forming_fields(model, it.state)["eps2"].reshape(6, 10)
+    row = int(np.argmax(eps2.mean(axis=0)))
+    snap = np.flatnonzero(eps_loc > 0.09)[0]
+    with capsys.disabled():
+        print(f"\n  strip 10x6: error to the peak {100 * err_up:.2f} % ({int(up.sum())} points); past the"
+              f" peak the strain localises in element row {row} of 0..9 (0 at the clamp) and snaps"
+              f" from eps2 {eps_loc[snap - 1]:.3f} to {eps_loc[snap]:.3f} within one output interval"
+              f" (global eps_ln {eps_sim[snap]:.4f}); at the end eps2 = {eps2[:, row].mean():.3f} there,"
+              f" <= {np.delete(eps2, row, axis=1).max():.3f} elsewhere")
+    assert up.sum() > 100 and err_up < 0.01
+    # one row carries the rupture, the others unload along their secant
+    assert np.delete(eps2, row, axis=1).max() < 0.08 < 0.3 < eps2[:, row].min()
+
+
+@pytest.mark.parametrize("mode", ["zero_transverse", "erode"])
+def test_tow_separation_flags_and_releases_the_element(mode):
+    card = afp_card(separation={"mode": mode, "strain": 0.12})
+    model, x0, s = _square(card, fibre_deg=0.0)
+    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.1)]])
+    assert s.hist[0, 0] == 0 and s.Nm[0, 1] > 0
+    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.13)]])
+    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.14)]])
+    status = forming_fields(model, s)["status"][0]
+    assert status == (1 if mode == "zero_transverse" else 2)
+    assert abs(s.Nm[0, 1]) < 1e-15 and np.abs(s.fe).max() < 1e-15 or mode == "zero_transverse"
+    assert abs(s.Nm[0, 1]) < 1e-15
+    assert forming_fields(model, s)["rupture"][0] == 1        # eps2 > 0.10
