@@ -223,11 +223,6 @@ def _build_params():
     out = []
     for p in BUILD_DECKS:
         marks = []
-        if p.stem == "build_unknown_element_id":
-            marks = [pytest.mark.xfail(strict=True, reason=(
-                "afpform/model/build.py _select: sel.by_ids(...) is called without "
-                "what='element' for kind: elements, so the message says 'unknown node "
-                "number(s)' and 'numbers its 20 nodes' about elements"))]
         out.append(pytest.param(p, id=p.stem, marks=marks))
     return out
 
@@ -253,7 +248,7 @@ def test_check_build_error(path: Path, tmp_path):
 
 
 def test_unknown_element_id_location(tmp_path):
-    """The location and exit code are right even though the wording is not (see the xfail)."""
+    """Unknown element ids are located at the ids selector and named as elements."""
     path = CLI_DECKS / "build_unknown_element_id.yaml"
     m = expectation(path)
     res = cli("check", path)
@@ -374,9 +369,6 @@ def test_check_example_with_override():
     assert "nodes 22, shells 10" in res.stdout
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "afpform/model/model.py Model.summary formats gravity with list(self.grav), which under "
-    "numpy 2 prints 'gravity [np.float64(0.0), np.float64(0.0), np.float64(0.0)]'"))
 def test_check_summary_prints_plain_numbers():
     res = cli("check", EXAMPLE)
     assert_exit(res, 0)
@@ -500,11 +492,6 @@ def test_run_example_frames(example_run):
                                np.sort(hist_tip[:, 2]), rtol=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "afpform/solver/run.py run_deck: targets = np.union1d(h_times, f_times) keeps output "
-    "times that differ by rounding (0.3 from the frames and 0.30000000000000004 = 3 * 0.1 from "
-    "the histories); both match np.isclose, so the frame and the history row are written "
-    "twice and an extra step of ~5e-17 ms is taken"))
 def test_no_duplicate_outputs_for_near_coincident_times(tmp_path):
     out = tmp_path / "out"
     res = cli("run", EXAMPLE, "--out", out, "--no-progress", "--threads", 1,
@@ -607,10 +594,6 @@ def test_energy_limit_exits_3(tmp_path):
     check_frames_readable(out, out / "cantilever_plate.pvd")
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "afpform/solver/run.py: the energy-limit SolverError is raised right after the history row "
-    "at t was written; the except branch's _final_outputs then appends the same state again, "
-    "so /histories/time ends [..., 0.2, 0.4, 0.4] (a duplicate row)"))
 def test_energy_limit_failure_has_no_duplicate_row(tmp_path):
     out = tmp_path / "out"
     res = _energy_limit_run(out)
@@ -619,10 +602,6 @@ def test_energy_limit_failure_has_no_duplicate_row(tmp_path):
     assert np.all(np.diff(t) > 0), t
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "afpform/solver/run.py run_deck: out.mkdir(...) raises OSError for an output folder that "
-    "cannot be created; afpform/cli.py run does not catch it, so the user gets a Python "
-    "traceback and exit 1 instead of a one-line error"))
 def test_unwritable_output_folder_is_a_clean_error(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("")
@@ -642,11 +621,6 @@ def test_default_output_folder(tmp_path, monkeypatch):
     assert [t for t, _ in check_frames_readable(out, out / "cantilever_plate.pvd")] == [0.0, 0.2]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "afpform/solver/run.py Progress.__init__(..., stream=sys.stderr): the default is bound "
-    "once, when afpform.solver.run is first imported, so later runs in the same process (with "
-    "sys.stderr redirected again, as CliRunner, Jupyter or a GUI do) write their progress to "
-    "the first run's stream"))
 def test_progress_goes_to_current_stderr(tmp_path):
     import afpform.solver.run  # noqa: F401  (imported by an earlier run in this session)
     res = cli("run", EXAMPLE, "--out", tmp_path / "o", "--progress", "--threads", 1,

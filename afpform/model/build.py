@@ -173,7 +173,8 @@ def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
             orig = mesh.original_node_ids if kind == "nodes" else mesh.original_cell_ids
             if orig is None:
                 orig = np.arange(1, (len(x) if kind == "nodes" else len(conn)) + 1)
-            idx = sel.by_ids(np.asarray(s["ids"], dtype=np.int64), orig)
+            idx = sel.by_ids(np.asarray(s["ids"], dtype=np.int64), orig,
+                             what="node" if kind == "nodes" else "element")
         else:   # all
             idx = np.arange(len(x) if kind == "nodes" else len(conn), dtype=np.int64)
     except (sel.SelectionError, ValueError) as exc:

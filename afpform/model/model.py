@@ -92,7 +92,7 @@ class Model:
             lines.append(f"  set {name}: {len(idx)} {kind}")
         dt = self.control.get("dt_scale", 0.9) * float(np.min(self.dt_elem0)) if self.n_elems else 0.0
         lines.append(f"constraints {len(self.bc_node)} DOFs, point loads {len(self.pl_node)}, "
-                     f"pressure elements {len(self.pr_elem)}, gravity {list(self.grav)}")
+                     f"pressure elements {len(self.pr_elem)}, gravity {self.grav.tolist()}")
         lines.append(f"initial stable time step {dt:.6g} (element {int(np.argmin(self.dt_elem0))})")
         return "\n".join(lines)
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
-from ..errors import SolverError
+from ..errors import DeckError, SolverError
 from ..model.build import build_model
 from ..model.model import Model
 from . import fields
@@ -45,9 +45,9 @@ class RunResult:
 class Progress:
     """Progress on a terminal (one updating line) or plain log lines every 10 s."""
 
-    def __init__(self, end_time: float, enabled: bool, stream=sys.stderr):
+    def __init__(self, end_time: float, enabled: bool, stream=None):
         self.end = end_time
-        self.stream = stream
+        self.stream = stream if stream is not None else sys.stderr
         self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
         self.enabled = enabled
         self.t_wall0 = time.perf_counter()
@@ -96,7 +96,12 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     _set_threads(threads if threads is not None else control.get("threads", 0))
     model = build_model(deck)
     out = Path(out_dir) if out_dir is not None else Path(output["dir"])
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DeckError(f"cannot create the output folder {str(out)!r}: {exc.strerror or exc}",
+                        file="--out" if out_dir is not None else str(deck.path),
+                        keypath=("output", "dir")) from None
     name = output.get("name") or deck.path.stem
     end = float(control["end_time"])
     integ = Integrator(model, dt_scale=control.get("dt_scale", 0.9), dt_fixed=control.get("dt_fixed") or 0.0,
@@ -110,7 +115,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     series = _define_series(hist, model, deck)
     h_times = output_times(end, float(output["histories"]["every"]))
     f_times = output_times(end, float(output["frames"]["every"]))
-    targets = np.union1d(h_times, f_times)
+    targets = _merge_times(h_times, f_times, 1e-9 * end)
     show = output.get("progress", True) if progress is None else progress
     prog = Progress(end, show)
     energy_limit = float(control.get("energy_error_limit", 0.10))
@@ -128,14 +133,14 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                 prog.update(integ.time, integ.steps, integ.dt)
                 if done:
                     break
-            if np.any(np.isclose(tgt, h_times, rtol=0, atol=1e-12 * max(end, 1))):
+            if np.any(np.isclose(tgt, h_times, rtol=0, atol=1e-9 * end)):
                 _write_history(hist, integ, series)
                 en = integ.energies()
                 if integ.time > 0.05 * end and en["relative_error"] > energy_limit:
                     raise SolverError(f"energy balance error {en['relative_error']:.3g} exceeds the limit "
                                       f"{energy_limit:g} (control.energy_error_limit)", integ.steps,
                                       integ.time, "whole model")
-            if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-12 * max(end, 1))):
+            if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-9 * end)):
                 fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state))
                 hist.add_frame(integ.time, fname)
         prog.update(integ.time, integ.steps, integ.dt, force=True)
@@ -156,6 +161,13 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                      integ.energies(), message, warnings)
 
 
+def _merge_times(a, b, tol):
+    """Sorted union of two time lists, merging times closer than tol (0.3 vs 0.30000000000000004)."""
+    ts = np.sort(np.concatenate([a, b]))
+    keep = np.concatenate([[True], np.diff(ts) > tol])
+    return ts[keep]
+
+
 def _set_threads(n):
     import numba
     n = int(n or 0)
@@ -167,9 +179,10 @@ def _set_threads(n):
 def _check_fixed_step(model: Model, integ: Integrator) -> list[str]:
     out = []
     if integ.dt_fixed > 0:
-        stable = float(np.min(model.dt_elem0))
+        stable = integ.dt_scale * float(np.min(model.dt_elem0))
         if integ.dt_fixed > stable:
-            out.append(f"control.dt_fixed = {integ.dt_fixed:g} exceeds the stable step {stable:g}")
+            out.append(f"control.dt_fixed = {integ.dt_fixed:g} exceeds the stable step {stable:g} "
+                       f"(dt_scale x the smallest element step)")
             log.warning(out[-1])
     return out
 
@@ -178,7 +191,7 @@ def _define_series(hist, model: Model, deck) -> list:
     """Register all history series; returns [(name, getter)]."""
     units = deck.units
     eu, fu = units.get("energy", ""), units.get("force", "")
-    series = []
+    series = _Series()
     for en in ENERGY_NAMES:
         hist.add_series(f"energy/{en}", 1, eu, description=f"{en} energy")
         series.append((f"energy/{en}", lambda i, en=en: i.energies()[en]))
@@ -213,7 +226,17 @@ def _define_series(hist, model: Model, deck) -> list:
 
 
 def _write_history(hist, integ: Integrator, series):
+    """One history row at the current time (never twice for the same step)."""
+    if series.last_step == integ.steps:
+        return
     hist.append(integ.time, {name: get(integ) for name, get in series})
+    series.last_step = integ.steps
+
+
+class _Series(list):
+    """[(name, getter)] of the history series, remembering the step of the last row."""
+
+    last_step = -1
 
 
 def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=True):
