@@ -40,11 +40,26 @@ from afpform.solver import kernels as K  # noqa: E402
 from afpform.solver.integrator import Integrator  # noqa: E402
 
 STEEL = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.3}
+# the brief's T800/3900-2 ply (transverse curve and shear table abbreviated to a few points)
+AFP = {
+    "type": "afp_ud", "density": 1.193e-6, "kinematics": "ud", "coupled": False,
+    "rupture_strain": 0.10, "transverse_shear_factor": 1.0,
+    "fibre": {"E1": 20.0, "curve": None, "compression_modulus": None},
+    "transverse": {"curve": {"x": [0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.15, 0.2, 0.3],
+                             "y": [0, 2.1e-5, 3.1e-5, 3.7e-5, 3.8e-5, 3.7e-5, 3.1e-5, 2.7e-5, 2.5e-5]},
+                   "scale": 1.0, "compression_modulus": None},
+    "shear": {"curve": {"x": [0, 2, 5, 10, 20, 30, 60], "y": [7e-3, 4e-3, 3e-3, 1.5e-3, 6e-4, 1e-9, 1e-9]},
+              "reference_table": None, "bilinear": None, "scale": 2.0, "poisson": 0.3,
+              "viscosity": {"model": "constant", "eta": 1e-3, "modulus": None}},
+    "bending": {"E1": 1.727, "E2": 7.19e-4, "B1": None, "B2": None, "G12": None, "nu12": 0.0},
+    "separation": {"mode": "none", "strain": 0.3},
+}
+MATERIALS = {"elastic": STEEL, "afp_ud": AFP}
 
 
-def plate_case(n: int):
+def plate_case(n: int, material: str = "elastic"):
     m = plate_mesh((float(n), float(n)), elements=(n, n))
-    model = shell_model(m.x, m.conn, STEEL, 0.5)
+    model = shell_model(m.x, m.conn, MATERIALS[material], 0.5)
     add_constraints(model, np.flatnonzero(m.x[:, 0] < 1e-9), ["ux", "uy", "uz", "rx", "ry", "rz"],
                     group="root")
     it = Integrator(model)
@@ -133,18 +148,19 @@ def main():
         results["compile"] = ct
         print(f"compile: cold first step {ct['cold_first_step_s']:.1f} s, "
               f"cached first step {ct['cached_first_step_s']:.2f} s")
-    for n in args.sizes:
-        model, it = plate_case(n)
+    for n, material in [(n, "elastic") for n in args.sizes] + [(args.sizes[0], "afp_ud")]:
+        model, it = plate_case(n, material)
         it.advance(1e30, 5)
         steps = args.steps or max(50, int(2e7 / model.n_elems))
-        case = {"elements": model.n_elems, "nodes": model.n_nodes, "steps": steps, "threads": {}}
+        case = {"material": material, "elements": model.n_elems, "nodes": model.n_nodes,
+                "steps": steps, "threads": {}}
         for th in sorted({1, min(2, maxthreads)}):
             numba.set_num_threads(th)
             per_step = time_steps(it, steps)
             us = 1e6 * per_step / model.n_elems
             shares = kernel_shares(model, it)
             case["threads"][th] = {"us_per_element_cycle": us, "step_ms": 1e3 * per_step, **shares}
-            print(f"{n}x{n} ({model.n_elems} shells), {th} thread(s): {us:.4f} us/element-cycle "
+            print(f"{material} {n}x{n} ({model.n_elems} shells), {th} thread(s): {us:.4f} us/element-cycle "
                   f"(element+material {shares['element_material_us']:.4f}, gather+velocity "
                   f"{shares['gather_velocity_us']:.4f}, positions+work {shares['positions_work_us']:.4f})")
         if 2 in case["threads"]:
@@ -153,6 +169,11 @@ def main():
             print(f"   speed-up on 2 threads: {sp:.2f}x   (peer OpenRadioss: 0.22 us, 0.14 us, 1.5x)")
         results["cases"].append(case)
         numba.set_num_threads(maxthreads)
+    el = next(c for c in results["cases"] if c["material"] == "elastic" and c["elements"] == args.sizes[0] ** 2)
+    afp = next(c for c in results["cases"] if c["material"] == "afp_ud")
+    ratio = afp["threads"][1]["us_per_element_cycle"] / el["threads"][1]["us_per_element_cycle"]
+    results["afp_over_elastic_1_thread"] = ratio
+    print(f"afp_ud / elastic cost on one thread: {ratio:.2f}x (target <= 1.5x)")
     results["threading_layer"] = numba.threading_layer()
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)

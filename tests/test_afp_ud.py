@@ -116,19 +116,21 @@ def _tau_ref(gam):
 
 
 def test_simple_shear_ud_to_60_degrees_follows_G_tan_gamma():
-    """Slide along the fibres (x): the Cauchy shear stress in the fibre frame is G tan(gamma)."""
+    """Slide along the fibres (x) at fixed spacing: the work-conjugate shear stress
+    sigma : d / (d gamma/dt) is G tan(gamma); the Cauchy shear is that times cos^2."""
     model, x0, s = _square(afp_card(), fibre_deg=0.0)
-    gam = np.radians(np.linspace(0.0, 60.0, 241))[1:]
-    tau = []
-    for g in gam:
-        _apply(model, s, x0, [[1.0, np.tan(g)], [0.0, 1.0]])
-        f = forming_fields(model, s)
-        tau.append(f["stress_fibre"][0, 2])
-        assert f["shear_angle"][0] == pytest.approx(np.degrees(g), abs=1e-9)
-    ref = _tau_ref(gam)
-    assert np.abs(np.array(tau) - ref).max() < 0.01 * np.abs(ref).max()
+    gam = np.radians(np.linspace(0.0, 60.0, 241))
+    Fs = [np.array([[1.0, np.tan(g)], [0.0, 1.0]]) for g in gam]
+    tau = _power_tau(model, s, x0, Fs, gam)
+    ref = _tau_ref(gam[1:-1])
     ok = ref > 1e-7
-    assert np.abs(np.array(tau)[ok] / ref[ok] - 1).max() < 0.01
+    assert np.abs(tau[ok] / ref[ok] - 1).max() < 0.01
+    assert np.abs(tau - ref).max() < 0.01 * np.abs(ref).max()
+    for k in (40, 120, 239):
+        _apply(model, s, x0, Fs[k])
+        f = forming_fields(model, s)
+        assert f["shear_angle"][0] == pytest.approx(np.degrees(gam[k]), abs=1e-9)
+        assert f["stress_fibre"][0, 2] == pytest.approx(_tau_ref(gam[k]) * np.cos(gam[k]) ** 2, rel=1e-9)
 
 
 def test_ud_under_picture_frame_kinematics_does_shear_work_tau_dgamma():

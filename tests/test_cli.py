@@ -582,7 +582,7 @@ def test_energy_limit_exits_3(tmp_path):
     res = _energy_limit_run(out)
     assert_exit(res, 3)
     m = re.search(r"run stopped: energy balance error ([0-9.eE+-]+) exceeds the limit 1e-09 "
-                  r"\(control.energy_error_limit\) \(step (\d+), t = ([0-9.eE+-]+), whole model\)",
+                  r"\(control.energy_error_limit\) \(step (\d+), t = ([0-9.eE+-]+), node \d+ of part plate .*\)",
                   res.stderr)
     assert m, res.stderr
     # checked only after 5 % of end_time, at history times (every 0.2 ms): first at t = 0.4

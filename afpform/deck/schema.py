@@ -34,7 +34,7 @@ QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
 
 DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
 NODE_FIELDS = ["displacement", "velocity", "position", "force"]
-ELEMENT_FIELDS = ["stress", "strain", "thickness"]
+ELEMENT_FIELDS = ["stress", "strain", "thickness", "moment", "stress_fibre", "shear_angle", "eps1", "eps2"]
 MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud"]
 VISCOSITY_MODELS = {  # model -> keys it needs (not null)
     "none": [],

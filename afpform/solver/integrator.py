@@ -83,6 +83,13 @@ class Integrator:
                               f"(initial {s.sc[K.SC_DT0]:.3g})", step, t, f"element {idx} of part {part}")
         raise SolverError(f"unknown solver status {status}", step, t)
 
+    def hot_spot(self) -> str:
+        """Where the motion is most violent: the node of largest velocity (for messages)."""
+        speed = np.linalg.norm(np.nan_to_num(self.state.v, nan=np.inf), axis=1)
+        n = int(np.argmax(speed))
+        part = self.model.part_names[int(self.model.node_part[n])]
+        return f"node {n} of part {part} (largest velocity {speed[n]:.3g}), at {self.model.x0[n].tolist()}"
+
     # -- energies and reactions
     def energies(self) -> dict[str, float]:
         """Energy balance at the current time (deck energy unit, J in mm/ms/kg).

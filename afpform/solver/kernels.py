@@ -20,7 +20,12 @@ from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.shell_bt import shell_forces
 
-SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0 = range(12)
+SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0, SC_DTS = range(13)
+
+# the step may fall at once but grow by at most this fraction per step: a step that
+# follows the oscillating size of a distorting element pumps energy into the modes
+# near the stability limit (seen in a ply localising under transverse tension)
+DT_GROWTH = 1e-4
 NSC = 16
 
 ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE = 0, 1, 2, 3, 4
@@ -163,6 +168,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             if dt < dt_floor:
                 sc[SC_DTMIN] = dt
                 return ST_COLLAPSE, emin
+            if sc[SC_DTS] > 0.0 and dt > sc[SC_DTS] * (1.0 + DT_GROWTH):
+                dt = sc[SC_DTS] * (1.0 + DT_GROWTH)
+            sc[SC_DTS] = dt
         if dt < sc[SC_DTMIN] or sc[SC_DTMIN] == 0.0:
             sc[SC_DTMIN] = dt
         # land exactly on t_target with uniform steps over the whole interval

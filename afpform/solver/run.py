@@ -139,7 +139,14 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                 if integ.time > 0.05 * end and en["relative_error"] > energy_limit:
                     raise SolverError(f"energy balance error {en['relative_error']:.3g} exceeds the limit "
                                       f"{energy_limit:g} (control.energy_error_limit)", integ.steps,
-                                      integ.time, "whole model")
+                                      integ.time, integ.hot_spot())
+                # stored energy can't be negative: if it is, the scheme is feeding energy
+                # into some mode (a step above the true stability limit)
+                scale = max(abs(en["external"]), en["kinetic"] + abs(en["internal"]) + en["damping"])
+                if en["internal"] + en["hourglass"] < -energy_limit * scale and scale > 0:
+                    raise SolverError(f"internal energy {en['internal']:.3g} is negative: numerical "
+                                      f"instability (reduce control.dt_scale)", integ.steps,
+                                      integ.time, integ.hot_spot())
             if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-9 * end)):
                 fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state))
                 hist.add_frame(integ.time, fname)

@@ -16,11 +16,19 @@ Cauchy stresses in the fibre frame:
   sigma1 = E1 eps1 (or the fibre curve) in tension, Ec1 eps1 in compression
   sigma2 = curve(eps2) in tension (secant unloading to the origin once past the
            peak: damage of the tow bond), Ec2 eps2 in compression
-  tau    = G(gamma) tan(gamma) [+ Maxwell viscous part] ; the ud frame gives
-           sigma = s1 a(x)a + s2 b(x)b + tau (a(x)b + b(x)a), the fabric frame the
-           form conjugate to the shear-angle rate (power tau * dgamma/dt per volume,
-           as in the picture-frame analysis F_m dd/dt = F_s l cos(gamma) dgamma/dt):
-           sigma = s1 a(x)a + s2 b(x)b + tau/cos(gamma) [a(x)b + b(x)a - sin(gamma) (a(x)a + b(x)b)]
+  tau    = G(gamma) tan(gamma) [+ Maxwell viscous part]: the shear stress *work-conjugate
+           to the shear angle* (power tau dgamma/dt per volume, the picture-frame
+           definition F_m dd/dt = F_s l cos(gamma) dgamma/dt, tau = F_s / (l t)); the
+           ply is incompressible (t = t0 / det F), so per current and per initial
+           volume agree. Stresses follow from a stored energy W_s(gamma), W_s' = tau:
+           ud (gamma = atan(k / lambda2)):
+             sigma = s1 a(x)a + s2 b(x)b + tau [cos^2 (a(x)b + b(x)a) + sin cos (a(x)a - b(x)b)]
+             (simple shear at fixed spacing: Cauchy sigma_ab = tau cos^2 gamma)
+           fabric (gamma = asin(a . b)):
+             sigma = s1 a(x)a + s2 b(x)b + tau/cos [a(x)b + b(x)a - sin (a(x)a + b(x)b)]
+           Both are exactly conservative: a Cauchy shear of G tan(gamma) at fixed
+           fibre spacing (the first version) pumped energy into a localised row
+           whose spacing oscillated.
   coupled: true adds the isotropic parent sheet's normal stresses
            E_ps/(1-nu^2) (eps1 + nu eps2), ... with E_ps = 2 G0 (1 + nu) (the
            reference code's parasitic coupling, for comparison only)
@@ -61,7 +69,7 @@ H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX = range
 # law slots
 (P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
  P_GAMLOCK, P_COUPLED, P_NU, P_G0, P_VMODEL, P_ETA, P_N, P_LAMBDA, P_ETAINF, P_GV, P_SEPMODE,
- P_SEPSTRAIN) = range(12, 37)
+ P_SEPSTRAIN, P_BIMOD) = range(12, 38)
 VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}
 SEP = {"none": 0, "zero_transverse": 1, "erode": 2}
 
@@ -94,6 +102,11 @@ def pack(card: dict, ctx) -> np.ndarray:
     row[P_E1C] = float(fib.get("compression_modulus") or 0.01 * E1)
     row[P_C1] = ctx.curve(fib.get("curve")) if fib.get("curve") is not None else -1
     row[P_C1S] = 1.0
+    # Time-step factor for a bimodular fibre: central differences over a force with a
+    # stiffness kink (E1 in tension, Ec1 << E1 in compression) went unstable at 0.9 of
+    # the nominal step in a localising ply and stayed stable at <= 0.79, so such a law
+    # asks for a step shorter by 1/sqrt(1.3) (the wave modulus is scaled by 1.3).
+    row[P_BIMOD] = 1.3 if row[P_E1C] < 0.5 * E1 else 1.0
     # transverse curve (stress vs log strain)
     x2, y2 = ctx.curve_xy(tr["curve"])
     y2 = y2 * float(tr.get("scale", 1.0))
@@ -216,8 +229,8 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
     e2 = np.log(l2)
     status = h[H_STATUS]
     # fibre phase
+    c1 = int(props[P_C1])
     if e1 >= 0.0:
-        c1 = int(props[P_C1])
         s1 = props[P_E1] * e1 if c1 < 0 else curve_value(cx, cy, coff, c1, e1)
     else:
         s1 = props[P_E1C] * e1
@@ -280,13 +293,17 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         S22 = s1 * uu22 + s2 * vv22 + tf * (uv22 - sg * (uu22 + vv22))
         S12 = s1 * uu12 + s2 * vv12 + tf * (uv12 - sg * (uu12 + vv12))
     else:
-        S11 = s1 * uu11 + s2 * vv11 + tau * uv11
-        S22 = s1 * uu22 + s2 * vv22 + tau * uv22
-        S12 = s1 * uu12 + s2 * vv12 + tau * uv12
-    cfac = 1.0
-    c1 = int(props[P_C1])
+        # conservative UD shear: W_s'(gamma) = tau with gamma = atan(k / lambda2) gives
+        # sigma_ab = tau cos^2, sigma_aa = +tau sin cos, sigma_bb = -tau sin cos
+        cg = np.cos(gam)
+        sc = tau * np.sin(gam) * cg
+        ts = tau * cg * cg
+        S11 = (s1 + sc) * uu11 + (s2 - sc) * vv11 + ts * uv11
+        S22 = (s1 + sc) * uu22 + (s2 - sc) * vv22 + ts * uv22
+        S12 = (s1 + sc) * uu12 + (s2 - sc) * vv12 + ts * uv12
+    cfac = props[P_BIMOD]
     if c1 >= 0 and e1 > 0.0:
-        cfac = max(1.0, curve_slope(cx, cy, coff, c1, e1) / props[CWAVE])
+        cfac = max(cfac, curve_slope(cx, cy, coff, c1, e1) / props[CWAVE])
     if status == ST_ERODED:
         return 0.0, 0.0, 0.0, t, 1.0
     return t * S11, t * S22, t * S12, t, cfac
