@@ -66,7 +66,7 @@ def run(deck_path, overrides, out_dir, threads, progress):
                f"{en['hourglass']:.4g}, damping {en['damping']:.4g}, external work {en['external']:.4g}; "
                f"balance error {100 * en['relative_error']:.3f} %")
     for w in res.warnings:
-        click.echo(f"warning: {w}")
+        click.echo(f"note: {w}")
     click.echo(f"results: {res.out_dir}/results.h5 and {res.out_dir}/*.pvd")
 
 

@@ -12,6 +12,8 @@ import yaml
 from afpform.deck import deck_json_schema, load_deck
 from afpform.errors import DeckError
 
+from .test_deck import write
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 BAD = HERE / "bad_decks"
@@ -51,13 +53,6 @@ parts:
     section: {material: ply, thickness: 0.23}
 control: {end_time: 10}
 """
-
-
-def write(tmp_path: Path, text: str, name: str = "deck.yaml") -> Path:
-    p = tmp_path / name
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(text)
-    return p
 
 
 def material_deck_user(tmp_path: Path) -> Path:

@@ -9,6 +9,7 @@ SolverError, Ctrl-C, crash) closes the files with a /summary of what happened.
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 import sys
@@ -164,6 +165,10 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
         _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=False)
         raise
     _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=False)
+    if model.added_mass.sum() > 0:
+        warnings.append("mass scaling added " + ", ".join(
+            f"{a:.4g} to {p} ({100 * a / max(m, 1e-300):.2f} %)"
+            for p, a, m in zip(model.part_names, model.added_mass, model.part_mass) if a > 0))
     return RunResult(status, out, integ.steps, integ.time, time.perf_counter() - t_wall0,
                      integ.energies(), message, warnings)
 
@@ -258,6 +263,10 @@ def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
                             "time": integ.time, "wall_time_s": time.perf_counter() - t_wall0,
                             "energy_error": en["relative_error"],
                             "dt_min": float(integ.state.sc[9]),
-                            "added_mass": float(model.added_mass.sum())})
+                            "added_mass": float(model.added_mass.sum()),
+                            "added_mass_per_part": json.dumps(dict(zip(model.part_names,
+                                                                       model.added_mass.tolist()))),
+                            "physical_mass_per_part": json.dumps(dict(zip(model.part_names,
+                                                                          model.part_mass.tolist())))})
     finally:
         hist.close()
