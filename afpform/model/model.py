@@ -70,6 +70,22 @@ class Model:
     part_mass: np.ndarray       # (npart,) physical mass
     dt_elem0: np.ndarray        # (e,) stable step of each element at build (after mass scaling)
     control: dict = field(default_factory=dict)
+    # rigid tools and contact (physics.contact_rigid); empty = no contact
+    rig_x0: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    rig_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
+    rig_ftool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    rig_curve: np.ndarray = field(default_factory=lambda: np.full((1, 3), -1, np.int64))
+    rig_scale: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))
+    cs_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    cs_half: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cs_pair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    cp_tool: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
+    cp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
+    contact_margin: float = 1.0
+    contact_cell: float = 1.0
+    contact_depth: float = 1.0
+    tool_names: list = field(default_factory=list)
+    pair_names: list = field(default_factory=list)
 
     @property
     def n_nodes(self) -> int:
@@ -120,10 +136,23 @@ class State:
     reac: np.ndarray
     bc_vprev: np.ndarray
     sc: np.ndarray
+    tool_u: np.ndarray
+    tool_v: np.ndarray
+    ct_ft: np.ndarray
+    ct_fn: np.ndarray
+    ct_cand: np.ndarray
+    ct_ncand: np.ndarray
+    cs_fib: np.ndarray
+    cp_force: np.ndarray
+    grid_count: np.ndarray
+    grid_start: np.ndarray
+    grid_facets: np.ndarray
+    facet_hash: np.ndarray
 
 
 def init_state(model: Model) -> State:
     """Zero state at the reference configuration (all arrays sized once, here)."""
+    from ..physics.contact_rigid import KMAX
     from ..solver.kernels import NSC
     n, e = model.n_nodes, model.n_elems
     z = np.zeros
@@ -135,7 +164,25 @@ def init_state(model: Model) -> State:
         hist=z((e, max(model.nhist, 1))), Nm=z((e, 3)), mom=z((e, 3)), qs=z((e, 2)),
         hgq=z((e, 5)), Fst=eye, thick=model.eref[:, 11].copy(), fe=z((e, 4, 6)), dte=z(e),
         fext=z((n, 6)), fint=z((n, 6)), vold=z((n, 3)), wold=z((n, 3)), qnode=z(n),
-        reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC))
+        reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC),
+        tool_u=z(model.rig_curve.shape), tool_v=z(model.rig_curve.shape),
+        ct_ft=z((len(model.cs_node), 3)), ct_fn=z(len(model.cs_node)),
+        ct_cand=np.zeros((len(model.cs_node), KMAX), np.int64),
+        ct_ncand=np.zeros(len(model.cs_node), np.int64),
+        cs_fib=np.tile(np.array([1.0, 0.0, 0.0]), (len(model.cs_node), 1)),
+        cp_force=z(model.cp_fric.shape[:1] + (3,)),
+        grid_count=np.zeros(_pow2(2 * len(model.rig_tri)), np.int64),
+        grid_start=np.zeros(_pow2(2 * len(model.rig_tri)) + 1, np.int64),
+        grid_facets=np.zeros(len(model.rig_tri), np.int64),
+        facet_hash=np.zeros(len(model.rig_tri), np.int64))
+
+
+def _pow2(n: int) -> int:
+    """Smallest power of two >= max(n, 2) (hash-table size of the contact grid)."""
+    p = 2
+    while p < n:
+        p *= 2
+    return p
 
 
 def kernel_args(m: Model, s: State) -> tuple:
@@ -146,7 +193,11 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_curve,
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
             s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
-            s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac)
+            s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac,
+            m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_curve, m.rig_scale, m.cs_node, m.cs_half,
+            m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
+            s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_cand, s.ct_ncand, s.cs_fib, s.cp_force,
+            s.grid_count, s.grid_start, s.grid_facets, s.facet_hash)
 
 
 assert NREF == 16

@@ -96,7 +96,9 @@ class Integrator:
 
         error = kinetic + internal + hourglass + damping - external work - initial
         kinetic energy, where the external work includes the work of reactions at
-        constrained DOFs; relative_error divides by the largest energy term.
+        constrained DOFs and of contact forces on the shells; relative_error divides by the
+        largest energy term or the gross external work (sum of |work| per node and step).
+        contact_dissipation: friction and contact damping (part of the external work).
         """
         sc = self.state.sc
         hg = float(sc[K.SC_EHG])
@@ -108,9 +110,10 @@ class Integrator:
         if self.steps == 0:
             ke = e0
         err = ke + wint + damp - wext - e0
-        scale = max(abs(wext) + e0, ke + abs(wint) + abs(damp), 1e-300)
+        scale = max(abs(wext) + e0, ke + abs(wint) + abs(damp), float(sc[K.SC_WGROSS]), 1e-300)
         return {"kinetic": ke, "internal": wint - hg, "hourglass": hg, "damping": damp,
-                "external": wext, "error": err, "relative_error": abs(err) / scale}
+                "external": wext, "contact_dissipation": float(sc[K.SC_WFRIC]), "error": err,
+                "relative_error": abs(err) / scale}
 
     def reactions(self) -> dict[str, np.ndarray]:
         """Reaction force and moment (6,) of each constrained set at the last step."""

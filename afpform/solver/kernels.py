@@ -15,18 +15,20 @@ resume without Python holding any state.
 import numpy as np
 from numba import prange
 
+from ..physics.contact_rigid import contact_forces, search, tool_motion
 from ..physics.curves import curve_value
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.shell_bt import shell_forces
 
-SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0, SC_DTS = range(13)
+(SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0,
+ SC_DTS, SC_WFRIC, SC_TRAVEL, SC_WGROSS) = range(16)
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
 # near the stability limit (seen in a ply localising under transverse tension)
 DT_GROWTH = 1e-4
-NSC = 16
+NSC = 24
 
 ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE = 0, 1, 2, 3, 4
 
@@ -82,8 +84,10 @@ def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, m
 @kernel(parallel=True)
 def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev, v, w, vold,
                               wold, fint, fext, x, rot):
-    """x += dt v, rot += dt w; returns (dW_int, dW_ext, dW_damp, KE, number of non-finite values)."""
+    """x += dt v, rot += dt w; returns (dW_int, dW_ext, dW_damp, KE, number of non-finite
+    values, sum over nodes of |external work| of the step (the scale of the energy balance))."""
     nn = mass.shape[0]
+    gross = 0.0
     dwi = 0.0
     dwe = 0.0
     dwd = 0.0
@@ -120,10 +124,51 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
                 bad = 1
         dwi += wi
         dwe += we
+        gross += abs(we)
         dwd += wd
         ke += kn
         nbad += bad
-    return dwi, dwe, dwd, ke, nbad
+    return dwi, dwe, dwd, ke, nbad, gross
+
+
+@kernel
+def node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib):
+    """Current fibre direction (3D, unit) at each slave node: mean over its elements."""
+    for s in range(cs_node.shape[0]):
+        n = cs_node[s]
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        for k in range(node_ptr[n], node_ptr[n + 1]):
+            e = node_elem[k]
+            i1 = conn[e, 0]
+            i2 = conn[e, 1]
+            i3 = conn[e, 2]
+            i4 = conn[e, 3]
+            d13 = x[i3] - x[i1]
+            d24 = x[i4] - x[i2]
+            e3 = np.cross(d13, d24)
+            e3 /= np.linalg.norm(e3)
+            sv = x[i2] + x[i3] - x[i1] - x[i4]
+            sv -= np.dot(sv, e3) * e3
+            e1 = sv / np.linalg.norm(sv)
+            e2 = np.cross(e3, e1)
+            ca = eref[e, 9]
+            sa = eref[e, 10]
+            fx = Fst[e, 0] * ca + Fst[e, 1] * sa
+            fy = Fst[e, 2] * ca + Fst[e, 3] * sa
+            a = fx * e1 + fy * e2
+            a /= np.linalg.norm(a)
+            if ax * a[0] + ay * a[1] + az * a[2] < 0.0:    # a fibre has no sign
+                a = -a
+            ax += a[0]
+            ay += a[1]
+            az += a[2]
+        nn = np.sqrt(ax * ax + ay * ay + az * az)
+        if nn > 0.0:
+            cs_fib[s, 0] = ax / nn
+            cs_fib[s, 1] = ay / nn
+            cs_fib[s, 2] = az / nn
 
 
 @kernel
@@ -133,7 +178,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             cx, cy, coff, grav, grav_curve, pr_elem, pr_val, pr_curve, pl_node, pl_val, pl_curve,
             dq, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
             x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
-            qnode, reac):
+            qnode, reac,
+            rig_x0, rig_tri, rig_ftool, rig_curve, rig_scale, cs_node, cs_half, cs_pair, cp_tool,
+            cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
+            ct_cand, ct_ncand, cs_fib, cp_force, grid_count, grid_start, grid_facets, facet_hash):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
@@ -185,6 +233,19 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         fext[:, :] = 0.0
         apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext)
         apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext)
+        if cs_node.shape[0] > 0:
+            tool_motion(rig_curve, rig_scale, cx, cy, coff, t, tool_u, tool_v)
+            if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
+                search(x, cs_node, rig_x0, rig_tri, rig_ftool, tool_u, contact_cell, 2.0 * contact_margin,
+                       grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand)
+                node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
+                sc[SC_TRAVEL] = 0.0
+            dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool,
+                                         cp_fric, rig_x0, rig_tri, rig_ftool, tool_u, tool_v,
+                                         ct_cand, ct_ncand, ct_ft, ct_fn, dt, contact_depth, fext,
+                                         cp_force)
+            sc[SC_WFRIC] += dfric
+            sc[SC_TRAVEL] += vmax * dt
         damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
@@ -193,9 +254,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         sc[SC_WREAC] += apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group,
                                           bc_vprev, cx, cy, coff, t, dt, dt_prev, mass, inertia,
                                           qnode, x, x0, v, w, rot, reac)
-        dwi, dwe, dwd, ke, nnan = update_positions_and_work(mass, mphys, inertia, grav, gs, qnode,
+        dwi, dwe, dwd, ke, nnan, gross = update_positions_and_work(mass, mphys, inertia, grav, gs, qnode,
                                                             dt, dt_prev, v, w, vold, wold, fint,
                                                             fext, x, rot)
+        sc[SC_WGROSS] += gross
         sc[SC_WINT] += dwi
         sc[SC_WEXT] += dwe
         sc[SC_WDAMP] += dwd

@@ -1,0 +1,94 @@
+"""Penalty contact with rigid tools and friction against Newton's laws on an incline."""
+
+import numpy as np
+import pytest
+
+from afpform.model.build import shell_model
+from afpform.model.mesh import plate_mesh
+from afpform.physics.contact_rigid import friction_row
+from afpform.solver.integrator import Integrator
+
+G = 9.81e-3
+STEEL0 = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.3}
+
+
+def _rotation_y(alpha):
+    c, s = np.cos(alpha), np.sin(alpha)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _plane(size, n, R):
+    """Rigid square plane of n x n cells (two triangles each), centred at 0, rotated by R."""
+    g = np.linspace(-size / 2, size / 2, n + 1)
+    X, Y = np.meshgrid(g, g)
+    x0 = np.c_[X.ravel(), Y.ravel(), np.zeros(X.size)] @ R.T
+    tri = []
+    for j in range(n):
+        for i in range(n):
+            a = j * (n + 1) + i
+            b, c, d = a + 1, a + n + 2, a + n + 1
+            tri += [[a, b, c], [a, c, d]]
+    return x0, np.array(tri, dtype=np.int64)
+
+
+def _block_on_incline(alpha_deg, mu_a, mu_b=None, fibre_deg=0.0, t_end=12.0):
+    """A 10 x 10 plate (4 x 4 shells) resting on a rigid plane inclined by alpha about y."""
+    alpha = np.radians(alpha_deg)
+    R = _rotation_y(alpha)
+    m = plate_mesh((10.0, 10.0), elements=(4, 4), origin=(-5.0, -5.0, 0.0))
+    t = 1.0
+    x = (m.x + np.array([0.0, 0.0, t / 2])) @ R.T           # bottom face on the plane
+    b = np.radians(fibre_deg)
+    fib = R @ np.array([np.cos(b), np.sin(b), 0.0])
+    model = shell_model(x, m.conn, STEEL0, t, fibre_dir=fib)
+    model.grav = np.array([0.0, 0.0, -G])
+    rx, rtri = _plane(60.0, 6, R)
+    model.rig_x0, model.rig_tri = rx, rtri
+    model.rig_ftool = np.zeros(len(rtri), np.int64)
+    model.cs_node = np.arange(model.n_nodes, dtype=np.int64)
+    model.cs_half = np.full(model.n_nodes, t / 2)
+    model.cs_pair = np.zeros(model.n_nodes, np.int64)
+    model.cp_fric = friction_row(mu_a, mu_b)[None, :]
+    model.contact_margin, model.contact_cell, model.contact_depth = 1.0, 12.0, 2.0
+    it = Integrator(model)
+    down = R @ np.array([1.0, 0.0, 0.0])                    # down-slope direction
+    if np.dot(down, [0, 0, -1]) < 0:
+        down = -down
+    ts, ss = [], []
+    for tt in np.linspace(0.5, t_end, 24):
+        it.advance(tt)
+        ts.append(tt)
+        ss.append(np.mean((it.state.x - x) @ down))
+    return np.array(ts), np.array(ss), it, R
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.4])
+def test_block_slides_with_g_sin_minus_mu_cos(mu):
+    alpha = np.radians(30.0)
+    ts, ss, it, R = _block_on_incline(30.0, mu)
+    a_ref = G * (np.sin(alpha) - mu * np.cos(alpha))
+    A = np.polyfit(ts, ss, 2)                               # s = a t^2 / 2 + v0 t + s0
+    assert 2 * A[0] == pytest.approx(a_ref, rel=0.01)
+    # the plate stays on the plane: no node sinks more than 5 % of the half thickness
+    n = R @ np.array([0.0, 0.0, 1.0])
+    assert ((it.state.x @ n) > 0.5 - 0.05 * 0.5).all()
+
+
+def test_block_sticks_when_mu_exceeds_tan_alpha():
+    ts, ss, it, R = _block_on_incline(20.0, 0.5)
+    assert np.abs(ss).max() < 1e-4 * 10.0                    # creeps less than 1e-4 of its size
+    # equilibrium: the tool carries the weight
+    w = it.model.mphys.sum() * G
+    assert it.state.cp_force[0, 2] == pytest.approx(-w, rel=0.02)
+
+
+@pytest.mark.parametrize("fibre_deg", [0.0, 90.0, 45.0])
+def test_orthotropic_friction_along_across_and_elliptic(fibre_deg):
+    mu_a, mu_b = 0.2, 0.35
+    th = np.radians(fibre_deg)
+    mu = np.sqrt((mu_a * np.cos(th)) ** 2 + (mu_b * np.sin(th)) ** 2)
+    alpha = np.radians(30.0)
+    ts, ss, it, R = _block_on_incline(30.0, mu_a, mu_b, fibre_deg)
+    a_ref = G * (np.sin(alpha) - mu * np.cos(alpha))
+    A = np.polyfit(ts, ss, 2)
+    assert 2 * A[0] == pytest.approx(a_ref, rel=0.01)
