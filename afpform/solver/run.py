@@ -168,7 +168,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     if model.added_mass.sum() > 0:
         warnings.append("mass scaling added " + ", ".join(
             f"{a:.4g} to {p} ({100 * a / max(m, 1e-300):.2f} %)"
-            for p, a, m in zip(model.part_names, model.added_mass, model.part_mass) if a > 0))
+            for p, a, m in zip(model.part_names, model.added_mass, model.part_mass, strict=True) if a > 0))
     return RunResult(status, out, integ.steps, integ.time, time.perf_counter() - t_wall0,
                      integ.energies(), message, warnings)
 
@@ -264,9 +264,9 @@ def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
                             "energy_error": en["relative_error"],
                             "dt_min": float(integ.state.sc[9]),
                             "added_mass": float(model.added_mass.sum()),
-                            "added_mass_per_part": json.dumps(dict(zip(model.part_names,
-                                                                       model.added_mass.tolist()))),
-                            "physical_mass_per_part": json.dumps(dict(zip(model.part_names,
-                                                                          model.part_mass.tolist())))})
+                            "added_mass_per_part": json.dumps(
+                                dict(zip(model.part_names, model.added_mass.tolist(), strict=True))),
+                            "physical_mass_per_part": json.dumps(
+                                dict(zip(model.part_names, model.part_mass.tolist(), strict=True)))})
     finally:
         hist.close()
