@@ -70,9 +70,8 @@ def test_transverse_tension_single_element_follows_curve_and_softening():
         assert s.thick[0] == pytest.approx(0.23 * np.exp(-e), rel=1e-12)   # t = t0 l0 / l
     ref = np.interp(eps, E2_EPS, E2_SIG)
     sig = np.array(sig)
-    up = eps <= 0.08
-    assert np.abs(sig[up] / ref[up] - 1).max() < 0.01
-    assert np.abs(sig[~up] / ref[~up] - 1).max() < 0.05
+    # the element reproduces the input curve to round-off, peak and softening included
+    assert np.abs(sig / ref - 1).max() < 1e-9
     # unloading from past the peak follows the damaged secant, not the curve
     _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.1)]])
     assert s.Nm[0, 1] / s.thick[0] == pytest.approx(np.interp(0.3, E2_EPS, E2_SIG) * 0.1 / 0.3, rel=1e-6)
@@ -320,12 +319,17 @@ def test_transverse_tension_strip_10x6_follows_curve(capsys):
 def test_tow_separation_flags_and_releases_the_element(mode):
     card = afp_card(separation={"mode": mode, "strain": 0.12})
     model, x0, s = _square(card, fibre_deg=0.0)
-    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.1)]])
+    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.119)]])
     assert s.hist[0, 0] == 0 and s.Nm[0, 1] > 0
-    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.13)]])
-    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.14)]])
-    status = forming_fields(model, s)["status"][0]
-    assert status == (1 if mode == "zero_transverse" else 2)
-    assert abs(s.Nm[0, 1]) < 1e-15 and np.abs(s.fe).max() < 1e-15 or mode == "zero_transverse"
-    assert abs(s.Nm[0, 1]) < 1e-15
-    assert forming_fields(model, s)["rupture"][0] == 1        # eps2 > 0.10
+    _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(0.121)]])   # just past the separation strain
+    f = forming_fields(model, s)
+    assert f["status"][0] == (1 if mode == "zero_transverse" else 2)
+    assert abs(s.Nm[0, 1]) < 1e-15                              # released at once
+    assert f["rupture"][0] == 1                                 # eps2 > rupture strain 0.10
+    if mode == "zero_transverse":
+        # no transverse tension any more, but compression and fibres still carry load
+        _apply(model, s, x0, [[1.002, 0.0], [0.0, np.exp(-0.01)]])
+        assert s.hist[0, afp_ud.H_S2] < 0 and s.hist[0, afp_ud.H_S1] > 0
+    else:
+        shell_forces(*shell_force_args(model, s, 1e-3))
+        assert np.abs(s.fe).max() == 0.0 and np.isinf(s.dte[0])

@@ -281,7 +281,7 @@ boundary:
     d = load_text(tmp_path, text, [
         "control.end_time=5", "curves.g.scale=2", "boundary.0.set=tip",
         'materials.steel.E="100 GPa"', "output.name=run2", "loads.gravity.acceleration=[0, 0, -1]",
-        "boundary.1={set: root, fix: [ux]}", "control.dt_update = 5",
+        "boundary.1={set: root, fix: [ux]}", "control.dt_collapse = 5e-3",
     ])
     assert d.data["control"]["end_time"] == 5.0
     assert d.data["curves"]["g"]["y"] == [0.0, 2.0]
@@ -290,7 +290,7 @@ boundary:
     assert d.data["materials"]["steel"]["E"] == pytest.approx(100.0)
     assert d.data["output"]["name"] == "run2"
     assert d.data["loads"]["gravity"]["acceleration"] == [0.0, 0.0, -1.0]
-    assert d.data["control"]["dt_update"] == 5
+    assert d.data["control"]["dt_collapse"] == 5e-3
     assert d.where(("control", "end_time")) == "--set control.end_time=5"
     assert d.where(("boundary", 1, "fix", 0)) == "--set boundary.1={set: root, fix: [ux]}"
     assert d.where(("boundary", 0, "fix")).endswith("deck.yaml:15:17")
@@ -348,7 +348,7 @@ def test_defaults_filled(tmp_path):
     assert data["materials"]["cf"]["G13"] == 5.0 and data["materials"]["cf"]["G23"] == 5.0
     assert data["sets"]["s"]["kind"] == "nodes" and data["sets"]["s"]["part"] is None
     ctl = data["control"]
-    assert ctl == {"end_time": 10.0, "dt_scale": 0.9, "dt_fixed": None, "dt_update": 10,
+    assert ctl == {"end_time": 10.0, "dt_scale": 0.9, "dt_fixed": None,
                    "mass_scaling": None, "dt_collapse": 1e-3, "energy_error_limit": 0.10,
                    "threads": 0}
     out = data["output"]

@@ -105,12 +105,13 @@ def test_hourglass_mode_stiffness_conserves_viscous_dissipates():
         model = shell_model(x0, conn, STEEL, 0.1, hourglass=(typ, 0.1, 0.1, 0.1))
         it = Integrator(model)
         it.state.v[:, 2] = 1e-3 * np.array([1.0, -1.0, 1.0, -1.0])
-        it.advance(200 * model.dt_elem0.min())
+        it.advance(2000 * model.dt_elem0.min())
         out[typ] = it.energies()
     e0 = 0.5 * 7.85e-6 * 0.1 * 1e-6 * 1.0
     s = out["stiffness"]
     assert s["hourglass"] > 0.05 * e0                       # the mode is resisted by the hourglass spring
     assert abs(s["kinetic"] + s["hourglass"] + s["internal"] - e0) < 1e-2 * e0
+    assert abs(s["internal"]) < 3e-3 * e0          # a pure hourglass mode strains nothing else
     v = out["viscous"]
     assert v["kinetic"] < 0.5 * e0 and v["hourglass"] > 0.5 * e0   # energy dissipated by the damper
     assert v["relative_error"] < 1e-3

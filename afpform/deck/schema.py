@@ -715,8 +715,6 @@ def _control() -> dict:
                                default=0.9, exclusiveMinimum=0, maximum=1),
             "dt_fixed": quantity("time", "Fixed time step (> 0; checked against the stable step: "
                                  "warning); null: automatic.", nullable=True, exclusiveMinimum=0),
-            "dt_update": integer("Recompute the stable step every N steps.", default=10,
-                                 minimum=1),
             "mass_scaling": obj(
                 "Mass scaling; null: none.",
                 {"dt_min": quantity("time", "Add mass to elements whose stable step is below "

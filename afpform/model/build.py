@@ -21,6 +21,7 @@ from ..errors import DeckError
 from ..physics.curves import pack_curves
 from ..physics.loads import BC_DISPLACEMENT, BC_FIXED, BC_VELOCITY
 from ..physics.materials import CWAVE, RHO, PackContext, get_law
+from ..physics.materials.slots import CFAC0
 from ..physics.shell_bt import (
     NREF,
     REF_A0,
@@ -66,7 +67,7 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
         bad = int(np.flatnonzero(~(area > 0.0))[0])
         raise ValueError(f"element {bad} has zero or negative area (nodes {conn[bad].tolist()})")
     rho = mprops[emat, RHO]
-    cwave = mprops[emat, CWAVE]
+    cwave = mprops[emat, CWAVE] * np.maximum(mprops[emat, CFAC0], 1.0)
     dte = element_time_steps(x0, conn, rho, cwave)
     factor = np.ones(ne)
     if dt_min > 0.0:
@@ -182,6 +183,25 @@ def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
     return kind, np.asarray(idx, dtype=np.int64) + (noff if kind == "nodes" else eoff)
 
 
+def _reject_double_constraints(deck, bc):
+    """A DOF constrained by two boundary items has no single reaction: a deck error."""
+    if not bc["node"]:
+        return
+    node = np.concatenate(bc["node"])
+    dof = np.concatenate(bc["dof"])
+    item = np.concatenate(bc["item"])
+    key = node * 6 + dof
+    order = np.argsort(key, kind="stable")
+    dup = np.flatnonzero(np.diff(key[order]) == 0)
+    if len(dup):
+        a, b = order[dup[0]], order[dup[0] + 1]
+        dname = list(DOFS)[int(dof[a])]
+        raise deck.error(("boundary", int(item[b])),
+                         f"{dname} of node {int(node[a])} is already constrained by boundary item "
+                         f"{int(item[a])} ({deck.where(('boundary', int(item[a])))}); a DOF may be "
+                         f"constrained once (split the sets)")
+
+
 def build_model(deck) -> Model:
     """Assemble the flat-array Model from a validated Deck (units already converted)."""
     d = deck.data
@@ -263,9 +283,9 @@ def build_model(deck) -> Model:
     sets = {name: _select(deck, name, spec, meshes, offsets, x_all, conn_all)
             for name, spec in d["sets"].items()}
     # constraints
-    bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group")}
+    bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group", "item")}
     groups: list[str] = []
-    for item in d["boundary"]:
+    for i_item, item in enumerate(d["boundary"]):
         sname = item["set"]
         if sname not in groups:
             groups.append(sname)
@@ -287,6 +307,8 @@ def build_model(deck) -> Model:
             bc["curve"].append(np.full(len(nodes), c))
             bc["scale"].append(np.full(len(nodes), sc))
             bc["group"].append(np.full(len(nodes), g))
+            bc["item"].append(np.full(len(nodes), i_item))
+    _reject_double_constraints(deck, bc)
 
     def cat(key, dtype):
         return (np.ascontiguousarray(np.concatenate(bc[key]).astype(dtype)) if bc[key]

@@ -12,7 +12,8 @@ Common arguments:
 
 - ``h``: target element edge length. Each generator picks the number of
   divisions of every edge or arc from it (rounded to the nearest integer, at
-  least 1); edges stay within about 0.5 h .. 1.6 h, never 2 h.
+  least 1); edges are at most about 1.6 h (never 2 h) and at least about
+  0.5 h, except across a feature shorter than h (a small fillet, a short wall).
 - ``origin``: (x, y, z) of the generator's reference point (documented per
   function). Nothing is rotated: the surfaces are built in the global axes
   (plus ``normal``/``axis`` arguments where a direction is free).
@@ -187,9 +188,9 @@ def _square_with_hole(half: float, r: float, h: float):
                         f"(radius {r:g}) at element size {h:g}")
     n1 = 0 if a == half else _ndiv(half - a, h)
     # tangential sizes: 2 pi r / N on the circle, 8 a / N on the square; their
-    # geometric mean is h
+    # geometric mean is h, the square's at most 1.5 h
     ratio = 8.0 * a / (2.0 * math.pi * r)
-    m = max(1, int(round(a / (h * math.sqrt(ratio)))))
+    m = max(1, int(round(a / (h * math.sqrt(ratio)))), math.ceil(a / (1.5 * h) - 1e-9))
     xs = np.linspace(-a, a, 2 * m + 1)
     if n1:
         out = np.linspace(a, half, n1 + 1)[1:]
@@ -221,8 +222,10 @@ def _square_with_hole(half: float, r: float, h: float):
     phi = 2.0 * math.pi * np.arange(N) / N
     C = r * np.stack([np.cos(phi), np.sin(phi)], axis=1)
 
-    # O-grid rings 0 (circle) .. k (square); uniform in the blending parameter
-    k = _ndiv(0.5 * ((a - r) + (math.sqrt(2.0) * a - r)), h)
+    # O-grid rings 0 (circle) .. k (square), uniform in the blending parameter;
+    # mean radial size h, at most 1.5 h (at the square's corners)
+    k = max(_ndiv(0.5 * ((a - r) + (math.sqrt(2.0) * a - r)), h),
+            math.ceil((math.sqrt(2.0) * a - r) / (1.5 * h) - 1e-9))
     t = np.arange(k) / k
     rings_xy = C[None, :, :] + t[:, None, None] * (S - C)[None, :, :]      # (k, N, 2)
     first = xy_frame.shape[0]
@@ -366,8 +369,8 @@ def die(cavity_radius: float, die_radius: float, outer_size, h: float,
       from the top face down into the wall. The flat top face therefore ends
       at r = cavity_radius + die_radius and the wall starts at
       z = -die_radius (0 gives a sharp edge).
-    - ``outer_size``: side (or [lx, ly]... only a square: one length) of the
-      square outer boundary of the top face, centred on the axis.
+    - ``outer_size``: side length of the square outer boundary of the top
+      face, centred on the axis (must exceed 2 (cavity_radius + die_radius)).
     - ``depth``: height of the cylindrical wall below the fillet (0: none),
       so the cavity is open from z = 0 down to z = -(die_radius + depth).
 
@@ -559,7 +562,7 @@ def double_sine_blankholder(wavelength: float, amplitude: float, size, h: float,
 
     The double sine has no flat zone, so the ring follows the surface (it is
     the matching upper half of the flange zone); its plan mesh is the O-grid
-    and frame of :func:`annular_blankholder`.
+    and frame of :func:`annular_blankholder` with spacing h / sqrt(1 + g²).
     """
     lam, A, lx, ly, d, o = _ds_args(wavelength, amplitude, size, h, origin, form,
                                     "double sine blankholder")
@@ -569,7 +572,8 @@ def double_sine_blankholder(wavelength: float, amplitude: float, size, h: float,
                                                       "double sine blankholder inner_radius")
     c = _num(clearance, "double sine blankholder clearance", positive=False)
     _check_clearance(c, lam, A, "double sine blankholder")
-    xy, conn, _ = _square_with_hole(0.5 * lx, r, d)
+    g = abs(A) * 2.0 * math.pi / lam
+    xy, conn, _ = _square_with_hole(0.5 * lx, r, h / math.sqrt(1.0 + g * g))
     x = _ds_offset(xy, lam, A, form, peak_at_origin, c)
     return _mesh(x + o, _reverse(conn))
 

@@ -75,7 +75,7 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
 
     Rates (bending, shear, hourglass) use v, w (the half-step velocities that
     carried the mesh here) over dt_prev. Returns (hourglass energy increment,
-    index of an inverted element or -1).
+    number of inverted elements; their dte is 0).
     """
     ne = conn.shape[0]
     dehg = 0.0
@@ -271,6 +271,11 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
             km = phg[p, 1] * ehg * t0 * area * bb * 0.125
             kw = phg[p, 2] * eref[e, REF_SHEAR] * props[G13] * t0 * t0 * t0 * bb / 12.0
             kr = phg[p, 3] * ehg * t0 * t0 * t0 * area * bb / 192.0
+            Q1 = hgq[e, 0]
+            Q2 = hgq[e, 1]
+            Q3 = hgq[e, 2]
+            Q4 = hgq[e, 3]
+            Q5 = hgq[e, 4]
             if phg[p, 0] == 0.0:
                 hgq[e, 0] += km * qd1 * dt_prev
                 hgq[e, 1] += km * qd2 * dt_prev
@@ -286,12 +291,17 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                 hgq[e, 2] = 2.0 * np.sqrt(kw * phg[p, 2] * mn) * qd3
                 hgq[e, 3] = 2.0 * np.sqrt(kr * phg[p, 3] * inn) * qd4
                 hgq[e, 4] = 2.0 * np.sqrt(kr * phg[p, 3] * inn) * qd5
+            if phg[p, 0] == 0.0:
+                # stiffness form: work of the mean force over the step (exact spring energy)
+                dehg += 0.5 * ((Q1 + hgq[e, 0]) * qd1 + (Q2 + hgq[e, 1]) * qd2 + (Q3 + hgq[e, 2]) * qd3
+                               + (Q4 + hgq[e, 3]) * qd4 + (Q5 + hgq[e, 4]) * qd5) * dt_prev
             Q1 = hgq[e, 0]
             Q2 = hgq[e, 1]
             Q3 = hgq[e, 2]
             Q4 = hgq[e, 3]
             Q5 = hgq[e, 4]
-            dehg += (Q1 * qd1 + Q2 * qd2 + Q3 * qd3 + Q4 * qd4 + Q5 * qd5) * dt_prev
+            if phg[p, 0] != 0.0:
+                dehg += (Q1 * qd1 + Q2 * qd2 + Q3 * qd3 + Q4 * qd4 + Q5 * qd5) * dt_prev
         # ---- internal nodal forces (local) and scatter to the element force array
         for a in range(4):
             if a == 0:

@@ -49,7 +49,7 @@ class Progress:
     def __init__(self, end_time: float, enabled: bool, stream=None):
         self.end = end_time
         self.stream = stream if stream is not None else sys.stderr
-        self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
+        self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
         self.enabled = enabled
         self.t_wall0 = time.perf_counter()
         self.last = 0.0

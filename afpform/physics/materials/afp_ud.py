@@ -46,6 +46,7 @@ import numpy as np
 from ..curves import curve_slope, curve_value
 from ..jit import kernel
 from .slots import (
+    CFAC0,
     CWAVE,
     DB11,
     DB12,
@@ -107,6 +108,7 @@ def pack(card: dict, ctx) -> np.ndarray:
     # the nominal step in a localising ply and stayed stable at <= 0.79, so such a law
     # asks for a step shorter by 1/sqrt(1.3) (the wave modulus is scaled by 1.3).
     row[P_BIMOD] = 1.3 if row[P_E1C] < 0.5 * E1 else 1.0
+    row[CFAC0] = row[P_BIMOD]
     # transverse curve (stress vs log strain)
     x2, y2 = ctx.curve_xy(tr["curve"])
     y2 = y2 * float(tr.get("scale", 1.0))
@@ -238,6 +240,9 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
     e2max = max(h[H_E2MAX], e2)
     h[H_E2MAX] = e2max
     c2 = int(props[P_C2])
+    if props[P_SEPMODE] > 0.0 and status == 0.0 and e2 > props[P_SEPSTRAIN]:
+        status = ST_SEPARATED if props[P_SEPMODE] == 1.0 else ST_ERODED
+        h[H_STATUS] = status
     if e2 >= 0.0:
         if status >= ST_SEPARATED:
             s2 = 0.0
@@ -247,9 +252,6 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
             s2 = curve_value(cx, cy, coff, c2, e2)
     else:
         s2 = props[P_E2C] * e2
-    if props[P_SEPMODE] > 0.0 and status == 0.0 and e2 > props[P_SEPSTRAIN]:
-        status = ST_SEPARATED if props[P_SEPMODE] == 1.0 else ST_ERODED
-        h[H_STATUS] = status
     # shear: elastic part from the total angle, Maxwell viscous part from its rate
     tau = _shear_modulus(props, cx, cy, coff, gam) * np.tan(gam)
     tv = h[H_TAUV]

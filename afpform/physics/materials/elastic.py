@@ -25,7 +25,8 @@ Q11, Q22, Q12, Q66 = 12, 13, 14, 15
 def _common(row, rho, Q, G13, G23, texp):
     q11, q22, q12, q66 = Q
     row[RHO] = rho
-    row[CWAVE] = max(q11, q22)
+    # largest in-plane modulus over all directions (at 45 deg it is (Q11+Q22+2Q12+4Q66)/4)
+    row[CWAVE] = max(q11, q22, 0.25 * (q11 + q22 + 2.0 * q12 + 4.0 * q66))
     row[EHG] = max(q11, q22)
     row[sG13] = G13
     row[sG23] = G23

@@ -2,6 +2,9 @@
 
 NPROP = 48
 RHO, CWAVE, EHG, G13, G23, DB11, DB22, DB12, DB66, TEXP, KINEM, RUPT, LAW0 = range(13)
+# last slot: the factor c_fac the law reports in the undeformed state (0 read as 1), so that
+# build-time step estimates (mass scaling, summaries, dt_fixed checks) match the kernel
+CFAC0 = NPROP - 1
 
 # history slot 0 is the element status for every law
 ST_INTACT, ST_SEPARATED, ST_ERODED = 0.0, 1.0, 2.0
