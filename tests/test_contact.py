@@ -92,3 +92,47 @@ def test_orthotropic_friction_along_across_and_elliptic(fibre_deg):
     a_ref = G * (np.sin(alpha) - mu * np.cos(alpha))
     A = np.polyfit(ts, ss, 2)
     assert 2 * A[0] == pytest.approx(a_ref, rel=0.01)
+
+
+@pytest.mark.parametrize("mu", [0.22, 0.88, 1.37])
+def test_friction_sled_returns_the_input_mu(mu, capsys):
+    """The brief's sled in short: a 10 x 10 mm ply (1 mm shells) pressed onto a rigid plane
+    (5 mm facets, so nodes cross facet edges) by 7.848e-4 N/mm^2, then pulled at 0.16 mm/ms;
+    mu = pulling force / normal force over the sliding phase."""
+    from afpform.model.build import add_constraints
+    p = 7.848e-7                                           # GPa
+    m = plate_mesh((10.0, 10.0), elements=(10, 10), origin=(-20.0, -5.0, 0.115))
+    card = {"type": "elastic", "density": 1.193e-6, "E": 0.1, "nu": 0.3}
+    ramp = ([0.0, 5.0, 1e9], [0.0, 1.0, 1.0])
+    pull = ([0.0, 6.0, 7.0, 1e9], [0.0, 0.0, 0.16, 0.16])   # velocity: still, then 0.16 mm/ms
+    model = shell_model(m.x, m.conn, card, 0.23, curves=[ramp, pull])
+    model.pr_elem = np.arange(model.n_elems, dtype=np.int64)
+    model.pr_val = np.full(model.n_elems, -p)               # presses down (normal is +z)
+    model.pr_curve = np.zeros(model.n_elems, np.int64)
+    nodes = np.arange(model.n_nodes)
+    add_constraints(model, nodes, ["ux"], kind="velocity", curve=1, scale=1.0, group="pull")
+    add_constraints(model, nodes, ["uy", "rx", "ry", "rz"], group="guide")
+    rx, rtri = _plane(50.0, 10, np.eye(3))
+    model.rig_x0 = rx + np.array([0.0, 0.0, 0.0])
+    model.rig_tri = rtri
+    model.rig_ftool = np.zeros(len(rtri), np.int64)
+    model.cs_node = nodes.astype(np.int64)
+    model.cs_half = np.full(model.n_nodes, 0.115)
+    model.cs_pair = np.zeros(model.n_nodes, np.int64)
+    model.cp_fric = friction_row(mu)[None, :]
+    model.contact_margin, model.contact_cell, model.contact_depth = 0.5, 8.0, 1.0
+    it = Integrator(model)
+    ratio = []
+    for tt in np.linspace(8.0, 40.0, 161):
+        it.advance(tt)
+        fn = it.state.ct_fn.sum()
+        ratio.append(it.reactions()["pull"][0] / fn)
+    ratio = np.array(ratio)
+    fn_ref = p * 100.0
+    assert it.state.ct_fn.sum() == pytest.approx(fn_ref, rel=0.01)
+    err = abs(ratio.mean() / mu - 1)
+    osc = (ratio.max() - ratio.min()) / 2 / mu
+    with capsys.disabled():
+        print(f"\n  sled mu = {mu}: mean {ratio.mean():.5f} ({100 * err:.3f} %), oscillation amplitude"
+              f" {100 * osc:.3f} % over 5.1 mm of sliding")
+    assert err < 0.01
