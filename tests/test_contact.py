@@ -136,3 +136,26 @@ def test_friction_sled_returns_the_input_mu(mu, capsys):
         print(f"\n  sled mu = {mu}: mean {ratio.mean():.5f} ({100 * err:.3f} %), oscillation amplitude"
               f" {100 * osc:.3f} % over 5.1 mm of sliding")
     assert err < 0.01
+
+
+def test_friction_sled_deck_runs_and_returns_mu(tmp_path):
+    """The shipped deck end to end (short): machine force / normal force = 0.88."""
+    from pathlib import Path
+
+    import h5py
+
+    from afpform.deck import load_deck
+    from afpform.solver.run import run_deck
+    deck = load_deck(Path(__file__).parents[1] / "decks" / "examples" / "friction_sled.yaml",
+                     ["control.end_time=12", "output.histories.every=0.25"])
+    res = run_deck(deck, tmp_path, progress=False)
+    assert res.status == "completed"
+    with h5py.File(tmp_path / "results.h5") as f:
+        t = f["histories/time"][:]
+        pull = f["histories/reaction/sled_nodes/force"][:, 0]
+        tool = f["histories/contact/sled-plane/force"][:]
+    sliding = t > 8.0
+    fn = -tool[sliding, 2]
+    assert fn == pytest.approx(7.848e-5, rel=1e-3)               # p A in kN
+    assert pull[sliding] / fn == pytest.approx(0.88, rel=1e-3)
+    assert tool[sliding, 0] == pytest.approx(pull[sliding], rel=1e-3)   # the tool feels the drag

@@ -26,7 +26,8 @@ from .yaml_marks import Mark, MarkMap, describe_value, make_excerpt, parse_yaml
 
 __all__ = ["Deck", "load_deck"]
 
-SECTIONS = ("curves", "materials", "parts", "sets", "boundary", "loads", "control", "output")
+SECTIONS = ("curves", "materials", "parts", "sets", "boundary", "loads", "contacts", "control",
+            "output")
 
 
 def _display(p: Path) -> str:
@@ -440,8 +441,10 @@ def _groups_phrase(groups: list) -> str:
     return f"the {what} " + " or ".join("(" + ", ".join(g) + ")" for g in groups)
 
 
-def _describe_exclusive_groups(path: tuple, groups: list, inst) -> _Problem:
-    """The message of an 'exactly one of these keys (groups)' error; null counts as absent."""
+def _describe_exclusive_groups(path: tuple, groups: list, inst, note: str | None = None
+                               ) -> _Problem:
+    """The message of an 'exactly one of these keys (groups)' error; null counts as absent.
+    note: added to the "found none" message, which then wins over other problems there."""
     name = _item_name(path)
     alts = _groups_phrase(groups)
     given = [k for k, v in inst.items() if v is not None] if isinstance(inst, dict) else []
@@ -461,6 +464,9 @@ def _describe_exclusive_groups(path: tuple, groups: list, inst) -> _Problem:
             return _Problem(path + (have,), f"'{have}' needs '{missing[0]}' too: missing key "
                             f"'{missing[0]}' in {name} (give exactly one of {alts})", "key",
                             weak=True)
+    if note:
+        return _Problem(path, f"{name} needs exactly one of {alts}, found none ({note})", "key",
+                        weak=True, prio=-1)
     return _Problem(path, f"{name} needs exactly one of {alts}, found none", "key", weak=True)
 
 
@@ -504,6 +510,8 @@ def _describe(err) -> _Problem:
         k = extras[0]
         allowed = list(props)
         msg = f"unknown key '{k}'{_did_you_mean(k, allowed)}; allowed keys: {', '.join(allowed)}"
+        if schema.get("x-extra-message"):
+            msg = schema["x-extra-message"].format(key=k)
         # a `then` branch (e.g. of a material type) knows the narrower list of keys
         return _Problem(path + (k,), msg, "key", prio=-1 if "then" in err.schema_path else 0)
     if v == "required":
@@ -526,7 +534,8 @@ def _describe(err) -> _Problem:
                         return _Problem(path + (k,), f"'{k}' needs '{n}' too: missing key '{n}' "
                                         f"in {_item_name(path)}", "key", weak=True)
     if v == "oneOf" and _exclusive_groups(schema):
-        return _describe_exclusive_groups(path, _exclusive_groups(schema), inst)
+        return _describe_exclusive_groups(path, _exclusive_groups(schema), inst,
+                                          schema.get("x-exactly-one-note"))
     if v == "oneOf" and _exclusive_keys(schema):
         keys = _exclusive_keys(schema)
         present = [k for k in inst if k in keys] if isinstance(inst, dict) else []
@@ -607,6 +616,8 @@ def _deref_branches(schema: dict, value) -> list[dict]:
 def _simple_match(cond: dict, value) -> bool:
     if not isinstance(value, dict):
         return False
+    if "not" in cond and _simple_match(cond["not"], value):
+        return False
     for k in cond.get("required", ()):
         if k not in value:
             return False
@@ -637,9 +648,14 @@ def _child_schema(schemas: list[dict], key) -> dict | None:
 
 def _oneof_branch(schema: dict, value) -> dict | None:
     """The typed oneOf branch (e.g. of `fix`) that fits value."""
+    if isinstance(value, bool):
+        return None
+    want = {list: "array", str: "string", dict: "object", int: "number", float: "number"}.get(
+        type(value))
     for b in schema.get("oneOf", ()):
         t = b.get("type")
-        if t == "array" and isinstance(value, list) or t == "string" and isinstance(value, str):
+        types = t if isinstance(t, list) else [t]
+        if want in types or want == "number" and "integer" in types:
             return b
     return None
 
@@ -704,10 +720,16 @@ def _convert(value, schema: dict, path: tuple, ld: _Loader, parent=None):
             dim = _schema.prescribe_dim(p.get("type"), p.get("dof"))
         if isinstance(value, str):
             try:
-                out = ld.units.convert(value, dim)
+                if dim == "slowness":
+                    out = _convert_slowness(value, ld.units)
+                else:
+                    out = ld.units.convert(value, dim)
             except UnitError as exc:
                 raise ld.error(path, str(exc)) from None
-            unit = "" if dim in ("dimensionless",) else f" {ld.units.name(dim)}"
+            if dim == "slowness":
+                unit = f" {ld.units.time}/{ld.units.length}"
+            else:
+                unit = "" if dim in ("dimensionless",) else f" {ld.units.name(dim)}"
             for bound in ("exclusiveMinimum", "minimum", "maximum", "exclusiveMaximum"):
                 if bound in schema:
                     b = schema[bound]
@@ -726,6 +748,8 @@ def _convert(value, schema: dict, path: tuple, ld: _Loader, parent=None):
         b = _oneof_branch(schema, value)
         if b is None:
             return value
+        if "x-dim" in b:
+            return _convert(value, b, path, ld, parent)
         schema = b
     if isinstance(value, dict):
         schemas = _deref_branches(schema, value)
@@ -741,6 +765,32 @@ def _convert(value, schema: dict, path: tuple, ld: _Loader, parent=None):
                 value[i] = _convert(value[i], sub, path + (i,), ld, value)
         return value
     return value
+
+
+def _convert_slowness(text: str, units: UnitSystem) -> float:
+    """A time/length (1/velocity) unit string, e.g. "0.5 s/m", in the deck's time/length."""
+    from .units import _BARE_NUMBER, _describe_dims, _exponents, get_registry
+
+    example = "e.g. '0.5 s/m' or '2 ms/mm'"
+    s = text.strip()
+    if _BARE_NUMBER.match(s):
+        raise UnitError(f"'{text}' has no units: write {s} without quotes for a value in the "
+                        f"deck's units ({units.time}/{units.length}), or add units of "
+                        f"time/length ({example})")
+    try:
+        q = get_registry().Quantity(s)
+    except Exception:  # pint raises several kinds
+        raise UnitError(f"cannot understand the units of '{text}'; expected units of "
+                        f"time/length ({example})") from None
+    if not hasattr(q, "dimensionality") or _exponents(q.dimensionality) != (-1, 1, 0):
+        what = ("dimensionless" if not hasattr(q, "dimensionality")
+                else _describe_dims(q.dimensionality))
+        raise UnitError(f"expected units of time/length (1/velocity, {example}), found "
+                        f"'{text}' which is {what}")
+    si = float(q.to_base_units().magnitude)
+    if not math.isfinite(si):
+        raise UnitError(f"'{text}' is not a finite value")
+    return si / (units.si_factor("time") / units.si_factor("length"))
 
 
 # ================================================================================ curves
@@ -888,10 +938,14 @@ def _normalise_afp_materials(data: dict, ld: _Loader) -> None:
 
 def _resolve_paths(data: dict, ld: _Loader) -> None:
     for pname, part in data["parts"].items():
-        f = part["mesh"].get("file")
+        if "rigid" in part:
+            f = part["rigid"]["surface"].get("file")
+            at = ("parts", pname, "rigid", "surface", "file", "path")
+        else:
+            f = part["mesh"].get("file")
+            at = ("parts", pname, "mesh", "file", "path")
         if f is None:
             continue
-        at = ("parts", pname, "mesh", "file", "path")
         p = Path(os.path.expanduser(f["path"]))
         if not p.is_absolute():
             p = ld.base_dir(at) / p
@@ -936,7 +990,29 @@ def _check(data: dict, ld: _Loader) -> None:
                     _require_name(ld, curves, m[sub][key], ("materials", mname, sub, key),
                                   "curve", "curves")
 
+    rigid = {n for n, p in parts.items() if "rigid" in p}
+    deformable = [n for n in parts if n not in rigid]
+    if not deformable:
+        raise ld.error(("parts",), "parts needs at least one deformable part (with mesh and "
+                       f"section), found only rigid parts: {', '.join(parts)}", at="key")
+
+    def require_part(name, at: tuple, want: str, use: str):
+        """want: 'deformable' or 'rigid'; use: what needs it (for the message)."""
+        _require_name(ld, parts, name, at, "part", "parts")
+        have = "rigid" if name in rigid else "deformable"
+        if have != want:
+            pool = sorted(rigid) if want == "rigid" else deformable
+            hint = (f"{want} parts: {', '.join(pool)}" if pool else f"no {want} parts are "
+                    "defined")
+            raise ld.error(at, f"'{name}' is a {have} part; {use} must be a {want} part "
+                           f"({hint})")
+
+    for pname in sorted(rigid, key=list(parts).index):
+        _check_rigid(ld, parts[pname]["rigid"], ("parts", pname, "rigid"), curves)
+
     for pname, part in parts.items():
+        if pname in rigid:
+            continue
         at = ("parts", pname)
         _require_name(ld, materials, part["section"]["material"],
                       at + ("section", "material"), "material", "materials")
@@ -947,7 +1023,7 @@ def _check(data: dict, ld: _Loader) -> None:
         at = ("sets", sname)
         sel = s["select"]
         if s.get("part") is not None:
-            _require_name(ld, parts, s["part"], at + ("part",), "part", "parts")
+            require_part(s["part"], at + ("part",), "deformable", "the part of a set")
         for key in ("edge", "ids"):
             if key in sel and s.get("part") is None:
                 raise ld.error(at + ("select", key), f"the '{key}' selector needs a 'part' in set "
@@ -991,13 +1067,69 @@ def _check(data: dict, ld: _Loader) -> None:
         at = ("loads", "damping", i)
         curve_ref(d, at)
         for j, pn in enumerate(d.get("parts") or ()):
-            _require_name(ld, parts, pn, at + ("parts", j), "part", "parts")
+            require_part(pn, at + ("parts", j), "deformable", "a damped part")
+
+    pairs: dict = {}
+    for i, c in enumerate(data["contacts"]):
+        at = ("contacts", i)
+        require_part(c["slave"], at + ("slave",), "deformable", "slave")
+        require_part(c["master"], at + ("master",), "rigid", "master")
+        key = (c["slave"], c["master"])
+        if key in pairs:
+            raise ld.error(at + ("master",), f"contact of slave '{key[0]}' with master "
+                           f"'{key[1]}' is given twice (contacts[{pairs[key]}] and "
+                           f"contacts[{i}])")
+        pairs[key] = i
 
     hist = data["output"]["histories"]
     for kind in ("nodes", "elements"):
         for i, h in enumerate(hist[kind]):
             _require_set(ld, sets, h["set"], ("output", "histories", kind, i, "set"), kind,
                          f"an output.histories.{kind} entry")
+
+
+def _friction_mapping(f) -> dict:
+    """{along, across, static_ratio, decay} of a validated (converted) friction value."""
+    if not isinstance(f, dict):
+        f = {"along": f}
+    along = float(f["along"])
+    across = f.get("across")
+    return {"along": along, "across": along if across is None else float(across),
+            "static_ratio": float(f.get("static_ratio", 1)), "decay": float(f.get("decay", 0))}
+
+
+def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:
+    """Motion curves and the geometry checks of a rigid part's surface."""
+    for ax, m in r["motion"].items():
+        if m is not None:
+            _require_name(ld, curves, m["curve"], at + ("motion", ax, "curve"), "curve",
+                          "curves")
+    surf = r["surface"]
+    sat = at + ("surface",)
+    if "die" in surf:
+        d = surf["die"]
+        need = 2 * (d["cavity_radius"] + d["die_radius"])
+        if not d["outer_size"] > need:
+            raise ld.error(sat + ("die", "outer_size"), f"die outer_size = {_num(d['outer_size'])}"
+                           f" must exceed 2 (cavity_radius + die_radius) = {_num(need)}")
+    if "annular_blankholder" in surf:
+        b = surf["annular_blankholder"]
+        if not b["inner_radius"] < 0.5 * b["outer_size"]:
+            raise ld.error(sat + ("annular_blankholder", "inner_radius"), f"inner_radius = "
+                           f"{_num(b['inner_radius'])} must be below outer_size / 2 = "
+                           f"{_num(0.5 * b['outer_size'])}")
+    if "double_sine_blankholder" in surf:
+        b = surf["double_sine_blankholder"]
+        size = b["size"]
+        if isinstance(size, list) and abs(size[0] - size[1]) > 1e-12 * max(size):
+            raise ld.error(sat + ("double_sine_blankholder", "size"), "the double sine "
+                           "blankholder needs a square size (one length or [l, l]), found "
+                           f"[{_num(size[0])}, {_num(size[1])}]")
+        half = 0.5 * (size[0] if isinstance(size, list) else size)
+        ri = b["inner_radius"]
+        if ri is not None and not ri < half:
+            raise ld.error(sat + ("double_sine_blankholder", "inner_radius"), f"inner_radius "
+                           f"= {_num(ri)} must be below size / 2 = {_num(half)}")
 
 
 def _complete(data: dict, ld: _Loader) -> None:
@@ -1020,7 +1152,17 @@ def _complete(data: dict, ld: _Loader) -> None:
             h.setdefault("fields", list(fields))
     for d in data["loads"]["damping"]:
         if d.get("parts") is None:
-            d["parts"] = list(data["parts"])
+            d["parts"] = [n for n, p in data["parts"].items() if "rigid" not in p]
+    for part in data["parts"].values():
+        if "rigid" in part:
+            for surf in part["rigid"]["surface"].values():
+                if isinstance(surf, dict) and "size" in surf and not isinstance(surf["size"],
+                                                                                  list):
+                    surf["size"] = [surf["size"], surf["size"]]
+    if data.get("contacts"):
+        data["control"].setdefault("contact", {"margin": None, "depth": None})
+        for c in data["contacts"]:
+            c["friction"] = _friction_mapping(c["friction"])
     # keep the documented section order
     order = ["afpform", "title", "units", *SECTIONS]
     for k in order:
@@ -1045,7 +1187,7 @@ def load_deck(path: str | Path, overrides: Sequence[str] = ()) -> Deck:
     data, ld.marks = ld.load_file(p, (), None, ())
     for o in overrides:
         ld.apply_override(data, o)
-    for s in ("units", "curves", "materials", "sets", "boundary", "loads", "output"):
+    for s in ("units", "curves", "materials", "sets", "boundary", "loads", "contacts", "output"):
         if s in data and data[s] is None:   # "sets:" with every entry commented out
             del data[s]
     _validate(data, ld)
@@ -1055,7 +1197,7 @@ def load_deck(path: str | Path, overrides: Sequence[str] = ()) -> Deck:
     ld.units = UnitSystem(units["length"], units["time"], units["mass"])
     _convert(data, sch, (), ld)
     for s in SECTIONS:  # schema fills most; make sure every section is there
-        data.setdefault(s, [] if s == "boundary" else {})
+        data.setdefault(s, [] if s in ("boundary", "contacts") else {})
     _complete(data, ld)
     _normalise_curves(data, ld)
     _normalise_afp_materials(data, ld)

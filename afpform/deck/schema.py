@@ -12,6 +12,12 @@ annotation keywords (ignored by JSON Schema validators, used by the loader):
 - ``x-exactly-one``: on a mapping whose ``oneOf`` says "exactly one of these keys (or groups
   of keys) is given, not null": the groups, e.g. ``[["E1", "E2"], ["B1", "B2"]]``. The loader
   uses it to name the alternatives in messages (see ``exactly_one_of``).
+- ``x-exactly-one-note``: with ``x-exactly-one``: a phrase added to the "found none" message
+  (which then wins over other problems at the same place), e.g. for parts.
+- ``x-extra-message``: on a mapping: the message for a key it does not allow (``{key}`` is
+  replaced by the key), e.g. "'section' is not allowed in a rigid part: ...".
+- ``x-dim: slowness``: time/length (1/velocity), converted by the loader itself (contact
+  friction ``decay``).
 - ``x-required-note``: on an ``if``/``then`` branch that requires keys: why they are needed
   (e.g. "viscosity model 'constant' needs eta"), added to "missing required key" messages.
 - ``x-no-fill``: a property that the loader never fills (no default, no null, no ``{}``): the
@@ -580,11 +586,266 @@ def _part() -> dict:
         required=["q"],
         nullable=True,
     )
-    return obj(
-        "A part: one mesh with one shell section.",
+    deformable = obj(
+        "A deformable part: one mesh with one shell section.",
         {"mesh": mesh, "section": section, "hourglass": hourglass, "damping": damping},
         required=["mesh", "section"],
     )
+    rigid_branch = obj(
+        "A rigid part: a tool surface (no mesh, section, hourglass or damping).",
+        {"rigid": _rigid()},
+        required=["rigid"],
+        **{"x-extra-message": "'{key}' is not allowed in a rigid part: a rigid part has only "
+                              "'rigid' (mesh, section, hourglass and damping belong to "
+                              "deformable parts)"},
+    )
+    union = {k: _annotation_only(v) for b in (deformable, rigid_branch)
+             for k, v in b["properties"].items()}
+    return {
+        "description": "A part: deformable (mesh and section; hourglass and damping optional) "
+                       "or rigid (rigid: a tool surface and its motion).",
+        "type": "object",
+        "properties": union,
+        "additionalProperties": False,
+        **exactly_one_of(["mesh", "rigid"]),
+        "x-exactly-one-note": "a deformable part has mesh and section, a rigid part has rigid",
+        "allOf": [
+            {"if": {"required": ["rigid"]}, "then": rigid_branch},
+            {"if": {"not": {"required": ["rigid"]}}, "then": deformable},
+        ],
+    }
+
+
+# ------------------------------------------------------------------------------ rigid parts
+
+NORMALS = ["+x", "-x", "+y", "-y", "+z", "-z"]
+SURFACE_KINDS = ["rectangle", "hemisphere_punch", "die", "annular_blankholder", "double_sine",
+                 "double_sine_die", "double_sine_blankholder", "cylinder_segment",
+                 "curved_flange_tool", "file"]
+
+
+def _length(description: str, default=None, nullable: bool = False, **constraints) -> dict:
+    return quantity("length", description, default=default, nullable=nullable, **constraints)
+
+
+def _size(description: str) -> dict:
+    """A length (a square) or [lx, ly], each > 0."""
+    return {
+        "description": description,
+        "type": ["number", "string", "array"],
+        "oneOf": [
+            _length("One side length (a square).", exclusiveMinimum=0),
+            vector("length", 2, "Side lengths [lx, ly].", component="side length",
+                   exclusiveMinimum=0),
+        ],
+        "x-expected": "a length (a square) or a list [lx, ly] of two lengths",
+    }
+
+
+def _rigid() -> dict:
+    h = _length("Target element edge length of the tool mesh (> 0).", exclusiveMinimum=0)
+
+    def origin(what: str) -> dict:
+        return vector("length", 3, f"{what} [x, y, z].", default=[0, 0, 0])
+
+    ds_common = {
+        "wavelength": _length("Wavelength of both waves (> 0).", exclusiveMinimum=0),
+        "amplitude": _length("Amplitude A of each wave (any sign; z = A (sin kx + sin ky) "
+                             "or A sin kx sin ky)."),
+        "size": _size("Plan size: one length (a square) or [lx, ly], centred on origin (> 0)."),
+        "h": h,
+        "origin": origin("Centre of the plan square; z = origin z + f(x - x0, y - y0)"),
+        "form": enum(["sum", "product"], "sum: A (sin kx + sin ky) (peak 2 A); product: "
+                     "A sin kx sin ky (peak A).", default="sum"),
+        "peak_at_origin": {"description": "Use cos instead of sin: a peak at the origin.",
+                           "type": "boolean", "default": False},
+    }
+    c = copy.deepcopy
+    kinds = {
+        "rectangle": obj(
+            "A flat rectangle centred on origin, normals along normal (tools.rectangle).",
+            {"size": _size("One length (a square) or [lx, ly] (> 0); lx along e1 = global x "
+                           "projected on the plane (global y when the normal is near x)."),
+             "h": c(h), "origin": origin("Centre of the rectangle"),
+             "normal": enum(NORMALS, "Normal direction = the contact side (the laminate "
+                            "lies on that side).", default="+z")},
+            required=["size", "h"]),
+        "hemisphere_punch": obj(
+            "Hemispherical punch head, pole at origin, normals outward "
+            "(tools.hemisphere_punch).",
+            {"radius": _length("Sphere radius (> 0).", exclusiveMinimum=0), "h": c(h),
+             "origin": origin("The pole"),
+             "skirt": _length("Height of a vertical cylinder from the equator away from the "
+                              "pole (>= 0; 0: none).", default=0, minimum=0),
+             "direction": enum(["up", "down"], "up: the pole is the top point (punch under "
+                               "the laminate); down: the pole is the bottom point (punch "
+                               "above it).", default="up")},
+            required=["radius", "h"]),
+        "die": obj(
+            "Stamping die: flat top face z = origin z with a round cavity, fillet and wall; "
+            "normals up and into the cavity (tools.die).",
+            {"cavity_radius": _length("Radius of the cavity wall (> 0).", exclusiveMinimum=0),
+             "die_radius": _length("Radius of the entry fillet (>= 0; 0: a sharp edge).",
+                                   minimum=0),
+             "outer_size": _length("Side of the square outer boundary (> 2 (cavity_radius + "
+                                   "die_radius)).", exclusiveMinimum=0),
+             "h": c(h), "origin": origin("Centre of the cavity on the top face"),
+             "depth": _length("Height of the cylindrical wall below the fillet (>= 0).",
+                              default=0, minimum=0)},
+            required=["cavity_radius", "die_radius", "outer_size", "h"]),
+        "annular_blankholder": obj(
+            "Flat ring z = origin z: square outside, round hole; normals -z "
+            "(tools.annular_blankholder).",
+            {"inner_radius": _length("Hole radius (> 0, < outer_size / 2).",
+                                     exclusiveMinimum=0),
+             "outer_size": _length("Side of the square outer boundary (> 0).",
+                                   exclusiveMinimum=0),
+             "h": c(h), "origin": origin("Centre of the ring")},
+            required=["inner_radius", "outer_size", "h"]),
+        "double_sine": obj(
+            "The double sine surface (tools.double_sine).",
+            {**c(ds_common),
+             "normal": enum(["up", "down"], "up: normals on the +z side (a die under the "
+                            "laminate); down: on the -z side (a punch above it).",
+                            default="up")},
+            required=["wavelength", "amplitude", "size", "h"]),
+        "double_sine_die": obj(
+            "The double sine moved clearance down along its normal; normals up "
+            "(tools.double_sine_die).",
+            {**c(ds_common),
+             "clearance": _length("Offset along the exact normal (below the nominal "
+                                  "surface).", default=0)},
+            required=["wavelength", "amplitude", "size", "h"]),
+        "double_sine_blankholder": obj(
+            "The double sine over the square minus a disc, moved clearance up; normals down "
+            "(tools.double_sine_blankholder).",
+            {**c(ds_common),
+             "inner_radius": _length("Radius of the disc left out (> 0); null: 0.35 of the "
+                                     "side.", nullable=True, exclusiveMinimum=0),
+             "clearance": _length("Offset along the exact normal (above the nominal "
+                                  "surface).", default=0)},
+            required=["wavelength", "amplitude", "size", "h"]),
+        "cylinder_segment": obj(
+            "Part of a circular cylinder about an axis through origin "
+            "(tools.cylinder_segment).",
+            {"radius": _length("Cylinder radius (> 0).", exclusiveMinimum=0),
+             "length": _length("Length along the axis, centred on origin (> 0).",
+                               exclusiveMinimum=0),
+             "angle": quantity("angle", "Angle spanned (0 < angle <= 360 deg), symmetric about "
+                               "+z (+x for axis z).", exclusiveMinimum=0, maximum=360),
+             "h": c(h), "origin": origin("A point of the axis"),
+             "axis": enum(["x", "y", "z"], "Cylinder axis.", default="y"),
+             "outward": {"description": "true: normals away from the axis (laminate outside, "
+                                        "a mandrel); false: toward the axis (concave tool).",
+                         "type": "boolean", "default": True}},
+            required=["radius", "length", "angle", "h"]),
+        "curved_flange_tool": obj(
+            "Curved L/Z-flange mandrel, a surface of revolution about the vertical axis "
+            "through origin (tools.curved_flange_tool); every key has a default.",
+            {"radius_bottom": _length("Web radius at the bottom (> 0).", default="254 mm",
+                                      exclusiveMinimum=0),
+             "radius_top": _length("Web radius at the top (> 0).", default="285.8 mm",
+                                   exclusiveMinimum=0),
+             "height": _length("Height of the web (> 0).", default="31.75 mm",
+                               exclusiveMinimum=0),
+             "flange_width": _length("Top flange width (> 0).", default="25.4 mm",
+                                     exclusiveMinimum=0),
+             "fillet_radius": _length("Convex (top) fillet radius (>= 0).", default="6.35 mm",
+                                      minimum=0),
+             "length_angle": quantity("angle", "Arc spanned about +x (0 < angle < 360 deg).",
+                                      default=30, exclusiveMinimum=0, exclusiveMaximum=360),
+             "h": _length("Target element edge length (> 0).", default="2 mm",
+                          exclusiveMinimum=0),
+             "origin": origin("A point of the axis (z of the bottom flange)"),
+             "bottom_flange_width": _length("Bottom flange width (>= 0; 0: an L-flange); "
+                                            "null: flange_width.", nullable=True, minimum=0),
+             "bottom_fillet_radius": _length("Concave (bottom) fillet radius (>= 0); null: "
+                                             "fillet_radius.", nullable=True, minimum=0),
+             "side": enum(["up", "down"], "up: normals on the upper side (laminate on the "
+                          "tool); down: the lower side (tool above the laminate).",
+                          default="up")}),
+        "file": obj(
+            "A tool surface read from a mesh file (triangles and quads; the element normals, "
+            "counter-clockwise node order, point to the contact side).",
+            {"path": string("Mesh file, relative to the file that contains the key.",
+                            minLength=1),
+             "scale": quantity("dimensionless", "Multiplies the file's coordinates (> 0).",
+                               default=1, exclusiveMinimum=0),
+             "translate": vector("length", 3, "Added to the (scaled) coordinates.",
+                                 default=[0, 0, 0]),
+             "flip_normals": {"description": "Reverse every element's node order (and so its "
+                                             "normal).", "type": "boolean", "default": False}},
+            required=["path"]),
+    }
+    for k in kinds.values():
+        k["x-no-fill"] = True   # only the given kind is present
+    surface = obj("The tool surface: exactly one of " + ", ".join(SURFACE_KINDS) + ".",
+                  kinds, exactly_one=SURFACE_KINDS)
+    axis = {a: obj(f"Motion along {a[1]}: the displacement is scale x curve(t); null: fixed "
+                   f"along {a[1]}.",
+                   {"curve": name_ref("curve", "Name of a curve (the time history)."),
+                    "scale": _length("Multiplies the curve (a length).", default=1)},
+                   required=["curve"], nullable=True)
+            for a in ("ux", "uy", "uz")}
+    motion = obj("Prescribed rigid translation of the tool; axes not given stay fixed.", axis,
+                 default={"ux": None, "uy": None, "uz": None})
+    return obj("A rigid tool: its surface and motion.", {"surface": surface, "motion": motion},
+               required=["surface"])
+
+
+def _contacts() -> dict:
+    friction_map = obj(
+        "Orthotropic friction with a static/dynamic ratio decaying with the slip rate.",
+        {"along": number("Friction coefficient along the fibres of the slave (>= 0).",
+                         minimum=0),
+         "across": _nullable(number("Friction coefficient across the fibres (>= 0); null: "
+                                    "along.", minimum=0)),
+         "static_ratio": number("Static / dynamic friction ratio (>= 1).", default=1,
+                                minimum=1),
+         "decay": {**quantity("slowness", "Decay constant c of the static ratio with the slip "
+                              "rate v, exp(-c v) (time/length = 1/velocity, >= 0).",
+                              default=0, minimum=0),
+                   "x-expected": "a number or a string with units of time/length "
+                                 "(1/velocity, e.g. '0.5 s/m')"}},
+        required=["along"],
+    )
+    friction = {
+        "description": "Coulomb friction: a coefficient (>= 0) or {along, across, "
+                       "static_ratio, decay}.",
+        "type": ["number", "object"],
+        "oneOf": [number("Friction coefficient (>= 0), the same in every direction.",
+                         minimum=0), friction_map],
+        "default": 0,
+        "x-expected": "a friction coefficient (a number >= 0) or a mapping {along, across, "
+                      "static_ratio, decay}",
+    }
+    item = obj(
+        "Penalty contact of the slave part's nodes against the master's rigid surface.",
+        {"slave": name_ref("deformable part", "A deformable part (its nodes touch the "
+                           "master)."),
+         "master": name_ref("rigid part", "A rigid part (its surface)."),
+         "friction": friction,
+         "penalty": number("Penalty factor alpha, k = alpha m / dt^2 (0 < alpha <= 1).",
+                           default=0.1, exclusiveMinimum=0, maximum=1),
+         "damping": number("Normal damping ratio (0 <= zeta < 1).", default=0.2, minimum=0,
+                           exclusiveMaximum=1)},
+        required=["slave", "master"],
+    )
+    return array("Contacts between deformable (slave) and rigid (master) parts.", item,
+                 default=[])
+
+
+def _contact_control() -> dict:
+    s = obj(
+        "Contact search settings (used when there are contacts).",
+        {"margin": _length("Search margin (> 0); null: the builder picks.", nullable=True,
+                           exclusiveMinimum=0),
+         "depth": _length("Largest penetration depth still in contact (> 0); null: the "
+                          "builder picks.", nullable=True, exclusiveMinimum=0)},
+        default={"margin": None, "depth": None},
+    )
+    s["x-no-fill"] = True   # filled by the loader only for decks with contacts
+    return s
 
 
 def _set() -> dict:
@@ -727,6 +988,7 @@ def _control() -> dict:
                                          exclusiveMinimum=0),
             "threads": integer("Worker threads; 0: all cores (--threads overrides).", default=0,
                                minimum=0),
+            "contact": _contact_control(),
         },
         required=["end_time"],
     )
@@ -790,6 +1052,7 @@ def build_schema() -> dict:
             "sets": named_map("Named node and element sets.", _set(), "set", default={}),
             "boundary": _boundary(),
             "loads": _loads(),
+            "contacts": _contacts(),
             "control": _control(),
             "output": _output(),
         },

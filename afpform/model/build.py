@@ -143,6 +143,89 @@ def _mesh_for_part(deck, name, spec):
         raise deck.error(kp, str(exc)) from None
 
 
+SURFACE_ARGS = {"angle": "angle_deg", "length_angle": "length_angle_deg"}
+
+
+def _rigid_surface(deck, name, spec):
+    """Mesh of a rigid part's surface from a tools.py generator or a mesh file."""
+    from . import tools
+    from .mesh import Mesh, MeshError, read_mesh
+    kind, params = next(iter(spec["surface"].items()))
+    kp = ("parts", name, "rigid", "surface", kind)
+    try:
+        if kind == "file":
+            mesh = read_mesh(params["path"], scale=float(params.get("scale", 1.0)),
+                             translate=tuple(params.get("translate", (0.0, 0.0, 0.0))))
+            if params.get("flip_normals"):
+                mesh = Mesh(mesh.x, np.ascontiguousarray(tools._reverse(mesh.conn)))
+            return mesh
+        args = {SURFACE_ARGS.get(k, k): v for k, v in params.items() if v is not None}
+        return getattr(tools, kind)(**args)
+    except (MeshError, ValueError, TypeError) as exc:
+        raise deck.error(kp, str(exc)) from None
+
+
+def _triangles(conn):
+    """Quads split along d13 into two triangles; degenerate quads give one."""
+    tri = conn[:, 3] == conn[:, 2]
+    a = conn[:, [0, 1, 2]]
+    b = conn[~tri][:, [0, 2, 3]]
+    return np.ascontiguousarray(np.concatenate([a, b]), dtype=np.int64)
+
+
+def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
+    """Rigid tool and contact arrays of the Model (empty dict when the deck has none)."""
+    from ..physics.contact_rigid import friction_row
+    from ..physics.shell_bt import REF_T0
+    if not rigid:
+        return {}
+    tool_names = list(rigid)
+    xs, tris, ftool, curves, scales = [], [], [], [], []
+    noff = 0
+    sizes = []
+    for k, (mesh, spec) in enumerate(rigid.values()):
+        t = _triangles(mesh.conn)
+        xs.append(mesh.x)
+        tris.append(t + noff)
+        ftool.append(np.full(len(t), k))
+        noff += len(mesh.x)
+        e = np.linalg.norm(mesh.x[mesh.conn] - np.roll(mesh.x[mesh.conn], -1, axis=1), axis=2)
+        sizes.append(e.max())
+        motion = spec.get("motion") or {}
+        curves.append([curve_id((motion.get(a) or {}).get("curve")) for a in ("ux", "uy", "uz")])
+        scales.append([float((motion.get(a) or {}).get("scale", 1.0) or 1.0) for a in ("ux", "uy", "uz")])
+    # slave nodes: one entry per (pair, node)
+    half = np.zeros(len(x0))
+    np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * eref[:, REF_T0], 4))
+    cs_node, cs_pair, fric, ptool, pnames = [], [], [], [], []
+    for i, c in enumerate(deck.data.get("contacts") or []):
+        p = part_names.index(c["slave"])
+        nodes = np.flatnonzero(node_part == p)
+        cs_node.append(nodes)
+        cs_pair.append(np.full(len(nodes), i))
+        f = c["friction"]
+        fric.append(friction_row(f["along"], f.get("across"), f.get("static_ratio", 1.0),
+                                 f.get("decay", 0.0), c.get("penalty", 0.1), c.get("damping", 0.2)))
+        ptool.append(tool_names.index(c["master"]))
+        pnames.append(f"{c['slave']}-{c['master']}")
+    if not cs_node:
+        return {}
+    cs_node = np.concatenate(cs_node).astype(np.int64)
+    cc = d["control"].get("contact") or {}
+    hmax = float(half[cs_node].max())
+    fmax = float(max(sizes))
+    margin = float(cc.get("margin") or max(2.0 * hmax, 0.05 * fmax))
+    depth = float(cc.get("depth") or max(4.0 * hmax, 0.5 * fmax))
+    return dict(rig_x0=np.ascontiguousarray(np.concatenate(xs)), rig_tri=np.concatenate(tris),
+                rig_ftool=np.concatenate(ftool).astype(np.int64),
+                rig_curve=np.array(curves, dtype=np.int64), rig_scale=np.array(scales, float),
+                cs_node=cs_node, cs_half=np.ascontiguousarray(half[cs_node]),
+                cs_pair=np.concatenate(cs_pair).astype(np.int64),
+                cp_tool=np.array(ptool, dtype=np.int64), cp_fric=np.array(fric),
+                contact_margin=margin, contact_cell=fmax + 4.0 * margin, contact_depth=depth,
+                tool_names=tool_names, pair_names=pnames)
+
+
 def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
     from . import selectors as sel
     kp = ("sets", name, "select")
@@ -236,12 +319,19 @@ def build_model(deck) -> Model:
             row_of[key] = len(rows) - 1
         return row_of[key]
 
-    # parts
-    part_names = list(d["parts"])
+    # parts (rigid parts are tools: surfaces for contact, not shells)
     meshes, offsets = {}, []
     xs, conns, eparts, emats, thick, fibres, shear, nparts, phg = [], [], [], [], [], [], [], [], []
     noff = eoff = 0
-    for p, (name, spec) in enumerate(d["parts"].items()):
+    rigid = {}
+    for name, spec in d["parts"].items():
+        if spec.get("rigid"):
+            rigid[name] = (_rigid_surface(deck, name, spec["rigid"]), spec["rigid"])
+    part_names = [n for n, spec in d["parts"].items() if not spec.get("rigid")]
+    if not part_names:
+        raise deck.error(("parts",), "the deck has no deformable part (only rigid tools)")
+    for p, name in enumerate(part_names):
+        spec = d["parts"][name]
         mesh = _mesh_for_part(deck, name, spec["mesh"])
         if mesh.conn.shape[0] == 0:
             raise deck.error(("parts", name, "mesh"), "the mesh has no shell elements")
@@ -336,7 +426,8 @@ def build_model(deck) -> Model:
         pl_val.append(np.tile(val, (len(idx), 1)))
         pl_curve.append(np.full(len(idx), curve_id(item.get("curve"))))
     damp = list(loads.get("damping") or [])
-    for name, spec in d["parts"].items():
+    for name in part_names:
+        spec = d["parts"][name]
         if spec.get("damping"):
             damp.append({**spec["damping"], "parts": [name]})
     node_part = np.concatenate(nparts)
@@ -351,8 +442,10 @@ def build_model(deck) -> Model:
     def cat1(lst, dtype, shape=(0,)):
         return np.ascontiguousarray(np.concatenate(lst).astype(dtype)) if lst else np.zeros(shape, dtype)
 
+    contact = _contacts(deck, d, rigid, part_names, node_part, core["x0"], core["conn"],
+                        core["eref"], curve_id)
     return Model(
-        **core, emat=np.concatenate(emats).astype(np.int64), epart=np.concatenate(eparts).astype(np.int64),
+        **core, **contact, emat=np.concatenate(emats).astype(np.int64), epart=np.concatenate(eparts).astype(np.int64),
         node_part=node_part.astype(np.int64), mprops=mprops, mlaw=mlaw, nhist=nhist,
         phg=np.asarray(phg, dtype=float), cx=cx, cy=cy, coff=coff, grav=grav, grav_curve=gcurve,
         pr_elem=cat1(pr_elem, np.int64), pr_val=cat1(pr_val, float), pr_curve=cat1(pr_curve, np.int64),

@@ -218,6 +218,13 @@ def _define_series(hist, model: Model, deck) -> list:
                         "reaction moment of the set")
         series.append((f"reaction/{sname}/force", lambda i, g=g: i.state.reac[g, :3].copy()))
         series.append((f"reaction/{sname}/moment", lambda i, g=g: i.state.reac[g, 3:].copy()))
+    for k, pname in enumerate(model.pair_names):
+        hist.add_series(f"contact/{pname}/force", 3, fu, ["x", "y", "z"],
+                        "force of the slave part on the rigid tool (the machine force)")
+        series.append((f"contact/{pname}/force", lambda i, k=k: i.state.cp_force[k].copy()))
+    if model.pair_names:
+        hist.add_series("energy/contact_dissipation", 1, eu, description="friction and contact damping")
+        series.append(("energy/contact_dissipation", lambda i: i.energies()["contact_dissipation"]))
     for req in deck.data["output"]["histories"].get("nodes", []) or []:
         idx = model.sets[req["set"]][1]
         for fld in req.get("fields", ["displacement"]):
