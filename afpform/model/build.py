@@ -508,3 +508,42 @@ def add_constraints(model: Model, nodes, dofs, kind="fixed", curve=-1, scale=0.0
         model.bc_scale = np.concatenate([model.bc_scale, np.full(k, float(scale))])
         model.bc_group = np.concatenate([model.bc_group, np.full(k, g, np.int64)])
     return model
+
+
+def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, sigma_sep=0.0,
+                      rebond=False, name="pair"):
+    """Append one ordered shell-shell contact pair (slave nodes against master elements).
+
+    fric: row of physics.contact_rigid.friction_row (6,); sigma_sep: tack separation
+    stress (0: no tack); rebond: bonds form again on a new touch.
+    """
+    from ..physics.shell_bt import REF_A0, REF_T0
+    slave = np.asarray(slave_nodes, dtype=np.int64)
+    elems = np.asarray(master_elems, dtype=np.int64)
+    conn = model.conn
+    half = np.zeros(model.n_nodes)
+    np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * model.eref[:, REF_T0], 4))
+    area = np.zeros(model.n_nodes)
+    tri_e = conn[:, 3] == conn[:, 2]
+    for a in range(4):
+        use = np.ones(len(conn), bool) if a < 3 else ~tri_e
+        np.add.at(area, conn[use, a], (model.eref[:, REF_A0] * np.where(tri_e, 1 / 3, 0.25))[use])
+    tri = _triangles(conn[elems])
+    owner = np.concatenate([elems, elems[conn[elems, 3] != conn[elems, 2]]])
+    p = len(model.shell_pair_names)
+    row = np.concatenate([np.asarray(fric, float)[:6], [sigma_sep, 1.0 if rebond else 0.0]])
+    model.sp_fric = row[None, :] if p == 0 else np.vstack([model.sp_fric, row])
+    model.sh_node = np.concatenate([model.sh_node, slave])
+    model.sh_half = np.concatenate([model.sh_half, half[slave]])
+    model.sh_area = np.concatenate([model.sh_area, area[slave]])
+    model.sh_pair = np.concatenate([model.sh_pair, np.full(len(slave), p, np.int64)])
+    model.sh_tri = np.ascontiguousarray(np.concatenate([model.sh_tri, tri]))
+    model.sh_fhalf = np.concatenate([model.sh_fhalf, 0.5 * model.eref[owner, REF_T0]])
+    model.sh_fpair = np.concatenate([model.sh_fpair, np.full(len(tri), p, np.int64)])
+    model.shell_pair_names.append(name)
+    edges = np.linalg.norm(model.x0[conn] - np.roll(model.x0[conn], -1, axis=1), axis=2)
+    hmax = float(model.sh_half.max() + model.sh_fhalf.max())
+    model.shell_margin = max(hmax, 0.05 * float(edges.max()))
+    model.shell_cell = float(edges.max()) + 4.0 * model.shell_margin
+    model.shell_depth = max(2.0 * hmax, 0.5 * float(edges.max()))
+    return model

@@ -86,6 +86,19 @@ class Model:
     contact_depth: float = 1.0
     tool_names: list = field(default_factory=list)
     pair_names: list = field(default_factory=list)
+    # shell-shell contact (physics.contact_shell); empty = none
+    sh_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    sh_half: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sh_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sh_pair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    sh_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
+    sh_fhalf: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sh_fpair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    sp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 8)))
+    shell_margin: float = 1.0
+    shell_cell: float = 1.0
+    shell_depth: float = 1.0
+    shell_pair_names: list = field(default_factory=list)
 
     @property
     def n_nodes(self) -> int:
@@ -148,6 +161,17 @@ class State:
     grid_start: np.ndarray
     grid_facets: np.ndarray
     facet_hash: np.ndarray
+    st_ft: np.ndarray
+    st_fn: np.ndarray
+    st_side: np.ndarray
+    st_bond: np.ndarray
+    st_cand: np.ndarray
+    st_ncand: np.ndarray
+    sh_fib: np.ndarray
+    sgrid_count: np.ndarray
+    sgrid_start: np.ndarray
+    sgrid_facets: np.ndarray
+    sfacet_hash: np.ndarray
 
 
 def init_state(model: Model) -> State:
@@ -174,7 +198,15 @@ def init_state(model: Model) -> State:
         grid_count=np.zeros(_pow2(2 * len(model.rig_tri)), np.int64),
         grid_start=np.zeros(_pow2(2 * len(model.rig_tri)) + 1, np.int64),
         grid_facets=np.zeros(len(model.rig_tri), np.int64),
-        facet_hash=np.zeros(len(model.rig_tri), np.int64))
+        facet_hash=np.zeros(len(model.rig_tri), np.int64),
+        st_ft=z((len(model.sh_node), 3)), st_fn=z(len(model.sh_node)), st_side=z(len(model.sh_node)),
+        st_bond=z(len(model.sh_node)), st_cand=np.zeros((len(model.sh_node), KMAX), np.int64),
+        st_ncand=np.zeros(len(model.sh_node), np.int64),
+        sh_fib=np.tile(np.array([1.0, 0.0, 0.0]), (len(model.sh_node), 1)),
+        sgrid_count=np.zeros(_pow2(2 * len(model.sh_tri)), np.int64),
+        sgrid_start=np.zeros(_pow2(2 * len(model.sh_tri)) + 1, np.int64),
+        sgrid_facets=np.zeros(len(model.sh_tri), np.int64),
+        sfacet_hash=np.zeros(len(model.sh_tri), np.int64))
 
 
 def _pow2(n: int) -> int:
@@ -197,7 +229,11 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_curve, m.rig_scale, m.cs_node, m.cs_half,
             m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
             s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_cand, s.ct_ncand, s.cs_fib, s.cp_force,
-            s.grid_count, s.grid_start, s.grid_facets, s.facet_hash)
+            s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
+            m.sh_node, m.sh_half, m.sh_area, m.sh_pair, m.sh_tri, m.sh_fhalf, m.sh_fpair, m.sp_fric,
+            m.shell_margin, m.shell_cell, m.shell_depth, s.st_ft, s.st_fn, s.st_side, s.st_bond,
+            s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
+            s.sfacet_hash)
 
 
 assert NREF == 16

@@ -112,7 +112,8 @@ class Integrator:
         err = ke + wint + damp - wext - e0
         scale = max(abs(wext) + e0, ke + abs(wint) + abs(damp), float(sc[K.SC_WGROSS]), 1e-300)
         return {"kinetic": ke, "internal": wint - hg, "hourglass": hg, "damping": damp,
-                "external": wext, "contact_dissipation": float(sc[K.SC_WFRIC]), "error": err,
+                "external": wext, "contact_dissipation": float(sc[K.SC_WFRIC]),
+                "cohesive": float(sc[K.SC_WCOH]), "error": err,
                 "relative_error": abs(err) / scale}
 
     def reactions(self) -> dict[str, np.ndarray]:

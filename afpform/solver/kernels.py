@@ -16,13 +16,14 @@ import numpy as np
 from numba import prange
 
 from ..physics.contact_rigid import contact_forces, search, tool_motion
+from ..physics.contact_shell import shell_contact_forces, shell_search
 from ..physics.curves import curve_value
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.shell_bt import shell_forces
 
 (SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0,
- SC_DTS, SC_WFRIC, SC_TRAVEL, SC_WGROSS) = range(16)
+ SC_DTS, SC_WFRIC, SC_TRAVEL, SC_WGROSS, SC_STRAVEL, SC_WCOH) = range(18)
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
@@ -181,7 +182,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             qnode, reac,
             rig_x0, rig_tri, rig_ftool, rig_curve, rig_scale, cs_node, cs_half, cs_pair, cp_tool,
             cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
-            ct_cand, ct_ncand, cs_fib, cp_force, grid_count, grid_start, grid_facets, facet_hash):
+            ct_cand, ct_ncand, cs_fib, cp_force, grid_count, grid_start, grid_facets, facet_hash,
+            sh_node, sh_half, sh_area, sh_pair, sh_tri, sh_fhalf, sh_fpair, sp_fric, shell_margin,
+            shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_cand, st_ncand, sh_fib,
+            sgrid_count, sgrid_start, sgrid_facets, sfacet_hash):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
@@ -246,6 +250,20 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                          cp_force)
             sc[SC_WFRIC] += dfric
             sc[SC_TRAVEL] += vmax * dt
+        if sh_node.shape[0] > 0:
+            if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
+                shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, shell_cell, 2.0 * shell_margin,
+                             sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand)
+                node_fibres(conn, x, eref, Fst, node_ptr, node_elem, sh_node, sh_fib)
+                sc[SC_STRAVEL] = 0.0
+            dfric, dcoh, vmax = shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair,
+                                                     sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand,
+                                                     st_ncand, st_side, st_bond, st_ft, st_fn, dt,
+                                                     shell_depth, fext)
+            sc[SC_WFRIC] += dfric
+            sc[SC_WCOH] += dcoh
+            # relative motion of two plies is at most twice the largest speed
+            sc[SC_STRAVEL] += 2.0 * vmax * dt
         damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,

@@ -1,0 +1,267 @@
+"""Penalty contact between deformable shells (ply on ply, self contact), with friction and tack.
+
+One pass per ordered pair (slave nodes of part A against facets of part B; a
+symmetric contact lists both orders). Facets are the triangles of the master
+elements (quads split along d13), moving with their nodes. Both shells are
+two-sided: the contact surfaces sit at the slave's and the master's half
+thickness, on the side where the slave node was when the pair was first found
+(kept in ct_side), so a node can never be pulled through a ply.
+
+  gap      g = side * (x_s - c) . n - (h_s + h_m)      (c the closest point, n the facet normal)
+  normal   f_n = k (-g) - 2 zeta sqrt(k m_s) v_n, k = alpha m_s / dt^2; f_n >= 0 unless bonded
+  tack     a node that touched is bonded: it resists opening with f_n down to -sigma_sep A_s
+           (A_s the node's share of its shell area), then releases (or re-bonds on the next
+           touch when rebond is set); the spring energy k g^2 / 2 at release is the
+           cohesive energy dissipated
+  friction elastic-slip Coulomb as in contact_rigid (elliptic along/across the slave's fibres)
+The force on the slave is balanced by forces on the facet's three nodes with the
+barycentric weights of c, so momentum is conserved exactly.
+
+Arrays: sh_node (ns,) slave nodes, sh_half (ns,) slave half thickness, sh_area (ns,),
+sh_pair (ns,), sh_tri (nf,3) master facets (node ids), sh_fhalf (nf,) master half
+thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,8): mu_a, mu_b,
+static ratio, decay, alpha, zeta, sigma_sep (0: no tack), rebond (0/1).
+State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1, 0 unknown), st_bond (ns,)
+(1 bonded, -1 released for good), st_cand (ns,KMAX), st_ncand (ns,).
+"""
+
+import numpy as np
+
+from .contact_rigid import KMAX, _closest_on_triangle, _hash  # noqa: F401
+from .jit import kernel
+
+
+@kernel
+def _cellc(p, h):
+    return int(np.floor(p / h))
+
+
+@kernel
+def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_count, grid_start,
+                 grid_facets, facet_hash, st_cand, st_ncand):
+    """Candidate facets of each slave node (same pair, not containing the node), hashed grid."""
+    nf = sh_tri.shape[0]
+    T = grid_count.shape[0]
+    for b in range(T):
+        grid_count[b] = 0
+    for f in range(nf):
+        cx = (x[sh_tri[f, 0], 0] + x[sh_tri[f, 1], 0] + x[sh_tri[f, 2], 0]) / 3.0
+        cy = (x[sh_tri[f, 0], 1] + x[sh_tri[f, 1], 1] + x[sh_tri[f, 2], 1]) / 3.0
+        cz = (x[sh_tri[f, 0], 2] + x[sh_tri[f, 1], 2] + x[sh_tri[f, 2], 2]) / 3.0
+        hsh = _hash(_cellc(cx, cell_h), _cellc(cy, cell_h), _cellc(cz, cell_h), T)
+        facet_hash[f] = hsh
+        grid_count[hsh] += 1
+    grid_start[0] = 0
+    for b in range(T):
+        grid_start[b + 1] = grid_start[b] + grid_count[b]
+        grid_count[b] = 0
+    for f in range(nf):
+        hsh = facet_hash[f]
+        grid_facets[grid_start[hsh] + grid_count[hsh]] = f
+        grid_count[hsh] += 1
+    for s in range(sh_node.shape[0]):
+        n = sh_node[s]
+        i0 = _cellc(x[n, 0], cell_h)
+        j0 = _cellc(x[n, 1], cell_h)
+        k0 = _cellc(x[n, 2], cell_h)
+        nc = 0
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                for dk in range(-1, 2):
+                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
+                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
+                        f = grid_facets[q]
+                        if sh_fpair[f] != sh_pair[s]:
+                            continue
+                        if sh_tri[f, 0] == n or sh_tri[f, 1] == n or sh_tri[f, 2] == n:
+                            continue
+                        inside = True
+                        for d in range(3):
+                            lo = min(x[sh_tri[f, 0], d], min(x[sh_tri[f, 1], d], x[sh_tri[f, 2], d]))
+                            hi = max(x[sh_tri[f, 0], d], max(x[sh_tri[f, 1], d], x[sh_tri[f, 2], d]))
+                            if x[n, d] < lo - margin or x[n, d] > hi + margin:
+                                inside = False
+                        if not inside:
+                            continue
+                        dup = False
+                        for r in range(nc):
+                            if st_cand[s, r] == f:
+                                dup = True
+                        if not dup and nc < st_cand.shape[1]:
+                            st_cand[s, nc] = f
+                            nc += 1
+        st_ncand[s] = nc
+
+
+@kernel
+def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf,
+                         sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, dt, depth,
+                         fext):
+    """Contact forces between shells, added to fext on slaves and masters.
+
+    Returns (friction + damping dissipation, cohesive energy released, largest speed).
+    """
+    diss = 0.0
+    coh = 0.0
+    vmax = 0.0
+    for s in range(sh_node.shape[0]):
+        n = sh_node[s]
+        vmax = max(vmax, np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2))
+        pr = sh_pair[s]
+        best = -1
+        bdist = 1e300
+        for r in range(st_ncand[s]):
+            f = st_cand[s, r]
+            a = sh_tri[f, 0]
+            b = sh_tri[f, 1]
+            c = sh_tri[f, 2]
+            qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                              x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+            rx = x[n, 0] - qx
+            ry = x[n, 1] - qy
+            rz = x[n, 2] - qz
+            dist = np.sqrt(rx * rx + ry * ry + rz * rz)
+            if dist < bdist:
+                bdist = dist
+                best = f
+        if best < 0 or bdist > depth:
+            if st_bond[s] == 1.0:
+                st_bond[s] = 0.0
+            st_fn[s] = 0.0
+            st_ft[s, 0] = 0.0
+            st_ft[s, 1] = 0.0
+            st_ft[s, 2] = 0.0
+            continue
+        f = best
+        a = sh_tri[f, 0]
+        b = sh_tri[f, 1]
+        c = sh_tri[f, 2]
+        abx = x[b, 0] - x[a, 0]
+        aby = x[b, 1] - x[a, 1]
+        abz = x[b, 2] - x[a, 2]
+        acx = x[c, 0] - x[a, 0]
+        acy = x[c, 1] - x[a, 1]
+        acz = x[c, 2] - x[a, 2]
+        nx = aby * acz - abz * acy
+        ny = abz * acx - abx * acz
+        nz = abx * acy - aby * acx
+        nn = np.sqrt(nx * nx + ny * ny + nz * nz)
+        nx /= nn
+        ny /= nn
+        nz /= nn
+        qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                          x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+        d = (x[n, 0] - qx) * nx + (x[n, 1] - qy) * ny + (x[n, 2] - qz) * nz
+        if st_side[s] == 0.0:
+            st_side[s] = 1.0 if d >= 0.0 else -1.0
+        sd = st_side[s]
+        nx *= sd
+        ny *= sd
+        nz *= sd
+        d *= sd
+        gap = d - (sh_half[s] + sh_fhalf[f])
+        # barycentric weights of the closest point
+        px = qx - x[a, 0]
+        py = qy - x[a, 1]
+        pz = qz - x[a, 2]
+        d00 = abx * abx + aby * aby + abz * abz
+        d01 = abx * acx + aby * acy + abz * acz
+        d11 = acx * acx + acy * acy + acz * acz
+        d20 = px * abx + py * aby + pz * abz
+        d21 = px * acx + py * acy + pz * acz
+        den = d00 * d11 - d01 * d01
+        wb = (d11 * d20 - d01 * d21) / den
+        wc = (d00 * d21 - d01 * d20) / den
+        wa = 1.0 - wb - wc
+        sigma = sp_fric[pr, 6]
+        if gap >= 0.0 and not (st_bond[s] == 1.0 and sigma > 0.0):
+            st_fn[s] = 0.0
+            st_ft[s, 0] = 0.0
+            st_ft[s, 1] = 0.0
+            st_ft[s, 2] = 0.0
+            continue
+        k = sp_fric[pr, 4] * mass[n] / (dt * dt)
+        # velocity of the slave relative to the facet point
+        rvx = v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[c, 0])
+        rvy = v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[c, 1])
+        rvz = v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[c, 2])
+        vn = rvx * nx + rvy * ny + rvz * nz
+        fspring = -k * gap
+        fdamp = -2.0 * sp_fric[pr, 5] * np.sqrt(k * mass[n]) * vn
+        fn = fspring + fdamp
+        if gap < 0.0 and sigma > 0.0 and st_bond[s] == 0.0:
+            st_bond[s] = 1.0
+        if fn < 0.0:
+            if st_bond[s] == 1.0:
+                lim = sigma * sh_area[s]
+                if -fn > lim:
+                    # the bond breaks: its spring energy is the cohesive energy released
+                    coh += 0.5 * k * gap * gap
+                    st_bond[s] = 0.0 if sp_fric[pr, 7] > 0.0 else -1.0
+                    fn = 0.0
+            else:
+                fn = 0.0
+        diss -= fdamp * vn * dt if fn != 0.0 else 0.0
+        st_fn[s] = fn
+        # friction (only in compression)
+        vtx = rvx - vn * nx
+        vty = rvy - vn * ny
+        vtz = rvz - vn * nz
+        ftn = st_ft[s, 0] * nx + st_ft[s, 1] * ny + st_ft[s, 2] * nz
+        fx = st_ft[s, 0] - ftn * nx - k * vtx * dt
+        fy = st_ft[s, 1] - ftn * ny - k * vty * dt
+        fz = st_ft[s, 2] - ftn * nz - k * vtz * dt
+        vt = np.sqrt(vtx * vtx + vty * vty + vtz * vtz)
+        mua = sp_fric[pr, 0]
+        mub = sp_fric[pr, 1]
+        fm = np.sqrt(fx * fx + fy * fy + fz * fz)
+        mu = mua
+        if mua != mub and fm > 0.0:
+            fdn = sh_fib[s, 0] * nx + sh_fib[s, 1] * ny + sh_fib[s, 2] * nz
+            ax_ = sh_fib[s, 0] - fdn * nx
+            ay_ = sh_fib[s, 1] - fdn * ny
+            az_ = sh_fib[s, 2] - fdn * nz
+            an = np.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_)
+            if an > 0.0:
+                cth = (fx * ax_ + fy * ay_ + fz * az_) / (fm * an)
+                mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
+        mu *= 1.0 + (sp_fric[pr, 2] - 1.0) * np.exp(-sp_fric[pr, 3] * vt)
+        lim = mu * max(fn, 0.0)
+        cd = 2.0 * sp_fric[pr, 5] * np.sqrt(k * mass[n])
+        hx = fx - cd * vtx
+        hy = fy - cd * vty
+        hz = fz - cd * vtz
+        hm = np.sqrt(hx * hx + hy * hy + hz * hz)
+        if hm > lim:
+            scl = lim / hm if hm > 0.0 else 0.0
+            fx = hx * scl
+            fy = hy * scl
+            fz = hz * scl
+            st_ft[s, 0] = fx
+            st_ft[s, 1] = fy
+            st_ft[s, 2] = fz
+            diss += lim * vt * dt
+        else:
+            st_ft[s, 0] = fx
+            st_ft[s, 1] = fy
+            st_ft[s, 2] = fz
+            diss += cd * vt * vt * dt
+            fx = hx
+            fy = hy
+            fz = hz
+        gx = fn * nx + fx
+        gy = fn * ny + fy
+        gz = fn * nz + fz
+        fext[n, 0] += gx
+        fext[n, 1] += gy
+        fext[n, 2] += gz
+        fext[a, 0] -= wa * gx
+        fext[a, 1] -= wa * gy
+        fext[a, 2] -= wa * gz
+        fext[b, 0] -= wb * gx
+        fext[b, 1] -= wb * gy
+        fext[b, 2] -= wb * gz
+        fext[c, 0] -= wc * gx
+        fext[c, 1] -= wc * gy
+        fext[c, 2] -= wc * gz
+    return diss, coh, vmax

@@ -1,0 +1,120 @@
+"""Shell-shell contact: stacking without penetration, tack strength, ply-on-ply friction."""
+
+import numpy as np
+import pytest
+
+from afpform.model.build import add_constraints, add_shell_contact, assemble_shells
+from afpform.model.mesh import plate_mesh
+from afpform.model.model import Model
+from afpform.physics.contact_rigid import friction_row
+from afpform.physics.curves import pack_curves
+from afpform.physics.materials import PackContext, get_law
+from afpform.solver.integrator import Integrator
+
+CARD = {"type": "elastic", "density": 1.193e-6, "E": 20.0, "nu": 0.3}   # E as the fibre modulus
+T = 0.23
+
+
+def _stack(n_plies, size=6.0, ne=6, gap=0.0, curves=()):
+    """n plies of size x size (ne x ne shells) stacked along z, mid-surfaces T + gap apart."""
+    xs, conns, part = [], [], []
+    off = 0
+    for k in range(n_plies):
+        m = plate_mesh((size, size), elements=(ne, ne), origin=(0.0, 0.0, k * (T + gap)))
+        xs.append(m.x)
+        conns.append(m.conn + off)
+        part.append(np.full(len(m.conn), k))
+        off += len(m.x)
+    x = np.concatenate(xs)
+    conn = np.concatenate(conns)
+    epart = np.concatenate(part)
+    law = get_law("elastic")
+    ctx = PackContext({f"c{i}": c for i, c in enumerate(curves)}, T)
+    mprops = law.pack(CARD, ctx)[None, :]
+    ne_all = len(conn)
+    core = assemble_shells(x, conn, epart, np.zeros(ne_all, np.int64), mprops, np.zeros(1, np.int64),
+                           np.full(ne_all, T), np.tile([1.0, 0, 0], (ne_all, 1)),
+                           np.full(ne_all, 5 / 6), n_plies)
+    cx, cy, coff = pack_curves(ctx.all_curves())
+    zi, zf = np.zeros(0, np.int64), np.zeros(0)
+    npn = len(xs[0])
+    model = Model(**core, emat=np.zeros(ne_all, np.int64), epart=epart,
+                  node_part=np.repeat(np.arange(n_plies), npn), mprops=mprops,
+                  mlaw=np.zeros(1, np.int64), nhist=0,
+                  phg=np.tile([0.0, 0.05, 0.05, 0.05], (n_plies, 1)), cx=cx, cy=cy, coff=coff,
+                  grav=np.zeros(3), grav_curve=-1, pr_elem=zi, pr_val=zf, pr_curve=zi, pl_node=zi,
+                  pl_val=np.zeros((0, 6)), pl_curve=zi, dq=np.zeros((len(x), 0)), dq_curve=zi,
+                  bc_node=zi, bc_dof=zi, bc_type=zi, bc_curve=zi, bc_scale=zf, bc_group=zi,
+                  part_names=[f"ply{k}" for k in range(n_plies)], mat_names=["m"],
+                  curve_names=[f"c{i}" for i in range(len(curves))], bc_group_names=[], sets={},
+                  control={"dt_scale": 0.9})
+    nodes = [np.arange(k * npn, (k + 1) * npn) for k in range(n_plies)]
+    elems = [np.flatnonzero(epart == k) for k in range(n_plies)]
+    return model, nodes, elems
+
+
+def test_stack_of_four_plies_pressed_at_1_MPa_does_not_interpenetrate():
+    p = 1e-3                                                      # 1 MPa in GPa
+    model, nodes, elems = _stack(4, curves=[([0.0, 2.0, 1e9], [0.0, 1.0, 1.0])])
+    for k in range(3):                                            # ply k+1 on ply k, both ways
+        add_shell_contact(model, nodes[k + 1], elems[k], friction_row(0.3), name=f"{k + 1}-{k}")
+        add_shell_contact(model, nodes[k], elems[k + 1], friction_row(0.3), name=f"{k}-{k + 1}")
+    add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
+    for k in range(1, 4):
+        add_constraints(model, nodes[k], ["ux", "uy", "rx", "ry", "rz"], group=f"guide{k}")
+    top = elems[3]
+    model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
+    model.pr_curve = np.zeros(len(top), np.int64)
+    model.dq = np.full((model.n_nodes, 1), 2.0)
+    model.dq_curve = np.array([-1])
+    it = Integrator(model)
+    worst = np.inf
+    for tt in np.linspace(0.5, 6.0, 12):
+        it.advance(tt)
+        z = it.state.x[:, 2]
+        for k in range(3):
+            worst = min(worst, (z[nodes[k + 1]] - z[nodes[k]]).min())
+    # every interface carries the pressure; the gap closes by at most 5 % of a ply thickness
+    assert worst > 0.95 * T, worst
+    assert it.reactions()["base"][2] == pytest.approx(p * 36.0, rel=0.02)
+
+
+def test_tack_needs_the_separation_stress_times_the_bonded_area():
+    sigma = 1e-5                                                  # 1.0e-2 MPa in GPa
+    pull = ([0.0, 1e9], [1.0, 1.0])                             # constant lift velocity
+    model, nodes, elems = _stack(2, gap=-1e-5, curves=[pull])    # touching: bonded
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.5), sigma_sep=sigma, name="tack")
+    add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
+    add_constraints(model, nodes[1], ["ux", "uy", "rx", "ry", "rz"], group="guide")
+    # slow enough that the bond opening (sigma A_s / k ~ 1e-5 mm) spans many samples
+    add_constraints(model, nodes[1], ["uz"], kind="velocity", curve=0, scale=2e-4, group="lift")
+    it = Integrator(model)
+    peak = 0.0
+    for tt in np.linspace(0.002, 0.6, 300):
+        it.advance(tt)
+        peak = max(peak, it.reactions()["lift"][2])
+    assert peak == pytest.approx(sigma * 36.0, rel=0.05)
+    # released: the plies have separated and the bonds broke
+    assert it.reactions()["lift"][2] == pytest.approx(0.0, abs=1e-3 * sigma * 36)
+    assert it.energies()["cohesive"] > 0.0
+
+
+def test_ply_on_ply_friction_returns_mu():
+    p, mu = 1e-6, 1.37
+    model, nodes, elems = _stack(2, size=6.0, curves=[([0.0, 2.0, 1e9], [0.0, 1.0, 1.0]),
+                                                     ([0.0, 3.0, 4.0, 1e9], [0.0, 0.0, 0.1, 0.1])])
+    add_shell_contact(model, nodes[1], elems[0], friction_row(mu), name="top-bottom")
+    add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
+    add_constraints(model, nodes[1], ["ux"], kind="velocity", curve=1, scale=1.0, group="pull")
+    add_constraints(model, nodes[1], ["uy", "rx", "ry", "rz"], group="guide")
+    top = elems[1]
+    model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
+    model.pr_curve = np.zeros(len(top), np.int64)
+    it = Integrator(model)
+    ratios = []
+    for tt in np.linspace(5.0, 12.0, 30):
+        it.advance(tt)
+        ratios.append(it.reactions()["pull"][0] / it.state.st_fn.sum())
+    assert np.mean(ratios) == pytest.approx(mu, rel=0.01)
+    # momentum: the drag on the bottom ply equals the pull on the top one
+    assert -it.reactions()["base"][0] == pytest.approx(it.reactions()["pull"][0], rel=0.01)
