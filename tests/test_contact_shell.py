@@ -118,3 +118,20 @@ def test_ply_on_ply_friction_returns_mu():
     assert np.mean(ratios) == pytest.approx(mu, rel=0.01)
     # momentum: the drag on the bottom ply equals the pull on the top one
     assert -it.reactions()["base"][0] == pytest.approx(it.reactions()["pull"][0], rel=0.01)
+
+
+def test_tack_deck_two_plies_release_at_tack_times_area(tmp_path):
+    """The shipped deck: the symmetric pair's normal forces sum to -tack x area at release."""
+    from pathlib import Path
+
+    import h5py
+
+    from afpform.deck import load_deck
+    from afpform.solver.run import run_deck
+    deck = load_deck(Path(__file__).parents[1] / "decks" / "examples" / "tack_peel.yaml")
+    assert run_deck(deck, tmp_path, progress=False).status == "completed"
+    with h5py.File(tmp_path / "results.h5") as f:
+        total = f["histories/contact/top-bottom/normal"][:] + f["histories/contact/bottom-top/normal"][:]
+        coh = f["histories/energy/cohesive"][-1]
+    assert total.min() == pytest.approx(-1e-5 * 36.0, rel=0.05)
+    assert total[-1] == 0.0 and coh > 0.0

@@ -70,7 +70,7 @@ def test_rigid_part_and_contact_normalised(tmp_path):
     assert data["contacts"] == [{
         "slave": "plate", "master": "punch",
         "friction": {"along": 0.2, "across": 0.2, "static_ratio": 1.0, "decay": 0.0},
-        "penalty": 0.1, "damping": 0.2}]
+        "penalty": 0.1, "damping": 0.2, "tack": None, "rebond": False}]
     assert data["control"]["contact"] == {"margin": None, "depth": None}
     assert list(data).index("contacts") == list(data).index("loads") + 1
 

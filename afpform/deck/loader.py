@@ -1073,8 +1073,15 @@ def _check(data: dict, ld: _Loader) -> None:
     for i, c in enumerate(data["contacts"]):
         at = ("contacts", i)
         require_part(c["slave"], at + ("slave",), "deformable", "slave")
-        require_part(c["master"], at + ("master",), "rigid", "master")
-        key = (c["slave"], c["master"])
+        _require_name(ld, parts, c["master"], at + ("master",), "part", "parts")
+        if c["master"] == c["slave"]:
+            raise ld.error(at + ("master",), "self contact (master = slave) is not available yet; "
+                           "split the part or contact it with another one")
+        if c.get("tack") is not None and c["master"] in rigid:
+            raise ld.error(at + ("tack",), "tack acts between two deformable parts; "
+                           f"'{c['master']}' is rigid")
+        key = tuple(sorted((c["slave"], c["master"]))) if c["master"] not in rigid else (
+            c["slave"], c["master"])
         if key in pairs:
             raise ld.error(at + ("master",), f"contact of slave '{key[0]}' with master "
                            f"'{key[1]}' is given twice (contacts[{pairs[key]}] and "

@@ -823,15 +823,22 @@ def _contacts() -> dict:
         "Penalty contact of the slave part's nodes against the master's rigid surface.",
         {"slave": name_ref("deformable part", "A deformable part (its nodes touch the "
                            "master)."),
-         "master": name_ref("rigid part", "A rigid part (its surface)."),
+         "master": name_ref("part", "A rigid part (its surface) or another deformable part "
+                            "(ply on ply: the contact is then symmetric, both parts' nodes "
+                            "against the other's shells, each surface at its half thickness)."),
          "friction": friction,
          "penalty": number("Penalty factor alpha, k = alpha m / dt^2 (0 < alpha <= 1).",
                            default=0.1, exclusiveMinimum=0, maximum=1),
          "damping": number("Normal damping ratio (0 <= zeta < 1).", default=0.2, minimum=0,
-                           exclusiveMaximum=1)},
+                           exclusiveMaximum=1),
+         "tack": quantity("stress", "Tack between two deformable parts: touching nodes bond and "
+                          "resist separation up to this stress (reference 1.0e-2 MPa); null: "
+                          "none.", nullable=True, exclusiveMinimum=0),
+         "rebond": {"type": "boolean", "default": False,
+                    "description": "Released tack bonds form again on a new touch."}},
         required=["slave", "master"],
     )
-    return array("Contacts between deformable (slave) and rigid (master) parts.", item,
+    return array("Contacts of deformable (slave) parts with rigid or deformable (master) parts.", item,
                  default=[])
 
 

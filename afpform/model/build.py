@@ -198,7 +198,7 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     half = np.zeros(len(x0))
     np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * eref[:, REF_T0], 4))
     cs_node, cs_pair, fric, ptool, pnames = [], [], [], [], []
-    for i, c in enumerate(deck.data.get("contacts") or []):
+    for i, c in enumerate(c for c in deck.data.get("contacts") or [] if c["master"] in rigid):
         p = part_names.index(c["slave"])
         nodes = np.flatnonzero(node_part == p)
         cs_node.append(nodes)
@@ -444,7 +444,7 @@ def build_model(deck) -> Model:
 
     contact = _contacts(deck, d, rigid, part_names, node_part, core["x0"], core["conn"],
                         core["eref"], curve_id)
-    return Model(
+    model = Model(
         **core, **contact, emat=np.concatenate(emats).astype(np.int64), epart=np.concatenate(eparts).astype(np.int64),
         node_part=node_part.astype(np.int64), mprops=mprops, mlaw=mlaw, nhist=nhist,
         phg=np.asarray(phg, dtype=float), cx=cx, cy=cy, coff=coff, grav=grav, grav_curve=gcurve,
@@ -455,6 +455,23 @@ def build_model(deck) -> Model:
         bc_curve=cat("curve", np.int64), bc_scale=cat("scale", float), bc_group=cat("group", np.int64),
         part_names=part_names, mat_names=row_names, curve_names=curve_names, bc_group_names=groups,
         sets=sets, control=control)
+    # ply on ply: a symmetric pair of node-to-shell contacts; both passes act on the same
+    # interface, so each carries half the tack strength (the bond then breaks at tack x area)
+    from ..physics.contact_rigid import friction_row
+    epart_all = model.epart
+    for c in d.get("contacts") or []:
+        if c["master"] in rigid:
+            continue
+        f = c["friction"]
+        row = friction_row(f["along"], f.get("across"), f.get("static_ratio", 1.0),
+                           f.get("decay", 0.0), c.get("penalty", 0.1), c.get("damping", 0.2))
+        a, b = part_names.index(c["slave"]), part_names.index(c["master"])
+        for s_, m_ in ((a, b), (b, a)):
+            add_shell_contact(model, np.flatnonzero(node_part == s_), np.flatnonzero(epart_all == m_),
+                              row, sigma_sep=0.5 * float(c.get("tack") or 0.0),
+                              rebond=bool(c.get("rebond")),
+                              name=f"{part_names[s_]}-{part_names[m_]}")
+    return model
 
 
 __all__ = ["assemble_shells", "build_model", "element_time_steps", "DeckError"]

@@ -120,9 +120,10 @@ def element_field(model, state, name: str) -> np.ndarray:
 def frame_fields(model, state):
     """(point_data, cell_data) dictionaries for one VTU frame."""
     point = {"displacement": state.x - model.x0, "velocity": state.v, "rotation": state.rot}
-    if len(model.cs_node):
+    if len(model.cs_node) or len(model.sh_node):
         fn = np.zeros(model.n_nodes)
         np.maximum.at(fn, model.cs_node, state.ct_fn)
+        np.maximum.at(fn, model.sh_node, state.st_fn)
         point["contact_force"] = fn
     cell = {"stress": element_field(model, state, "stress"),
             "moment": state.mom, "shear_force": state.qs,

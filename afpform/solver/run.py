@@ -222,7 +222,15 @@ def _define_series(hist, model: Model, deck) -> list:
         hist.add_series(f"contact/{pname}/force", 3, fu, ["x", "y", "z"],
                         "force of the slave part on the rigid tool (the machine force)")
         series.append((f"contact/{pname}/force", lambda i, k=k: i.state.cp_force[k].copy()))
-    if model.pair_names:
+    for k, pname in enumerate(model.shell_pair_names):
+        mask = model.sh_pair == k
+        hist.add_series(f"contact/{pname}/normal", 1, fu,
+                        description="total normal contact force (negative: tack in tension)")
+        series.append((f"contact/{pname}/normal", lambda i, m=mask: float(i.state.st_fn[m].sum())))
+    if model.shell_pair_names:
+        hist.add_series("energy/cohesive", 1, eu, description="tack energy released")
+        series.append(("energy/cohesive", lambda i: i.energies()["cohesive"]))
+    if model.pair_names or model.shell_pair_names:
         hist.add_series("energy/contact_dissipation", 1, eu, description="friction and contact damping")
         series.append(("energy/contact_dissipation", lambda i: i.energies()["contact_dissipation"]))
     for req in deck.data["output"]["histories"].get("nodes", []) or []:

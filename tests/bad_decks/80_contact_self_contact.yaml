@@ -1,4 +1,4 @@
-# expect: 14:28 'plate' is a deformable part; master must be a rigid part (rigid parts: punch)
+# expect: 14:28 self contact (master = slave) is not available yet
 afpform: 1
 curves:
   down: {x: [0, 10], y: [0, -1]}
