@@ -132,10 +132,17 @@ def test_friction_sled_returns_the_input_mu(mu, capsys):
     assert it.state.ct_fn.sum() == pytest.approx(fn_ref, rel=0.01)
     err = abs(ratio.mean() / mu - 1)
     osc = (ratio.max() - ratio.min()) / 2 / mu
+    # energy: the work of the pulling constraint goes into friction, kinetic and internal energy
+    from afpform.solver import kernels as K
+    en = it.energies()
+    w_pull = it.state.sc[K.SC_WREAC]
+    w_sum = en["contact_dissipation"] + en["kinetic"] + en["internal"] + en["hourglass"]
     with capsys.disabled():
         print(f"\n  sled mu = {mu}: mean {ratio.mean():.5f} ({100 * err:.3f} %), oscillation amplitude"
-              f" {100 * osc:.3f} % over 5.1 mm of sliding")
+              f" {100 * osc:.3f} % over 5.1 mm of sliding; pull work {w_pull:.5g} J vs friction +"
+              f" kinetic + internal {w_sum:.5g} J")
     assert err < 0.01
+    assert w_sum == pytest.approx(w_pull, rel=0.02)
 
 
 def test_friction_sled_deck_runs_and_returns_mu(tmp_path):

@@ -534,17 +534,14 @@ def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, sigma_se
     fric: row of physics.contact_rigid.friction_row (6,); sigma_sep: tack separation
     stress (0: no tack); rebond: bonds form again on a new touch.
     """
-    from ..physics.shell_bt import REF_A0, REF_T0
+    from ..physics.shell_bt import REF_T0
     slave = np.asarray(slave_nodes, dtype=np.int64)
     elems = np.asarray(master_elems, dtype=np.int64)
     conn = model.conn
+    from ..solver.fields import nodal_areas
     half = np.zeros(model.n_nodes)
     np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * model.eref[:, REF_T0], 4))
-    area = np.zeros(model.n_nodes)
-    tri_e = conn[:, 3] == conn[:, 2]
-    for a in range(4):
-        use = np.ones(len(conn), bool) if a < 3 else ~tri_e
-        np.add.at(area, conn[use, a], (model.eref[:, REF_A0] * np.where(tri_e, 1 / 3, 0.25))[use])
+    area = nodal_areas(model)
     tri = _triangles(conn[elems])
     owner = np.concatenate([elems, elems[conn[elems, 3] != conn[elems, 2]]])
     p = len(model.shell_pair_names)

@@ -49,6 +49,19 @@ def log_strain(F: np.ndarray) -> np.ndarray:
     return np.stack([h[:, 0, 0], h[:, 1, 1], h[:, 0, 1]], axis=1)
 
 
+def nodal_areas(model) -> np.ndarray:
+    """Share of the reference shell area of every node (n,): A/4 per quad, A/3 per triangle."""
+    from ..physics.shell_bt import REF_A0
+    conn = model.conn
+    tri = conn[:, 3] == conn[:, 2]
+    share = model.eref[:, REF_A0] * np.where(tri, 1.0 / 3.0, 0.25)
+    area = np.zeros(model.n_nodes)
+    for a in range(4):
+        use = np.ones(len(conn), bool) if a < 3 else ~tri
+        np.add.at(area, conn[use, a], share[use])
+    return np.maximum(area, 1e-300)
+
+
 def forming_fields(model, state) -> dict[str, np.ndarray]:
     """Fibre directions, shear angle, fibre-frame strains and stresses of every element."""
     from ..physics.materials.slots import KINEM, RUPT
@@ -125,6 +138,7 @@ def frame_fields(model, state):
         np.maximum.at(fn, model.cs_node, state.ct_fn)
         np.maximum.at(fn, model.sh_node, state.st_fn)
         point["contact_force"] = fn
+        point["contact_pressure"] = fn / nodal_areas(model)
     cell = {"stress": element_field(model, state, "stress"),
             "moment": state.mom, "shear_force": state.qs,
             "strain": log_strain(state.Fst), "thickness": state.thick,
