@@ -28,6 +28,7 @@ regress: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_shell.py
+	$(BIN)/python benchmarks/bench_contact.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check afpform tests benchmarks
