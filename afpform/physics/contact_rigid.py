@@ -65,13 +65,78 @@ def _hash(i, j, k, T):
 
 
 @kernel
+def friction_update(fric, fn, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt):
+    """Elastic-slip Coulomb friction of one contact node (shared by both contact kinds).
+
+    fric: pair row (mu_a, mu_b, static ratio, decay, alpha, zeta, ...); ft (ns,3) stored
+    tangential spring force of node s (updated); fib (ns,3) fibre direction; n the unit
+    normal, vt the tangential velocity relative to the master. Returns the applied
+    tangential force (fx, fy, fz) and the energy dissipated in the step.
+    """
+    # previous tangential force, kept in the current tangent plane, plus the trial increment
+    ftn = ft[s, 0] * nx + ft[s, 1] * ny + ft[s, 2] * nz
+    fx = ft[s, 0] - ftn * nx - k * vtx * dt
+    fy = ft[s, 1] - ftn * ny - k * vty * dt
+    fz = ft[s, 2] - ftn * nz - k * vtz * dt
+    fm = np.sqrt(fx * fx + fy * fy + fz * fz)
+    vt = np.sqrt(vtx * vtx + vty * vty + vtz * vtz)
+    # coefficient: elliptic in the force direction relative to the (projected) fibres
+    mua = fric[0]
+    mub = fric[1]
+    mu = mua
+    if mua != mub and fm > 0.0:
+        fdn = fib[s, 0] * nx + fib[s, 1] * ny + fib[s, 2] * nz
+        ax = fib[s, 0] - fdn * nx
+        ay = fib[s, 1] - fdn * ny
+        az = fib[s, 2] - fdn * nz
+        an = np.sqrt(ax * ax + ay * ay + az * az)
+        if an > 0.0:
+            cth = (fx * ax + fy * ay + fz * az) / (fm * an)
+            mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
+    mu *= 1.0 + (fric[2] - 1.0) * np.exp(-fric[3] * vt)
+    lim = mu * max(fn, 0.0)
+    # while sticking, the tangential spring is damped like the normal one
+    cd = 2.0 * fric[5] * np.sqrt(k * m)
+    hx = fx - cd * vtx
+    hy = fy - cd * vty
+    hz = fz - cd * vtz
+    hm = np.sqrt(hx * hx + hy * hy + hz * hz)
+    if hm > lim:
+        scl = lim / hm if hm > 0.0 else 0.0
+        ft[s, 0] = hx * scl
+        ft[s, 1] = hy * scl
+        ft[s, 2] = hz * scl
+        return hx * scl, hy * scl, hz * scl, lim * vt * dt
+    ft[s, 0] = fx
+    ft[s, 1] = fy
+    ft[s, 2] = fz
+    return hx, hy, hz, cd * vt * vt * dt
+
+
+@kernel
+def fill_grid(facet_hash, grid_count, grid_start, grid_facets):
+    """Counting sort of the facets by hash bucket (facet_hash filled by the caller)."""
+    T = grid_count.shape[0]
+    for b in range(T):
+        grid_count[b] = 0
+    for f in range(facet_hash.shape[0]):
+        grid_count[facet_hash[f]] += 1
+    grid_start[0] = 0
+    for b in range(T):
+        grid_start[b + 1] = grid_start[b] + grid_count[b]
+        grid_count[b] = 0
+    for f in range(facet_hash.shape[0]):
+        hsh = facet_hash[f]
+        grid_facets[grid_start[hsh] + grid_count[hsh]] = f
+        grid_count[hsh] += 1
+
+
+@kernel
 def search(x, cs_node, rig_x0, rig_tri, rig_ftool, tool_u, cell_h, margin, grid_count, grid_start,
            grid_facets, facet_hash, ct_cand, ct_ncand):
     """Rebuild the candidate facets of every slave node (preallocated buffers only)."""
     nf = rig_tri.shape[0]
     T = grid_count.shape[0]
-    for b in range(T):
-        grid_count[b] = 0
     for f in range(nf):
         tk = rig_ftool[f]
         cxf = 0.0
@@ -81,17 +146,9 @@ def search(x, cs_node, rig_x0, rig_tri, rig_ftool, tool_u, cell_h, margin, grid_
             cxf += rig_x0[rig_tri[f, a], 0] + tool_u[tk, 0]
             cyf += rig_x0[rig_tri[f, a], 1] + tool_u[tk, 1]
             czf += rig_x0[rig_tri[f, a], 2] + tool_u[tk, 2]
-        hsh = _hash(_cell(cxf / 3.0, cell_h), _cell(cyf / 3.0, cell_h), _cell(czf / 3.0, cell_h), T)
-        facet_hash[f] = hsh
-        grid_count[hsh] += 1
-    grid_start[0] = 0
-    for b in range(T):
-        grid_start[b + 1] = grid_start[b] + grid_count[b]
-        grid_count[b] = 0
-    for f in range(nf):
-        hsh = facet_hash[f]
-        grid_facets[grid_start[hsh] + grid_count[hsh]] = f
-        grid_count[hsh] += 1
+        facet_hash[f] = _hash(_cell(cxf / 3.0, cell_h), _cell(cyf / 3.0, cell_h),
+                              _cell(czf / 3.0, cell_h), T)
+    fill_grid(facet_hash, grid_count, grid_start, grid_facets)
     for s in range(cs_node.shape[0]):
         n = cs_node[s]
         i0 = _cell(x[n, 0], cell_h)
@@ -252,50 +309,9 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool, cp_fr
         vtx = rvx - vn * bnx
         vty = rvy - vn * bny
         vtz = rvz - vn * bnz
-        # previous tangential force, kept in the current tangent plane
-        ftn = ct_ft[s, 0] * bnx + ct_ft[s, 1] * bny + ct_ft[s, 2] * bnz
-        fx = ct_ft[s, 0] - ftn * bnx - k * vtx * dt
-        fy = ct_ft[s, 1] - ftn * bny - k * vty * dt
-        fz = ct_ft[s, 2] - ftn * bnz - k * vtz * dt
-        fm = np.sqrt(fx * fx + fy * fy + fz * fz)
-        vt = np.sqrt(vtx * vtx + vty * vty + vtz * vtz)
-        # friction coefficient: elliptic in the slip direction relative to the fibres
-        mua = cp_fric[pr, 0]
-        mub = cp_fric[pr, 1]
-        mu = mua
-        if mua != mub and fm > 0.0:
-            ax_ = cs_fib[s, 0] - (cs_fib[s, 0] * bnx + cs_fib[s, 1] * bny + cs_fib[s, 2] * bnz) * bnx
-            ay_ = cs_fib[s, 1] - (cs_fib[s, 0] * bnx + cs_fib[s, 1] * bny + cs_fib[s, 2] * bnz) * bny
-            az_ = cs_fib[s, 2] - (cs_fib[s, 0] * bnx + cs_fib[s, 1] * bny + cs_fib[s, 2] * bnz) * bnz
-            an = np.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_)
-            if an > 0.0:
-                cth = (fx * ax_ + fy * ay_ + fz * az_) / (fm * an)
-                mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
-        mu *= 1.0 + (cp_fric[pr, 2] - 1.0) * np.exp(-cp_fric[pr, 3] * vt)
-        lim = mu * fn
-        # while sticking, the tangential spring is damped like the normal one
-        cd = 2.0 * cp_fric[pr, 5] * np.sqrt(k * mass[n])
-        hx = fx - cd * vtx
-        hy = fy - cd * vty
-        hz = fz - cd * vtz
-        hm = np.sqrt(hx * hx + hy * hy + hz * hz)
-        if hm > lim:
-            sc = lim / hm
-            fx = hx * sc
-            fy = hy * sc
-            fz = hz * sc
-            ct_ft[s, 0] = fx
-            ct_ft[s, 1] = fy
-            ct_ft[s, 2] = fz
-            diss += lim * vt * dt
-        else:
-            ct_ft[s, 0] = fx
-            ct_ft[s, 1] = fy
-            ct_ft[s, 2] = fz
-            diss += cd * vt * vt * dt
-            fx = hx
-            fy = hy
-            fz = hz
+        fx, fy, fz, dd = friction_update(cp_fric[pr], fn, k, mass[n], ct_ft, s, cs_fib, bnx, bny,
+                                         bnz, vtx, vty, vtz, dt)
+        diss += dd
         gx = fn * bnx + fx
         gy = fn * bny + fy
         gz = fn * bnz + fz

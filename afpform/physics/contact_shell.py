@@ -27,13 +27,8 @@ State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1, 0 unknown), st_bond (ns,
 
 import numpy as np
 
-from .contact_rigid import KMAX, _closest_on_triangle, _hash  # noqa: F401
+from .contact_rigid import KMAX, _cell, _closest_on_triangle, _hash, fill_grid, friction_update  # noqa: F401
 from .jit import kernel
-
-
-@kernel
-def _cellc(p, h):
-    return int(np.floor(p / h))
 
 
 @kernel
@@ -42,28 +37,17 @@ def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_cou
     """Candidate facets of each slave node (same pair, not containing the node), hashed grid."""
     nf = sh_tri.shape[0]
     T = grid_count.shape[0]
-    for b in range(T):
-        grid_count[b] = 0
     for f in range(nf):
         cx = (x[sh_tri[f, 0], 0] + x[sh_tri[f, 1], 0] + x[sh_tri[f, 2], 0]) / 3.0
         cy = (x[sh_tri[f, 0], 1] + x[sh_tri[f, 1], 1] + x[sh_tri[f, 2], 1]) / 3.0
         cz = (x[sh_tri[f, 0], 2] + x[sh_tri[f, 1], 2] + x[sh_tri[f, 2], 2]) / 3.0
-        hsh = _hash(_cellc(cx, cell_h), _cellc(cy, cell_h), _cellc(cz, cell_h), T)
-        facet_hash[f] = hsh
-        grid_count[hsh] += 1
-    grid_start[0] = 0
-    for b in range(T):
-        grid_start[b + 1] = grid_start[b] + grid_count[b]
-        grid_count[b] = 0
-    for f in range(nf):
-        hsh = facet_hash[f]
-        grid_facets[grid_start[hsh] + grid_count[hsh]] = f
-        grid_count[hsh] += 1
+        facet_hash[f] = _hash(_cell(cx, cell_h), _cell(cy, cell_h), _cell(cz, cell_h), T)
+    fill_grid(facet_hash, grid_count, grid_start, grid_facets)
     for s in range(sh_node.shape[0]):
         n = sh_node[s]
-        i0 = _cellc(x[n, 0], cell_h)
-        j0 = _cellc(x[n, 1], cell_h)
-        k0 = _cellc(x[n, 2], cell_h)
+        i0 = _cell(x[n, 0], cell_h)
+        j0 = _cell(x[n, 1], cell_h)
+        k0 = _cell(x[n, 2], cell_h)
         nc = 0
         for di in range(-1, 2):
             for dj in range(-1, 2):
@@ -207,48 +191,9 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
         vtx = rvx - vn * nx
         vty = rvy - vn * ny
         vtz = rvz - vn * nz
-        ftn = st_ft[s, 0] * nx + st_ft[s, 1] * ny + st_ft[s, 2] * nz
-        fx = st_ft[s, 0] - ftn * nx - k * vtx * dt
-        fy = st_ft[s, 1] - ftn * ny - k * vty * dt
-        fz = st_ft[s, 2] - ftn * nz - k * vtz * dt
-        vt = np.sqrt(vtx * vtx + vty * vty + vtz * vtz)
-        mua = sp_fric[pr, 0]
-        mub = sp_fric[pr, 1]
-        fm = np.sqrt(fx * fx + fy * fy + fz * fz)
-        mu = mua
-        if mua != mub and fm > 0.0:
-            fdn = sh_fib[s, 0] * nx + sh_fib[s, 1] * ny + sh_fib[s, 2] * nz
-            ax_ = sh_fib[s, 0] - fdn * nx
-            ay_ = sh_fib[s, 1] - fdn * ny
-            az_ = sh_fib[s, 2] - fdn * nz
-            an = np.sqrt(ax_ * ax_ + ay_ * ay_ + az_ * az_)
-            if an > 0.0:
-                cth = (fx * ax_ + fy * ay_ + fz * az_) / (fm * an)
-                mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
-        mu *= 1.0 + (sp_fric[pr, 2] - 1.0) * np.exp(-sp_fric[pr, 3] * vt)
-        lim = mu * max(fn, 0.0)
-        cd = 2.0 * sp_fric[pr, 5] * np.sqrt(k * mass[n])
-        hx = fx - cd * vtx
-        hy = fy - cd * vty
-        hz = fz - cd * vtz
-        hm = np.sqrt(hx * hx + hy * hy + hz * hz)
-        if hm > lim:
-            scl = lim / hm if hm > 0.0 else 0.0
-            fx = hx * scl
-            fy = hy * scl
-            fz = hz * scl
-            st_ft[s, 0] = fx
-            st_ft[s, 1] = fy
-            st_ft[s, 2] = fz
-            diss += lim * vt * dt
-        else:
-            st_ft[s, 0] = fx
-            st_ft[s, 1] = fy
-            st_ft[s, 2] = fz
-            diss += cd * vt * vt * dt
-            fx = hx
-            fy = hy
-            fz = hz
+        fx, fy, fz, dd = friction_update(sp_fric[pr], fn, k, mass[n], st_ft, s, sh_fib, nx, ny, nz,
+                                         vtx, vty, vtz, dt)
+        diss += dd
         gx = fn * nx + fx
         gy = fn * ny + fy
         gz = fn * nz + fz
