@@ -86,6 +86,9 @@ def check(deck_path, overrides):
         click.echo(f"title: {deck.data['title']}")
     click.echo(f"units: {deck.units}")
     click.echo(model.summary())
+    from .solver.integrator import Integrator
+    for line in Integrator(model).initial_penetrations():
+        click.echo(f"warning: {line}")
     click.echo(f"end time {deck.data['control']['end_time']:g}")
 
 

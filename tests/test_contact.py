@@ -166,3 +166,23 @@ def test_friction_sled_deck_runs_and_returns_mu(tmp_path):
     assert fn == pytest.approx(7.848e-5, rel=1e-3)               # p A in kN
     assert pull[sliding] / fn == pytest.approx(0.88, rel=1e-3)
     assert tool[sliding, 0] == pytest.approx(pull[sliding], rel=1e-3)   # the tool feels the drag
+
+
+def test_initial_penetration_is_reported():
+    """A plate started 0.2 mm inside the plane (half thickness 0.5) is reported with its depth."""
+    alpha = 0.0
+    R = _rotation_y(alpha)
+    m = plate_mesh((10.0, 10.0), elements=(4, 4), origin=(-5.0, -5.0, 0.3))
+    model = shell_model(m.x, m.conn, STEEL0, 1.0)
+    rx, rtri = _plane(60.0, 6, R)
+    model.rig_x0, model.rig_tri = rx, rtri
+    model.rig_ftool = np.zeros(len(rtri), np.int64)
+    model.cs_node = np.arange(model.n_nodes, dtype=np.int64)
+    model.cs_half = np.full(model.n_nodes, 0.5)
+    model.cs_pair = np.zeros(model.n_nodes, np.int64)
+    model.cp_fric = friction_row(0.2)[None, :]
+    model.pair_names = ["plate-plane"]
+    model.contact_margin, model.contact_cell, model.contact_depth = 1.0, 12.0, 2.0
+    lines = Integrator(model).initial_penetrations()
+    assert len(lines) == 1 and "25 nodes start inside" in lines[0]
+    assert "up to 0.2 " in lines[0]

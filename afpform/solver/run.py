@@ -108,6 +108,9 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     integ = Integrator(model, dt_scale=control.get("dt_scale", 0.9), dt_fixed=control.get("dt_fixed") or 0.0,
                        dt_collapse=control.get("dt_collapse", 1e-3))
     warnings = _check_fixed_step(model, integ)
+    for line in integ.initial_penetrations():
+        log.warning(line)
+        warnings.append(line)
     meta = {"afpform_version": __version__, "title": d.get("title", ""), "units": deck.units,
             "deck_file": str(deck.path), "command_line": command_line, "deck_text": deck.text,
             "deck_resolved": deck.resolved_yaml()}
