@@ -186,3 +186,52 @@ def test_initial_penetration_is_reported():
     lines = Integrator(model).initial_penetrations()
     assert len(lines) == 1 and "25 nodes start inside" in lines[0]
     assert "up to 0.2 " in lines[0]
+
+
+def test_free_tool_rests_on_the_ply_under_its_own_weight(tmp_path):
+    """A blankholder-like weight (free along z, 1 g) settles on a ply lying on a rigid base:
+    the ply carries the weight and the base carries weight + ply."""
+    from afpform.deck import load_deck
+    from afpform.solver.run import run_deck
+    text = """
+afpform: 1
+curves:
+  ramp: {x: [0, 2], y: [0, 1]}
+materials:
+  ply: {type: elastic, density: 1.193e-6, E: 20, nu: 0.3}
+parts:
+  sheet:
+    mesh: {plate: {size: [10, 10], elements: [5, 5]}}
+    section: {material: ply, thickness: 0.23}
+  base:
+    rigid: {surface: {rectangle: {size: 20, h: 5, origin: [5, 5, -0.115]}}}
+  weight:
+    rigid:
+      surface: {rectangle: {size: 8, h: 4, origin: [5, 5, 0.115], normal: "-z"}}
+      free: [uz]
+      mass: "1 g"
+sets:
+  all: {part: sheet, select: {all: true}}
+boundary:
+  - {set: all, fix: [ux, uy, rx, ry, rz]}
+loads:
+  gravity: {acceleration: [0, 0, "-9.81 m/s^2"], curve: ramp}
+  damping: [{q: 2.0}]
+contacts:
+  - {slave: sheet, master: base, friction: 0.2}
+  - {slave: sheet, master: weight, friction: 0.2, damping: 0.5}
+control: {end_time: 8}
+output: {histories: {every: 0.1}, frames: {every: 0}}
+"""
+    p = tmp_path / "weight.yaml"
+    p.write_text(text)
+    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
+    assert res.status == "completed"
+    import h5py
+    with h5py.File(tmp_path / "out" / "results.h5") as f:
+        on_weight = f["histories/contact/sheet-weight/force"][-1]
+        on_base = f["histories/contact/sheet-base/force"][-1]
+    g = 9.81e-3
+    m_ply = 1.193e-6 * 0.23 * 100.0
+    assert on_weight[2] == pytest.approx(1e-3 * g, rel=0.01)          # holds the weight up
+    assert -on_base[2] == pytest.approx((1e-3 + m_ply) * g, rel=0.01)  # base carries both

@@ -63,7 +63,8 @@ def test_rigid_part_and_contact_normalised(tmp_path):
     assert punch == {"rigid": {
         "surface": {"rectangle": {"size": [200.0, 200.0], "h": 5.0, "origin": [50.0, 50.0, 2.0],
                                   "normal": "+z"}},
-        "motion": {"ux": None, "uy": None, "uz": {"curve": "down", "scale": 20.0}}}}
+        "motion": {"ux": None, "uy": None, "uz": {"curve": "down", "scale": 20.0}},
+        "free": [], "mass": None}}
     # deformable parts are as before (no rigid key)
     plate = data["parts"]["plate"]
     assert set(plate) == {"mesh", "section", "hourglass", "damping"}

@@ -1106,11 +1106,16 @@ def _friction_mapping(f) -> dict:
 
 
 def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:
-    """Motion curves and the geometry checks of a rigid part's surface."""
+    """Motion curves, free axes and the geometry checks of a rigid part's surface."""
     for ax, m in r["motion"].items():
         if m is not None:
             _require_name(ld, curves, m["curve"], at + ("motion", ax, "curve"), "curve",
                           "curves")
+    for i, ax in enumerate(r.get("free") or []):
+        if r["motion"].get(ax) is not None:
+            raise ld.error(at + ("free", i), f"{ax} is prescribed in motion and cannot be free too")
+        if r.get("mass") is None:
+            raise ld.error(at + ("free", i), "a tool with free axes needs a 'mass'")
     surf = r["surface"]
     sat = at + ("surface",)
     if "die" in surf:

@@ -789,7 +789,15 @@ def _rigid() -> dict:
             for a in ("ux", "uy", "uz")}
     motion = obj("Prescribed rigid translation of the tool; axes not given stay fixed.", axis,
                  default={"ux": None, "uy": None, "uz": None})
-    return obj("A rigid tool: its surface and motion.", {"surface": surface, "motion": motion},
+    free = {"description": "Axes along which the tool moves freely under gravity and its contact "
+                           "forces (e.g. a blankholder resting on the laminate: [uz]); needs "
+                           "'mass'. An axis may be free or prescribed, not both.",
+            "type": "array", "items": {"enum": ["ux", "uy", "uz"]}, "uniqueItems": True,
+            "default": []}
+    return obj("A rigid tool: its surface, prescribed motion and free axes.",
+               {"surface": surface, "motion": motion, "free": free,
+                "mass": quantity("mass", "Mass of the tool (for free axes).", nullable=True,
+                                 exclusiveMinimum=0)},
                required=["surface"])
 
 

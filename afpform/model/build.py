@@ -180,7 +180,7 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     if not rigid:
         return {}
     tool_names = list(rigid)
-    xs, tris, ftool, curves, scales = [], [], [], [], []
+    xs, tris, ftool, curves, scales, free, tmass = [], [], [], [], [], [], []
     noff = 0
     sizes = []
     for k, (mesh, spec) in enumerate(rigid.values()):
@@ -194,6 +194,8 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
         motion = spec.get("motion") or {}
         curves.append([curve_id((motion.get(a) or {}).get("curve")) for a in ("ux", "uy", "uz")])
         scales.append([float((motion.get(a) or {}).get("scale", 1.0) or 1.0) for a in ("ux", "uy", "uz")])
+        free.append([1.0 if a in (spec.get("free") or []) else 0.0 for a in ("ux", "uy", "uz")])
+        tmass.append(float(spec.get("mass") or 1.0))
     # slave nodes: one entry per (pair, node)
     half = np.zeros(len(x0))
     np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * eref[:, REF_T0], 4))
@@ -219,6 +221,7 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     return dict(rig_x0=np.ascontiguousarray(np.concatenate(xs)), rig_tri=np.concatenate(tris),
                 rig_ftool=np.concatenate(ftool).astype(np.int64),
                 rig_curve=np.array(curves, dtype=np.int64), rig_scale=np.array(scales, float),
+                rig_free=np.array(free, float), rig_mass=np.array(tmass, float),
                 cs_node=cs_node, cs_half=np.ascontiguousarray(half[cs_node]),
                 cs_pair=np.concatenate(cs_pair).astype(np.int64),
                 cp_tool=np.array(ptool, dtype=np.int64), cp_fric=np.array(fric),

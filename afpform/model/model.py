@@ -76,6 +76,8 @@ class Model:
     rig_ftool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     rig_curve: np.ndarray = field(default_factory=lambda: np.full((1, 3), -1, np.int64))
     rig_scale: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))
+    rig_free: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))   # 1: free axis
+    rig_mass: np.ndarray = field(default_factory=lambda: np.ones(1))
     cs_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cs_half: np.ndarray = field(default_factory=lambda: np.zeros(0))
     cs_pair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -151,6 +153,8 @@ class State:
     sc: np.ndarray
     tool_u: np.ndarray
     tool_v: np.ndarray
+    tool_free_u: np.ndarray
+    tool_free_v: np.ndarray
     ct_ft: np.ndarray
     ct_fn: np.ndarray
     ct_cand: np.ndarray
@@ -190,6 +194,7 @@ def init_state(model: Model) -> State:
         fext=z((n, 6)), fint=z((n, 6)), vold=z((n, 3)), wold=z((n, 3)), qnode=z(n),
         reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC),
         tool_u=z(model.rig_curve.shape), tool_v=z(model.rig_curve.shape),
+        tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
         ct_ft=z((len(model.cs_node), 3)), ct_fn=z(len(model.cs_node)),
         ct_cand=np.zeros((len(model.cs_node), KMAX), np.int64),
         ct_ncand=np.zeros(len(model.cs_node), np.int64),
@@ -226,7 +231,8 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
             s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
             s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac,
-            m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_curve, m.rig_scale, m.cs_node, m.cs_half,
+            m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_curve, m.rig_scale, m.rig_free, m.rig_mass,
+            s.tool_free_u, s.tool_free_v, m.cs_node, m.cs_half,
             m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
             s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_cand, s.ct_ncand, s.cs_fib, s.cp_force,
             s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,

@@ -132,9 +132,10 @@ def fill_grid(facet_hash, grid_count, grid_start, grid_facets):
 
 
 @kernel
-def search(x, cs_node, rig_x0, rig_tri, rig_ftool, tool_u, cell_h, margin, grid_count, grid_start,
-           grid_facets, facet_hash, ct_cand, ct_ncand):
-    """Rebuild the candidate facets of every slave node (preallocated buffers only)."""
+def search(x, cs_node, cs_pair, cp_tool, rig_x0, rig_tri, rig_ftool, tool_u, cell_h, margin,
+           grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand):
+    """Rebuild the candidate facets of every slave entry: facets of its pair's tool only
+    (preallocated buffers only)."""
     nf = rig_tri.shape[0]
     T = grid_count.shape[0]
     for f in range(nf):
@@ -163,6 +164,8 @@ def search(x, cs_node, rig_x0, rig_tri, rig_ftool, tool_u, cell_h, margin, grid_
                         f = grid_facets[q]
                         # bounding box of the facet, grown by the margin
                         tk = rig_ftool[f]
+                        if tk != cp_tool[cs_pair[s]]:
+                            continue
                         inside = True
                         for d in range(3):
                             lo = 1e300

@@ -98,7 +98,8 @@ class Integrator:
         out = []
         if len(m.cs_node):
             tool_motion(m.rig_curve, m.rig_scale, m.cx, m.cy, m.coff, 0.0, s.tool_u, s.tool_v)
-            search(s.x, m.cs_node, m.rig_x0, m.rig_tri, m.rig_ftool, s.tool_u, m.contact_cell,
+            search(s.x, m.cs_node, m.cs_pair, m.cp_tool, m.rig_x0, m.rig_tri, m.rig_ftool, s.tool_u,
+                   m.contact_cell,
                    2.0 * m.contact_margin, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
                    s.ct_cand, s.ct_ncand)
             contact_forces(s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_pair, s.cs_fib, m.cp_tool,

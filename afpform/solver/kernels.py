@@ -133,6 +133,25 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
 
 
 @kernel
+def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, free_u, free_v):
+    """Central-difference update of the free axes of rigid tools: m a = contact forces of this
+    step (cp_force at t^n, summed over the tool's pairs) + m g (the shells' gravity curve).
+    free_u, free_v (ntool,3) hold u^{n+1} and v^{n+1/2}; the loop copies them into the tool
+    motion at the start of the next step."""
+    dta = 0.5 * (dt + dt_prev)
+    for k in range(rig_free.shape[0]):
+        for d in range(3):
+            if rig_free[k, d] == 0.0:
+                continue
+            f = rig_mass[k] * gs * grav[d]
+            for p in range(cp_tool.shape[0]):
+                if cp_tool[p] == k:
+                    f += cp_force[p, d]
+            free_v[k, d] += dta * f / rig_mass[k]
+            free_u[k, d] += dt * free_v[k, d]
+
+
+@kernel
 def node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib):
     """Current fibre direction (3D, unit) at each slave node: mean over its elements."""
     for s in range(cs_node.shape[0]):
@@ -180,7 +199,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             dq, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
             x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
             qnode, reac,
-            rig_x0, rig_tri, rig_ftool, rig_curve, rig_scale, cs_node, cs_half, cs_pair, cp_tool,
+            rig_x0, rig_tri, rig_ftool, rig_curve, rig_scale, rig_free, rig_mass, tool_free_u,
+            tool_free_v, cs_node, cs_half, cs_pair, cp_tool,
             cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
             ct_cand, ct_ncand, cs_fib, cp_force, grid_count, grid_start, grid_facets, facet_hash,
             sh_node, sh_half, sh_area, sh_pair, sh_tri, sh_fhalf, sh_fpair, sp_fric, shell_margin,
@@ -239,8 +259,14 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext)
         if cs_node.shape[0] > 0:
             tool_motion(rig_curve, rig_scale, cx, cy, coff, t, tool_u, tool_v)
+            for k in range(rig_free.shape[0]):       # free axes: the integrated state
+                for d in range(3):
+                    if rig_free[k, d] != 0.0:
+                        tool_u[k, d] = tool_free_u[k, d]
+                        tool_v[k, d] = tool_free_v[k, d]
             if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
-                search(x, cs_node, rig_x0, rig_tri, rig_ftool, tool_u, contact_cell, 2.0 * contact_margin,
+                search(x, cs_node, cs_pair, cp_tool, rig_x0, rig_tri, rig_ftool, tool_u, contact_cell,
+                       2.0 * contact_margin,
                        grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
                 sc[SC_TRAVEL] = 0.0
@@ -250,6 +276,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                          cp_force)
             sc[SC_WFRIC] += dfric
             sc[SC_TRAVEL] += vmax * dt
+            free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
+                       curve_value(cx, cy, coff, grav_curve, t), dt, dt_prev, tool_free_u,
+                       tool_free_v)
         if sh_node.shape[0] > 0:
             if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
                 shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, shell_cell, 2.0 * shell_margin,

@@ -1,0 +1,15 @@
+# expect: 12:14 a tool with free axes needs a 'mass'
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  plate:
+    mesh: {plate: {size: [100, 100], elements: [10, 10]}}
+    section: {material: steel, thickness: 1.0}
+  holder:
+    rigid:
+      surface: {rectangle: {size: 200, h: 5}}
+      free: [uz]
+contacts:
+  - {slave: plate, master: holder}
+control: {end_time: 10}
