@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from afpform.model.build import shell_model
+from afpform.model.build import add_rigid_contact, shell_model
 from afpform.model.mesh import plate_mesh
 from afpform.physics.contact_rigid import friction_row
 from afpform.solver.integrator import Integrator
@@ -43,13 +43,8 @@ def _block_on_incline(alpha_deg, mu_a, mu_b=None, fibre_deg=0.0, t_end=12.0):
     model = shell_model(x, m.conn, STEEL0, t, fibre_dir=fib)
     model.grav = np.array([0.0, 0.0, -G])
     rx, rtri = _plane(60.0, 6, R)
-    model.rig_x0, model.rig_tri = rx, rtri
-    model.rig_ftool = np.zeros(len(rtri), np.int64)
-    model.cs_node = np.arange(model.n_nodes, dtype=np.int64)
-    model.cs_half = np.full(model.n_nodes, t / 2)
-    model.cs_pair = np.zeros(model.n_nodes, np.int64)
-    model.cp_fric = friction_row(mu_a, mu_b)[None, :]
-    model.contact_margin, model.contact_cell, model.contact_depth = 1.0, 12.0, 2.0
+    add_rigid_contact(model, rx, rtri, np.arange(model.n_nodes), friction_row(mu_a, mu_b),
+                      half=t / 2, margin=1.0, cell=12.0, depth=2.0)
     it = Integrator(model)
     down = R @ np.array([1.0, 0.0, 0.0])                    # down-slope direction
     if np.dot(down, [0, 0, -1]) < 0:
@@ -113,14 +108,8 @@ def test_friction_sled_returns_the_input_mu(mu, capsys):
     add_constraints(model, nodes, ["ux"], kind="velocity", curve=1, scale=1.0, group="pull")
     add_constraints(model, nodes, ["uy", "rx", "ry", "rz"], group="guide")
     rx, rtri = _plane(50.0, 10, np.eye(3))
-    model.rig_x0 = rx + np.array([0.0, 0.0, 0.0])
-    model.rig_tri = rtri
-    model.rig_ftool = np.zeros(len(rtri), np.int64)
-    model.cs_node = nodes.astype(np.int64)
-    model.cs_half = np.full(model.n_nodes, 0.115)
-    model.cs_pair = np.zeros(model.n_nodes, np.int64)
-    model.cp_fric = friction_row(mu)[None, :]
-    model.contact_margin, model.contact_cell, model.contact_depth = 0.5, 8.0, 1.0
+    add_rigid_contact(model, rx, rtri, nodes, friction_row(mu), half=0.115, margin=0.5,
+                      cell=8.0, depth=1.0)
     it = Integrator(model)
     ratio = []
     for tt in np.linspace(8.0, 40.0, 161):
@@ -175,14 +164,8 @@ def test_initial_penetration_is_reported():
     m = plate_mesh((10.0, 10.0), elements=(4, 4), origin=(-5.0, -5.0, 0.3))
     model = shell_model(m.x, m.conn, STEEL0, 1.0)
     rx, rtri = _plane(60.0, 6, R)
-    model.rig_x0, model.rig_tri = rx, rtri
-    model.rig_ftool = np.zeros(len(rtri), np.int64)
-    model.cs_node = np.arange(model.n_nodes, dtype=np.int64)
-    model.cs_half = np.full(model.n_nodes, 0.5)
-    model.cs_pair = np.zeros(model.n_nodes, np.int64)
-    model.cp_fric = friction_row(0.2)[None, :]
-    model.pair_names = ["plate-plane"]
-    model.contact_margin, model.contact_cell, model.contact_depth = 1.0, 12.0, 2.0
+    add_rigid_contact(model, rx, rtri, np.arange(model.n_nodes), friction_row(0.2), half=0.5,
+                      name="plate-plane", margin=1.0, cell=12.0, depth=2.0)
     lines = Integrator(model).initial_penetrations()
     assert len(lines) == 1 and "25 nodes start inside" in lines[0]
     assert "up to 0.2 " in lines[0]

@@ -83,7 +83,7 @@ def test_tack_needs_the_separation_stress_times_the_bonded_area():
     sigma = 1e-5                                                  # 1.0e-2 MPa in GPa
     pull = ([0.0, 1e9], [1.0, 1.0])                             # constant lift velocity
     model, nodes, elems = _stack(2, gap=-1e-5, curves=[pull])    # touching: bonded
-    add_shell_contact(model, nodes[1], elems[0], friction_row(0.5), sigma_sep=sigma, name="tack")
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.5, tack=sigma), name="tack")
     add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
     add_constraints(model, nodes[1], ["ux", "uy", "rx", "ry", "rz"], group="guide")
     # slow enough that the bond opening (sigma A_s / k ~ 1e-5 mm) spans many samples

@@ -63,7 +63,8 @@ def test_rigid_part_and_contact_normalised(tmp_path):
     assert punch == {"rigid": {
         "surface": {"rectangle": {"size": [200.0, 200.0], "h": 5.0, "origin": [50.0, 50.0, 2.0],
                                   "normal": "+z"}},
-        "motion": {"ux": None, "uy": None, "uz": {"curve": "down", "scale": 20.0}},
+        "motion": {"ux": None, "uy": None, "uz": {"curve": "down", "scale": 20.0},
+                   "rotation": None},
         "free": [], "mass": None}}
     # deformable parts are as before (no rigid key)
     plate = data["parts"]["plate"]
@@ -71,7 +72,8 @@ def test_rigid_part_and_contact_normalised(tmp_path):
     assert data["contacts"] == [{
         "slave": "plate", "master": "punch",
         "friction": {"along": 0.2, "across": 0.2, "static_ratio": 1.0, "decay": 0.0},
-        "penalty": 0.1, "damping": 0.2, "tack": None, "rebond": False}]
+        "penalty": 0.1, "damping": 0.2, "stiffening": None, "initial": "report", "tack": None,
+        "rebond": False}]
     assert data["control"]["contact"] == {"margin": None, "depth": None}
     assert list(data).index("contacts") == list(data).index("loads") + 1
 
@@ -181,7 +183,7 @@ def test_surface_kinds_with_minimal_keys(tmp_path, kind):
                                  "tool}]\n"))
     r = d.data["parts"]["tool"]["rigid"]
     assert list(r["surface"]) == [kind]
-    assert r["motion"] == {"ux": None, "uy": None, "uz": None}
+    assert r["motion"] == {"ux": None, "uy": None, "uz": None, "rotation": None}
     surf = r["surface"][kind]
     if kind == "file":
         assert surf == {"path": str((tmp_path / "square.vtk").resolve()), "scale": 1.0,

@@ -1074,9 +1074,15 @@ def _check(data: dict, ld: _Loader) -> None:
         at = ("contacts", i)
         require_part(c["slave"], at + ("slave",), "deformable", "slave")
         _require_name(ld, parts, c["master"], at + ("master",), "part", "parts")
-        if c["master"] == c["slave"]:
-            raise ld.error(at + ("master",), "self contact (master = slave) is not available yet; "
-                           "split the part or contact it with another one")
+        fr = c.get("friction")
+        if isinstance(fr, dict):
+            for key_ in ("velocity_curve", "pressure_curve", "hersey_curve"):
+                if fr.get(key_) is not None:
+                    _require_name(ld, curves, fr[key_], at + ("friction", key_), "curve",
+                                  "curves")
+            if fr.get("hersey_curve") is not None and fr.get("viscosity") is None:
+                raise ld.error(at + ("friction", "hersey_curve"), "a Hersey-number curve needs "
+                               "'viscosity' (H = viscosity x slip speed / pressure)")
         if c.get("tack") is not None and c["master"] in rigid:
             raise ld.error(at + ("tack",), "tack acts between two deformable parts; "
                            f"'{c['master']}' is rigid")
@@ -1101,8 +1107,12 @@ def _friction_mapping(f) -> dict:
         f = {"along": f}
     along = float(f["along"])
     across = f.get("across")
-    return {"along": along, "across": along if across is None else float(across),
-            "static_ratio": float(f.get("static_ratio", 1)), "decay": float(f.get("decay", 0))}
+    out = {"along": along, "across": along if across is None else float(across),
+           "static_ratio": float(f.get("static_ratio", 1)), "decay": float(f.get("decay", 0))}
+    for k in ("velocity_curve", "pressure_curve", "hersey_curve", "viscosity"):
+        if f.get(k) is not None:
+            out[k] = f[k]
+    return out
 
 
 def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:

@@ -787,8 +787,17 @@ def _rigid() -> dict:
                     "scale": _length("Multiplies the curve (a length).", default=1)},
                    required=["curve"], nullable=True)
             for a in ("ux", "uy", "uz")}
-    motion = obj("Prescribed rigid translation of the tool; axes not given stay fixed.", axis,
-                 default={"ux": None, "uy": None, "uz": None})
+    axis["rotation"] = obj(
+        "Rotation about a fixed axis through the tool's reference point 'centre': the angle "
+        "is scale x curve(t) (right-handed about 'axis'); null: no rotation.",
+        {"axis": vector("dimensionless", 3, "Direction of the rotation axis (not zero)."),
+         "curve": name_ref("curve", "Name of a curve (the angle history)."),
+         "scale": quantity("rotation", "Multiplies the curve (an angle; a number is in "
+                           "radians).", default=1)},
+        required=["axis", "curve"], nullable=True)
+    motion = obj("Prescribed rigid motion of the tool: translations ux, uy, uz and a rotation; "
+                 "axes not given stay fixed.", axis,
+                 default={"ux": None, "uy": None, "uz": None, "rotation": None})
     free = {"description": "Axes along which the tool moves freely under gravity and its contact "
                            "forces (e.g. a blankholder resting on the laminate: [uz]); needs "
                            "'mass'. An axis may be free or prescribed, not both.",
@@ -796,6 +805,9 @@ def _rigid() -> dict:
             "default": []}
     return obj("A rigid tool: its surface, prescribed motion and free axes.",
                {"surface": surface, "motion": motion, "free": free,
+                "centre": vector("length", 3, "Reference point of the tool: the centre of its "
+                                 "rotation and of the contact moment in the histories; null: "
+                                 "the centroid of the surface's vertices.", nullable=True),
                 "mass": quantity("mass", "Mass of the tool (for free axes).", nullable=True,
                                  exclusiveMinimum=0)},
                required=["surface"])
@@ -814,7 +826,19 @@ def _contacts() -> dict:
                               "rate v, exp(-c v) (time/length = 1/velocity, >= 0).",
                               default=0, minimum=0),
                    "x-expected": "a number or a string with units of time/length "
-                                 "(1/velocity, e.g. '0.5 s/m')"}},
+                                 "(1/velocity, e.g. '0.5 s/m')"},
+         "velocity_curve": name_ref("curve", "Multiplier of mu as a function of the slip speed "
+                                    "(x in the deck's velocity unit); null: none.",
+                                    nullable=True),
+         "pressure_curve": name_ref("curve", "Multiplier of mu as a function of the contact "
+                                    "pressure (x in the deck's stress unit); null: none.",
+                                    nullable=True),
+         "hersey_curve": name_ref("curve", "Multiplier of mu as a function of the Hersey number "
+                                  "H = viscosity x slip speed / pressure (x in the deck's "
+                                  "length unit): a Stribeck curve; needs 'viscosity'.",
+                                  nullable=True),
+         "viscosity": quantity("viscosity", "Viscosity of the Hersey number (> 0).",
+                               nullable=True, exclusiveMinimum=0)},
         required=["along"],
     )
     friction = {
@@ -833,12 +857,22 @@ def _contacts() -> dict:
                            "master)."),
          "master": name_ref("part", "A rigid part (its surface) or another deformable part "
                             "(ply on ply: the contact is then symmetric, both parts' nodes "
-                            "against the other's shells, each surface at its half thickness)."),
+                            "against the other's shells, each surface at its half thickness), "
+                            "or the slave itself (self contact: a ply folding onto itself)."),
          "friction": friction,
          "penalty": number("Penalty factor alpha, k = alpha m / dt^2 (0 < alpha <= 1).",
                            default=0.1, exclusiveMinimum=0, maximum=1),
          "damping": number("Normal damping ratio (0 <= zeta < 1).", default=0.2, minimum=0,
                            exclusiveMaximum=1),
+         "stiffening": _length("Non-linear penalty: reference penetration p_r of the spring "
+                               "k p (1 + p / p_r), its tangent capped for stability; null: "
+                               "linear.", nullable=True, exclusiveMinimum=0),
+         "initial": enum(["report", "ignore", "remove"],
+                         "Nodes that start inside the master: report them (the penalty pushes "
+                         "them out), ignore the initial penetration (only deeper penetration "
+                         "is resisted, and the offset shrinks as the node moves out), or remove "
+                         "it (the nodes are moved onto the surface before the run, stress "
+                         "free).", default="report"),
          "tack": quantity("stress", "Tack between two deformable parts: touching nodes bond and "
                           "resist separation up to this stress (reference 1.0e-2 MPa); null: "
                           "none.", nullable=True, exclusiveMinimum=0),

@@ -173,14 +173,42 @@ def _triangles(conn):
     return np.ascontiguousarray(np.concatenate([a, b]), dtype=np.int64)
 
 
+def node_areas(conn, eref, n):
+    """Share of the reference shell area of every node (n,): A/4 per quad, A/3 per triangle."""
+    from ..physics.shell_bt import REF_A0
+    tri = conn[:, 3] == conn[:, 2]
+    share = eref[:, REF_A0] * np.where(tri, 1.0 / 3.0, 0.25)
+    area = np.zeros(n)
+    for a in range(4):
+        use = np.ones(len(conn), bool) if a < 3 else ~tri
+        np.add.at(area, conn[use, a], share[use])
+    return np.maximum(area, 1e-300)
+
+
+def pair_row(c: dict, curve_id, tack_share: float = 1.0) -> np.ndarray:
+    """Contact pair row (physics.contact_rigid.friction_row) of a validated contacts item;
+    tack_share: the fraction of the tack stress this pass carries."""
+    from ..physics.contact_rigid import friction_row
+    f = c["friction"]
+    return friction_row(
+        f["along"], f.get("across"), f.get("static_ratio", 1.0), f.get("decay", 0.0),
+        c.get("penalty", 0.1), c.get("damping", 0.2),
+        tack=tack_share * float(c.get("tack") or 0.0), rebond=bool(c.get("rebond")),
+        curve_velocity=curve_id(f.get("velocity_curve")),
+        curve_pressure=curve_id(f.get("pressure_curve")),
+        curve_hersey=curve_id(f.get("hersey_curve")), viscosity=float(f.get("viscosity") or 0.0),
+        penetration_ref=float(c.get("stiffening") or 0.0),
+        self_contact=c["slave"] == c["master"], ignore_initial=c.get("initial") == "ignore")
+
+
 def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     """Rigid tool and contact arrays of the Model (empty dict when the deck has none)."""
-    from ..physics.contact_rigid import friction_row
     from ..physics.shell_bt import REF_T0
     if not rigid:
         return {}
     tool_names = list(rigid)
     xs, tris, ftool, curves, scales, free, tmass = [], [], [], [], [], [], []
+    vtool, refs, rots = [], [], []
     noff = 0
     sizes = []
     for k, (mesh, spec) in enumerate(rigid.values()):
@@ -196,6 +224,19 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
         scales.append([float((motion.get(a) or {}).get("scale", 1.0) or 1.0) for a in ("ux", "uy", "uz")])
         free.append([1.0 if a in (spec.get("free") or []) else 0.0 for a in ("ux", "uy", "uz")])
         tmass.append(float(spec.get("mass") or 1.0))
+        vtool.append(np.full(len(mesh.x), k))
+        centre = spec.get("centre")
+        refs.append(mesh.x.mean(axis=0) if centre is None else np.asarray(centre, float))
+        rot = motion.get("rotation")
+        if rot is None:
+            rots.append([0.0, 0.0, 1.0, -1.0, 0.0])
+        else:
+            ax = np.asarray(rot["axis"], float)
+            if not np.linalg.norm(ax) > 0.0:
+                raise deck.error(("parts", tool_names[k], "rigid", "motion", "rotation", "axis"),
+                                 "the rotation axis must not be zero")
+            ax = ax / np.linalg.norm(ax)
+            rots.append([*ax, float(curve_id(rot["curve"])), float(rot.get("scale", 1.0))])
     # slave nodes: one entry per (pair, node)
     half = np.zeros(len(x0))
     np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * eref[:, REF_T0], 4))
@@ -205,9 +246,7 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
         nodes = np.flatnonzero(node_part == p)
         cs_node.append(nodes)
         cs_pair.append(np.full(len(nodes), i))
-        f = c["friction"]
-        fric.append(friction_row(f["along"], f.get("across"), f.get("static_ratio", 1.0),
-                                 f.get("decay", 0.0), c.get("penalty", 0.1), c.get("damping", 0.2)))
+        fric.append(pair_row(c, curve_id))
         ptool.append(tool_names.index(c["master"]))
         pnames.append(f"{c['slave']}-{c['master']}")
     if not cs_node:
@@ -220,6 +259,9 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     depth = float(cc.get("depth") or max(4.0 * hmax, 0.5 * fmax))
     return dict(rig_x0=np.ascontiguousarray(np.concatenate(xs)), rig_tri=np.concatenate(tris),
                 rig_ftool=np.concatenate(ftool).astype(np.int64),
+                rig_vtool=np.concatenate(vtool).astype(np.int64), rig_ref=np.array(refs, float),
+                rig_rot=np.array(rots, float),
+                cs_area=np.ascontiguousarray(node_areas(conn, eref, len(x0))[cs_node]),
                 rig_curve=np.array(curves, dtype=np.int64), rig_scale=np.array(scales, float),
                 rig_free=np.array(free, float), rig_mass=np.array(tmass, float),
                 cs_node=cs_node, cs_half=np.ascontiguousarray(half[cs_node]),
@@ -364,13 +406,17 @@ def build_model(deck) -> Model:
     x_all = np.concatenate(xs)
     conn_all = np.concatenate(conns)
     ms = control.get("mass_scaling") or {}
-    try:
-        core = assemble_shells(x_all, conn_all, np.concatenate(eparts), np.concatenate(emats), mprops,
-                               mlaw, np.concatenate(thick), np.concatenate(fibres),
-                               np.concatenate(shear), len(part_names), float(ms.get("dt_min", 0.0)),
-                               float(control.get("dt_scale", 0.9)))
-    except ValueError as exc:
-        raise deck.error(("parts",), str(exc)) from None
+    def reassemble(x):
+        """Reference data of the shells on coordinates x (n,3) (also after moving nodes)."""
+        try:
+            return assemble_shells(x, conn_all, np.concatenate(eparts), np.concatenate(emats),
+                                   mprops, mlaw, np.concatenate(thick), np.concatenate(fibres),
+                                   np.concatenate(shear), len(part_names),
+                                   float(ms.get("dt_min", 0.0)), float(control.get("dt_scale", 0.9)))
+        except ValueError as exc:
+            raise deck.error(("parts",), str(exc)) from None
+
+    core = reassemble(x_all)
     n = x_all.shape[0]
     # sets
     sets = {name: _select(deck, name, spec, meshes, offsets, x_all, conn_all)
@@ -459,21 +505,21 @@ def build_model(deck) -> Model:
         part_names=part_names, mat_names=row_names, curve_names=curve_names, bc_group_names=groups,
         sets=sets, control=control)
     # ply on ply: a symmetric pair of node-to-shell contacts; both passes act on the same
-    # interface, so each carries half the tack strength (the bond then breaks at tack x area)
-    from ..physics.contact_rigid import friction_row
+    # interface, so each carries half the tack strength (the bond then breaks at tack x area).
+    # Self contact is one pass whose nodes lie on both sides of the fold: half the tack too.
     epart_all = model.epart
     for c in d.get("contacts") or []:
         if c["master"] in rigid:
             continue
-        f = c["friction"]
-        row = friction_row(f["along"], f.get("across"), f.get("static_ratio", 1.0),
-                           f.get("decay", 0.0), c.get("penalty", 0.1), c.get("damping", 0.2))
+        row = pair_row(c, curve_id, tack_share=0.5)
         a, b = part_names.index(c["slave"]), part_names.index(c["master"])
-        for s_, m_ in ((a, b), (b, a)):
+        for s_, m_ in ((a, b), (b, a)) if a != b else ((a, a),):
             add_shell_contact(model, np.flatnonzero(node_part == s_), np.flatnonzero(epart_all == m_),
-                              row, sigma_sep=0.5 * float(c.get("tack") or 0.0),
-                              rebond=bool(c.get("rebond")),
-                              name=f"{part_names[s_]}-{part_names[m_]}")
+                              row, name=f"{part_names[s_]}-{part_names[m_]}")
+    remove = [i for i, c in enumerate(d.get("contacts") or []) if c.get("initial") == "remove"]
+    if remove:
+        from .penetrations import remove_initial_penetrations
+        remove_initial_penetrations(model, d["contacts"], rigid, reassemble)
     return model
 
 
@@ -530,25 +576,23 @@ def add_constraints(model: Model, nodes, dofs, kind="fixed", curve=-1, scale=0.0
     return model
 
 
-def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, sigma_sep=0.0,
-                      rebond=False, name="pair"):
+def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, name="pair"):
     """Append one ordered shell-shell contact pair (slave nodes against master elements).
 
-    fric: row of physics.contact_rigid.friction_row (6,); sigma_sep: tack separation
-    stress (0: no tack); rebond: bonds form again on a new touch.
+    fric: pair row of physics.contact_rigid.friction_row (NFRIC,), with the tack separation
+    stress of this pass (0: no tack), rebond, self contact (slave part = master part).
     """
     from ..physics.shell_bt import REF_T0
     slave = np.asarray(slave_nodes, dtype=np.int64)
     elems = np.asarray(master_elems, dtype=np.int64)
     conn = model.conn
-    from ..solver.fields import nodal_areas
     half = np.zeros(model.n_nodes)
     np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * model.eref[:, REF_T0], 4))
-    area = nodal_areas(model)
+    area = node_areas(conn, model.eref, model.n_nodes)
     tri = _triangles(conn[elems])
     owner = np.concatenate([elems, elems[conn[elems, 3] != conn[elems, 2]]])
     p = len(model.shell_pair_names)
-    row = np.concatenate([np.asarray(fric, float)[:6], [sigma_sep, 1.0 if rebond else 0.0]])
+    row = np.asarray(fric, float)
     model.sp_fric = row[None, :] if p == 0 else np.vstack([model.sp_fric, row])
     model.sh_node = np.concatenate([model.sh_node, slave])
     model.sh_half = np.concatenate([model.sh_half, half[slave]])
@@ -563,4 +607,56 @@ def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, sigma_se
     model.shell_margin = max(hmax, 0.05 * float(edges.max()))
     model.shell_cell = float(edges.max()) + 4.0 * model.shell_margin
     model.shell_depth = max(2.0 * hmax, 0.5 * float(edges.max()))
+    return model
+
+
+def add_rigid_contact(model: Model, tool_x, tool_tri, slave_nodes, fric, *, half=None,
+                      name="pair", tool="tool", margin=None, cell=None, depth=None):
+    """Append a rigid tool (vertices tool_x (nm,3), triangles tool_tri (nf,3), fixed in
+    space; set rig_curve / rig_rot rows afterwards to move it) and one contact pair of
+    slave_nodes against it (tests, benchmarks). fric: pair row (friction_row); half: slave
+    half thickness (default: half the largest thickness at each node)."""
+    from ..physics.shell_bt import REF_T0
+    tool_x = np.asarray(tool_x, float)
+    tri = np.asarray(tool_tri, np.int64)
+    slave = np.asarray(slave_nodes, np.int64)
+    k = len(model.tool_names)
+    p = len(model.pair_names)
+    noff = len(model.rig_x0)
+    if half is None:
+        h = np.zeros(model.n_nodes)
+        np.maximum.at(h, model.conn.reshape(-1), np.repeat(0.5 * model.eref[:, REF_T0], 4))
+        half = h[slave]
+    first = k == 0
+
+    def grow(old, new):
+        return np.ascontiguousarray(new if first else np.concatenate([old, new]))
+
+    model.rig_x0 = np.ascontiguousarray(np.concatenate([model.rig_x0, tool_x]))
+    model.rig_tri = np.ascontiguousarray(np.concatenate([model.rig_tri, tri + noff]))
+    model.rig_ftool = np.concatenate([model.rig_ftool, np.full(len(tri), k, np.int64)])
+    model.rig_vtool = np.concatenate([model.rig_vtool, np.full(len(tool_x), k, np.int64)])
+    model.rig_curve = grow(model.rig_curve, np.full((1, 3), -1, np.int64))
+    model.rig_scale = grow(model.rig_scale, np.zeros((1, 3)))
+    model.rig_free = grow(model.rig_free, np.zeros((1, 3)))
+    model.rig_mass = grow(model.rig_mass, np.ones(1))
+    model.rig_ref = grow(model.rig_ref, tool_x.mean(axis=0)[None, :])
+    model.rig_rot = grow(model.rig_rot, np.array([[0.0, 0.0, 1.0, -1.0, 0.0]]))
+    model.tool_names.append(tool)
+    model.cs_node = np.concatenate([model.cs_node, slave])
+    model.cs_half = np.concatenate([model.cs_half, np.broadcast_to(half, slave.shape)])
+    model.cs_area = np.concatenate([model.cs_area,
+                                    node_areas(model.conn, model.eref, model.n_nodes)[slave]])
+    model.cs_pair = np.concatenate([model.cs_pair, np.full(len(slave), p, np.int64)])
+    model.cp_tool = (np.array([k], np.int64) if p == 0
+                     else np.concatenate([model.cp_tool, np.array([k], np.int64)]))
+    row = np.asarray(fric, float)[None, :]
+    model.cp_fric = row if p == 0 else np.vstack([model.cp_fric, row])
+    model.pair_names.append(name)
+    e = np.linalg.norm(model.rig_x0[model.rig_tri] - np.roll(model.rig_x0[model.rig_tri], -1, axis=1),
+                       axis=2)
+    hmax = float(model.cs_half.max())
+    model.contact_margin = float(margin or max(2.0 * hmax, 0.05 * float(e.max())))
+    model.contact_cell = float(cell or float(e.max()) + 4.0 * model.contact_margin)
+    model.contact_depth = float(depth or max(4.0 * hmax, 0.5 * float(e.max())))
     return model

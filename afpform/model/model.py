@@ -78,11 +78,16 @@ class Model:
     rig_scale: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))
     rig_free: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))   # 1: free axis
     rig_mass: np.ndarray = field(default_factory=lambda: np.ones(1))
+    rig_vtool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))   # tool of each vertex
+    rig_ref: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))   # reference point
+    # rotation about a fixed axis through rig_ref: axis (3), curve id (-1: none), scale (rad)
+    rig_rot: np.ndarray = field(default_factory=lambda: np.array([[0.0, 0.0, 1.0, -1.0, 0.0]]))
     cs_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cs_half: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cs_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
     cs_pair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cp_tool: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
-    cp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 6)))
+    cp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 16)))
     contact_margin: float = 1.0
     contact_cell: float = 1.0
     contact_depth: float = 1.0
@@ -96,7 +101,7 @@ class Model:
     sh_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     sh_fhalf: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sh_fpair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    sp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 8)))
+    sp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 16)))
     shell_margin: float = 1.0
     shell_cell: float = 1.0
     shell_depth: float = 1.0
@@ -155,6 +160,13 @@ class State:
     tool_v: np.ndarray
     tool_free_u: np.ndarray
     tool_free_v: np.ndarray
+    tool_th: np.ndarray
+    tool_w: np.ndarray
+    rig_x: np.ndarray
+    ct_aux: np.ndarray
+    cp_acc: np.ndarray
+    st_aux: np.ndarray
+    sp_acc: np.ndarray
     ct_ft: np.ndarray
     ct_fn: np.ndarray
     ct_cand: np.ndarray
@@ -180,7 +192,7 @@ class State:
 
 def init_state(model: Model) -> State:
     """Zero state at the reference configuration (all arrays sized once, here)."""
-    from ..physics.contact_rigid import KMAX
+    from ..physics.contact_rigid import KMAX, NACC, NAUX
     from ..solver.kernels import NSC
     n, e = model.n_nodes, model.n_elems
     z = np.zeros
@@ -195,6 +207,10 @@ def init_state(model: Model) -> State:
         reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC),
         tool_u=z(model.rig_curve.shape), tool_v=z(model.rig_curve.shape),
         tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
+        tool_th=z(len(model.rig_curve)), tool_w=z(model.rig_curve.shape),
+        rig_x=model.rig_x0.copy(), ct_aux=_aux(len(model.cs_node), NAUX),
+        cp_acc=z((len(model.cp_fric), NACC)), st_aux=_aux(len(model.sh_node), NAUX),
+        sp_acc=z((len(model.sp_fric), NACC)),
         ct_ft=z((len(model.cs_node), 3)), ct_fn=z(len(model.cs_node)),
         ct_cand=np.zeros((len(model.cs_node), KMAX), np.int64),
         ct_ncand=np.zeros(len(model.cs_node), np.int64),
@@ -214,6 +230,13 @@ def init_state(model: Model) -> State:
         sfacet_hash=np.zeros(len(model.sh_tri), np.int64))
 
 
+def _aux(ns: int, naux: int) -> np.ndarray:
+    """Per-entry contact state (ns,naux): gap inf (nothing found yet), slip 0, p0 0, normal 0."""
+    a = np.zeros((ns, naux))
+    a[:, 0] = np.inf
+    return a
+
+
 def _pow2(n: int) -> int:
     """Smallest power of two >= max(n, 2) (hash-table size of the contact grid)."""
     p = 2
@@ -231,15 +254,16 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
             s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
             s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac,
-            m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_curve, m.rig_scale, m.rig_free, m.rig_mass,
-            s.tool_free_u, s.tool_free_v, m.cs_node, m.cs_half,
+            m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_vtool, m.rig_ref, m.rig_rot, m.rig_curve,
+            m.rig_scale, m.rig_free, m.rig_mass, s.rig_x, s.tool_th, s.tool_w,
+            s.tool_free_u, s.tool_free_v, m.cs_node, m.cs_half, m.cs_area,
             m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
-            s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_cand, s.ct_ncand, s.cs_fib, s.cp_force,
-            s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
+            s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_aux, s.ct_cand, s.ct_ncand, s.cs_fib,
+            s.cp_force, s.cp_acc, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
             m.sh_node, m.sh_half, m.sh_area, m.sh_pair, m.sh_tri, m.sh_fhalf, m.sh_fpair, m.sp_fric,
             m.shell_margin, m.shell_cell, m.shell_depth, s.st_ft, s.st_fn, s.st_side, s.st_bond,
-            s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
-            s.sfacet_hash)
+            s.st_aux, s.sp_acc, s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start,
+            s.sgrid_facets, s.sfacet_hash)
 
 
 assert NREF == 16

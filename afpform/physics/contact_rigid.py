@@ -2,33 +2,43 @@
 
 Slave nodes (of deformable shell parts) against master facets of rigid tools
 (triangles; the normal n = (x2 - x1) x (x3 - x1) points to the contact side).
-Each tool translates as u(t) = scale * curve(t) per axis.
+Each tool moves rigidly: x = c + u(t) + R(theta(t)) (X - c), u = scale * curve(t) per
+axis, theta = scale * curve(t) a rotation about a fixed axis through its reference
+point c (place_tools fills the current vertex positions rig_x once per step).
 
-Per slave node s in contact with facet f (closest point c, distance along n
-d = (x_s - c) . n), with the shell's half thickness h (the contact surface sits
+Per slave node s in contact with facet f (closest point q, distance along n
+d = (x_s - q) . n), with the shell's half thickness h (the contact surface sits
 at h below the mid-surface node):
   penetration p = h - d > 0 (and d > -depth, so nodes far behind a facet are ignored)
-  normal force  f_n = max(k p - 2 zeta sqrt(k m_s) v_n, 0), k = alpha m_s / dt^2 (m_s the
+  normal force  f_n = max(f_s(p) - 2 zeta sqrt(k m_s) v_n, 0), k = alpha m_s / dt^2 (m_s the
                 node's mass: the contact spring never shortens the stable step for
-                alpha < 1; zeta damps the contact vibration)
+                alpha < 1; zeta damps the contact vibration); f_s = k p (linear) or, with a
+                reference penetration p_r, k p (1 + p / p_r) whose tangent is capped at
+                KCAP m_s / dt^2 (stiffening with penetration, still stable)
   friction      elastic-slip Coulomb: trial f_t <- f_t - k v_t dt (v_t the tangential
                 velocity relative to the tool); if |f_t| > mu f_n it slides at mu f_n.
-  mu            mu(theta, v) = sqrt((mu_a cos theta)^2 + (mu_b sin theta)^2)
-                * (1 + (s - 1) exp(-c |v_t|)): elliptic between along (mu_a) and across
-                (mu_b) the slave's fibres (theta: angle of the slip direction to the
-                fibre), static/dynamic ratio s decaying with slip rate c.
+  mu            mu_a,b(theta) (1 + (s - 1) exp(-c |v_t|)) m_v(|v_t|) m_p(p_c) m_H(eta |v_t| / p_c):
+                elliptic between along (mu_a) and across (mu_b) the slave's fibres (theta:
+                angle of the slip direction to the fibre), static/dynamic ratio s decaying
+                with slip rate c, and multiplier curves of the slip speed, the contact
+                pressure p_c = f_n / A_s and the Hersey number (Stribeck curve); all combine.
 Forces on slaves are added to fext (so they count as external work of the deformable
-body); the reaction on each tool is summed per pair.
+body); the reaction on each tool is summed per pair (force and moment about c + u).
+Initial penetrations of a pair in "ignore" mode are stored as an offset p0 that the
+penetration must exceed; p0 shrinks as the node moves out (never pushes).
 
 Search: facets binned by centroid into a hashed uniform grid (cell >= largest facet +
 2 margin), each slave node checks the 27 cells around it; candidates (up to KMAX per
 node) are kept until the travel since the last search exceeds the margin. Cost O(n).
 
-Arrays: rig_x0 (nm,3) tool nodes at t = 0; rig_tri (nf,3); rig_ftool (nf,) tool of
-each facet; rig_curve, rig_scale (ntool,3); cs_node (ns,) slave nodes; cs_half (ns,);
-cs_pair (ns,) pair index; cp_tool (np,); cp_fric (np,6): mu_a, mu_b, static ratio,
-decay c, penalty alpha, normal damping ratio; state ct_ft (ns,3) tangential force, ct_fn (ns,) normal
-force, ct_cand (ns,KMAX), ct_ncand (ns,), cs_fib (ns,3) fibre direction at the node.
+Arrays: rig_x0 (nm,3) tool vertices at t = 0, rig_x (nm,3) current; rig_vtool (nm,) and
+rig_ftool (nf,) tool of each vertex / facet; rig_tri (nf,3); rig_curve, rig_scale (ntool,3);
+rig_ref (ntool,3) reference points; rig_rot (ntool,5) rotation axis (unit), curve id, scale;
+cs_node (ns,) slave nodes; cs_half, cs_area (ns,) half thickness and area share; cs_pair
+(ns,) pair index; cp_tool (np,); cp_fric (np,NFRIC) pair rows (FR_* columns). State: ct_ft
+(ns,3) tangential force, ct_fn (ns,) normal force, ct_aux (ns,NAUX) gap, accumulated slip,
+p0, contact normal; ct_cand (ns,KMAX), ct_ncand (ns,); cs_fib (ns,3) fibre at the node;
+cp_force (np,3); cp_acc (np,NACC): sum f_n, sum friction (3), dissipation, moment (3).
 """
 
 import numpy as np
@@ -38,11 +48,25 @@ from .jit import kernel
 
 KMAX = 24
 HASH_P1, HASH_P2, HASH_P3 = 73856093, 19349663, 83492791
+# pair row columns (cp_fric and the shell pairs' sp_fric)
+(FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
+ FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE) = range(15)
+NFRIC = 16
+# per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal
+AUX_GAP, AUX_SLIP, AUX_P0, AUX_N = 0, 1, 2, 3
+NAUX = 6
+# per-pair accumulators: sum f_n, sum friction force (3), dissipation, moment (3)
+ACC_FN, ACC_FT, ACC_DISS, ACC_M = 0, 1, 4, 5
+NACC = 8
+# tangent of a stiffening penalty spring is capped at KCAP m / dt^2 (central differences
+# stay stable for a node whose element stiffness already uses ~80 % of 4 m / dt^2)
+KCAP = 0.5
 
 
 @kernel
-def tool_motion(rig_curve, rig_scale, cx, cy, coff, t, u, vel):
-    """Translation u (ntool,3) and velocity vel (ntool,3) of every tool at time t."""
+def tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, u, vel, th, om):
+    """Translation u (ntool,3), velocity vel (ntool,3), rotation angle th (ntool,) and
+    angular velocity om (ntool,3) of every tool at time t."""
     for k in range(rig_curve.shape[0]):
         for d in range(3):
             c = rig_curve[k, d]
@@ -52,6 +76,43 @@ def tool_motion(rig_curve, rig_scale, cx, cy, coff, t, u, vel):
             else:
                 u[k, d] = rig_scale[k, d] * curve_value(cx, cy, coff, c, t)
                 vel[k, d] = rig_scale[k, d] * curve_slope(cx, cy, coff, c, t)
+        c = int(rig_rot[k, 3])
+        if c < 0:
+            th[k] = 0.0
+            om[k, 0] = 0.0
+            om[k, 1] = 0.0
+            om[k, 2] = 0.0
+        else:
+            th[k] = rig_rot[k, 4] * curve_value(cx, cy, coff, c, t)
+            wr = rig_rot[k, 4] * curve_slope(cx, cy, coff, c, t)
+            om[k, 0] = wr * rig_rot[k, 0]
+            om[k, 1] = wr * rig_rot[k, 1]
+            om[k, 2] = wr * rig_rot[k, 2]
+
+
+@kernel
+def place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, th, rig_x):
+    """Current tool vertices rig_x (nm,3) = c + u + R(th) (X - c) (Rodrigues' formula)."""
+    for i in range(rig_x0.shape[0]):
+        k = rig_vtool[i]
+        rx = rig_x0[i, 0] - rig_ref[k, 0]
+        ry = rig_x0[i, 1] - rig_ref[k, 1]
+        rz = rig_x0[i, 2] - rig_ref[k, 2]
+        a = th[k]
+        if a != 0.0:
+            ax = rig_rot[k, 0]
+            ay = rig_rot[k, 1]
+            az = rig_rot[k, 2]
+            ca = np.cos(a)
+            sa = np.sin(a)
+            dot = (ax * rx + ay * ry + az * rz) * (1.0 - ca)
+            qx = rx * ca + (ay * rz - az * ry) * sa + ax * dot
+            qy = ry * ca + (az * rx - ax * rz) * sa + ay * dot
+            qz = rz * ca + (ax * ry - ay * rx) * sa + az * dot
+            rx, ry, rz = qx, qy, qz
+        rig_x[i, 0] = rig_ref[k, 0] + tool_u[k, 0] + rx
+        rig_x[i, 1] = rig_ref[k, 1] + tool_u[k, 1] + ry
+        rig_x[i, 2] = rig_ref[k, 2] + tool_u[k, 2] + rz
 
 
 @kernel
@@ -65,13 +126,26 @@ def _hash(i, j, k, T):
 
 
 @kernel
-def friction_update(fric, fn, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt):
+def penalty_spring(p, k, kcap, pref):
+    """Spring force of penetration p (negative p: opening, linear): k p, or with pref > 0
+    k p (1 + p / pref) up to the penetration where its tangent reaches kcap, linear beyond."""
+    if pref <= 0.0 or p <= 0.0 or kcap <= k:
+        return k * p
+    pc = 0.5 * pref * (kcap / k - 1.0)
+    if p <= pc:
+        return k * p * (1.0 + p / pref)
+    return k * pc * (1.0 + pc / pref) + kcap * (p - pc)
+
+
+@kernel
+def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff):
     """Elastic-slip Coulomb friction of one contact node (shared by both contact kinds).
 
-    fric: pair row (mu_a, mu_b, static ratio, decay, alpha, zeta, ...); ft (ns,3) stored
-    tangential spring force of node s (updated); fib (ns,3) fibre direction; n the unit
-    normal, vt the tangential velocity relative to the master. Returns the applied
-    tangential force (fx, fy, fz) and the energy dissipated in the step.
+    fric: pair row (FR_* columns); area the node's contact area (for the pressure of the
+    multiplier curves); ft (ns,3) stored tangential spring force of entry s (updated); fib
+    (ns,3) fibre direction; n the unit normal, vt the tangential velocity relative to the
+    master. Returns the applied tangential force (fx, fy, fz) and the energy dissipated in
+    the step.
     """
     # previous tangential force, kept in the current tangent plane, plus the trial increment
     ftn = ft[s, 0] * nx + ft[s, 1] * ny + ft[s, 2] * nz
@@ -81,8 +155,8 @@ def friction_update(fric, fn, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt):
     fm = np.sqrt(fx * fx + fy * fy + fz * fz)
     vt = np.sqrt(vtx * vtx + vty * vty + vtz * vtz)
     # coefficient: elliptic in the force direction relative to the (projected) fibres
-    mua = fric[0]
-    mub = fric[1]
+    mua = fric[FR_MUA]
+    mub = fric[FR_MUB]
     mu = mua
     if mua != mub and fm > 0.0:
         fdn = fib[s, 0] * nx + fib[s, 1] * ny + fib[s, 2] * nz
@@ -93,10 +167,16 @@ def friction_update(fric, fn, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt):
         if an > 0.0:
             cth = (fx * ax + fy * ay + fz * az) / (fm * an)
             mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
-    mu *= 1.0 + (fric[2] - 1.0) * np.exp(-fric[3] * vt)
+    mu *= 1.0 + (fric[FR_STATIC] - 1.0) * np.exp(-fric[FR_DECAY] * vt)
+    # multiplier curves (id -1: 1) of slip speed, contact pressure and Hersey number
+    pc = max(fn, 0.0) / area
+    mu *= curve_value(cx, cy, coff, int(fric[FR_CV]), vt)
+    mu *= curve_value(cx, cy, coff, int(fric[FR_CP]), pc)
+    if fric[FR_CH] >= 0.0:
+        mu *= curve_value(cx, cy, coff, int(fric[FR_CH]), fric[FR_ETA] * vt / max(pc, 1e-300))
     lim = mu * max(fn, 0.0)
     # while sticking, the tangential spring is damped like the normal one
-    cd = 2.0 * fric[5] * np.sqrt(k * m)
+    cd = 2.0 * fric[FR_ZETA] * np.sqrt(k * m)
     hx = fx - cd * vtx
     hy = fy - cd * vty
     hz = fz - cd * vtz
@@ -132,60 +212,67 @@ def fill_grid(facet_hash, grid_count, grid_start, grid_facets):
 
 
 @kernel
-def search(x, cs_node, cs_pair, cp_tool, rig_x0, rig_tri, rig_ftool, tool_u, cell_h, margin,
+def hash_facets(xv, tri, cell_h, facet_hash, grid_count, grid_start, grid_facets):
+    """Bin the facets tri (nf,3) (vertices in xv) by centroid into the hashed grid."""
+    T = grid_count.shape[0]
+    for f in range(tri.shape[0]):
+        cxf = (xv[tri[f, 0], 0] + xv[tri[f, 1], 0] + xv[tri[f, 2], 0]) / 3.0
+        cyf = (xv[tri[f, 0], 1] + xv[tri[f, 1], 1] + xv[tri[f, 2], 1]) / 3.0
+        czf = (xv[tri[f, 0], 2] + xv[tri[f, 1], 2] + xv[tri[f, 2], 2]) / 3.0
+        facet_hash[f] = _hash(_cell(cxf, cell_h), _cell(cyf, cell_h), _cell(czf, cell_h), T)
+    fill_grid(facet_hash, grid_count, grid_start, grid_facets)
+
+
+@kernel
+def gather_candidates(x, n, skip, group, fgroup, xv, tri, cell_h, margin, grid_start,
+                      grid_facets, T, cand, s):
+    """Candidate facets of slave entry s (node n at x[n]): facets in the 27 cells around the
+    node whose group fgroup[f] equals group, that do not contain vertex skip (-1: none), and
+    whose bounding box grown by margin holds the node. Fills cand[s, :], returns their number."""
+    i0 = _cell(x[n, 0], cell_h)
+    j0 = _cell(x[n, 1], cell_h)
+    k0 = _cell(x[n, 2], cell_h)
+    nc = 0
+    for di in range(-1, 2):
+        for dj in range(-1, 2):
+            for dk in range(-1, 2):
+                hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
+                for q in range(grid_start[hsh], grid_start[hsh + 1]):
+                    f = grid_facets[q]
+                    if fgroup[f] != group:
+                        continue
+                    if tri[f, 0] == skip or tri[f, 1] == skip or tri[f, 2] == skip:
+                        continue
+                    inside = True
+                    for d in range(3):
+                        lo = min(xv[tri[f, 0], d], min(xv[tri[f, 1], d], xv[tri[f, 2], d]))
+                        hi = max(xv[tri[f, 0], d], max(xv[tri[f, 1], d], xv[tri[f, 2], d]))
+                        if x[n, d] < lo - margin or x[n, d] > hi + margin:
+                            inside = False
+                    if not inside:
+                        continue
+                    dup = False
+                    for r in range(nc):
+                        if cand[s, r] == f:
+                            dup = True
+                    if not dup and nc < cand.shape[1]:
+                        cand[s, nc] = f
+                        nc += 1
+    return nc
+
+
+@kernel
+def search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, cell_h, margin,
            grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand):
     """Rebuild the candidate facets of every slave entry: facets of its pair's tool only
     (preallocated buffers only)."""
-    nf = rig_tri.shape[0]
+    hash_facets(rig_x, rig_tri, cell_h, facet_hash, grid_count, grid_start, grid_facets)
     T = grid_count.shape[0]
-    for f in range(nf):
-        tk = rig_ftool[f]
-        cxf = 0.0
-        cyf = 0.0
-        czf = 0.0
-        for a in range(3):
-            cxf += rig_x0[rig_tri[f, a], 0] + tool_u[tk, 0]
-            cyf += rig_x0[rig_tri[f, a], 1] + tool_u[tk, 1]
-            czf += rig_x0[rig_tri[f, a], 2] + tool_u[tk, 2]
-        facet_hash[f] = _hash(_cell(cxf / 3.0, cell_h), _cell(cyf / 3.0, cell_h),
-                              _cell(czf / 3.0, cell_h), T)
-    fill_grid(facet_hash, grid_count, grid_start, grid_facets)
     for s in range(cs_node.shape[0]):
-        n = cs_node[s]
-        i0 = _cell(x[n, 0], cell_h)
-        j0 = _cell(x[n, 1], cell_h)
-        k0 = _cell(x[n, 2], cell_h)
-        nc = 0
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                for dk in range(-1, 2):
-                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
-                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
-                        f = grid_facets[q]
-                        # bounding box of the facet, grown by the margin
-                        tk = rig_ftool[f]
-                        if tk != cp_tool[cs_pair[s]]:
-                            continue
-                        inside = True
-                        for d in range(3):
-                            lo = 1e300
-                            hi = -1e300
-                            for a in range(3):
-                                c = rig_x0[rig_tri[f, a], d] + tool_u[tk, d]
-                                lo = min(lo, c)
-                                hi = max(hi, c)
-                            if x[n, d] < lo - margin or x[n, d] > hi + margin:
-                                inside = False
-                        if not inside:
-                            continue
-                        dup = False
-                        for r in range(nc):
-                            if ct_cand[s, r] == f:
-                                dup = True
-                        if not dup and nc < ct_cand.shape[1]:
-                            ct_cand[s, nc] = f
-                            nc += 1
-        ct_ncand[s] = nc
+        # skip -1: tool vertex ids are not shell node ids
+        ct_ncand[s] = gather_candidates(x, cs_node[s], -1, cp_tool[cs_pair[s]], rig_ftool, rig_x,
+                                        rig_tri, cell_h, margin, grid_start, grid_facets, T,
+                                        ct_cand, s)
 
 
 @kernel
@@ -227,22 +314,28 @@ def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
 
 
 @kernel
-def contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool, cp_fric, rig_x0,
-                   rig_tri, rig_ftool, tool_u, tool_v, ct_cand, ct_ncand, ct_ft, ct_fn, dt, depth,
-                   fext, cp_force):
-    """Normal and friction forces of all slave nodes; returns (friction dissipation of the
-    step, largest slave speed relative to a tool). cp_force (np,3) receives the force on
-    each pair's tool."""
+def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
+                   rig_x, rig_tri, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
+                   ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force, cp_acc):
+    """Normal and friction forces of all slave nodes; returns (friction and damping
+    dissipation of the step, largest slave speed relative to a tool). cp_force (np,3)
+    receives the force on each pair's tool, cp_acc (np,NACC) the pair sums (dissipation
+    accumulates over the run). init: first evaluation (records ignored penetrations)."""
     for p in range(cp_force.shape[0]):
         cp_force[p, 0] = 0.0
         cp_force[p, 1] = 0.0
         cp_force[p, 2] = 0.0
+        cp_acc[p, ACC_FN] = 0.0
+        for d in range(3):
+            cp_acc[p, ACC_FT + d] = 0.0
+            cp_acc[p, ACC_M + d] = 0.0
     diss = 0.0
     vmax = 0.0
     for s in range(cs_node.shape[0]):
         n = cs_node[s]
         h = cs_half[s]
-        tk0 = cp_tool[cs_pair[s]]
+        pr = cs_pair[s]
+        tk0 = cp_tool[pr]
         sp = np.sqrt((v[n, 0] - tool_v[tk0, 0]) ** 2 + (v[n, 1] - tool_v[tk0, 1]) ** 2
                      + (v[n, 2] - tool_v[tk0, 2]) ** 2)
         vmax = max(vmax, sp)
@@ -252,21 +345,24 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool, cp_fr
         bnx = 0.0
         bny = 0.0
         bnz = 0.0
+        bqx = 0.0
+        bqy = 0.0
+        bqz = 0.0
+        gmin = np.inf
         for r in range(ct_ncand[s]):
             f = ct_cand[s, r]
-            tk = rig_ftool[f]
             i1 = rig_tri[f, 0]
             i2 = rig_tri[f, 1]
             i3 = rig_tri[f, 2]
-            ax = rig_x0[i1, 0] + tool_u[tk, 0]
-            ay = rig_x0[i1, 1] + tool_u[tk, 1]
-            az = rig_x0[i1, 2] + tool_u[tk, 2]
-            bx = rig_x0[i2, 0] + tool_u[tk, 0]
-            by = rig_x0[i2, 1] + tool_u[tk, 1]
-            bz = rig_x0[i2, 2] + tool_u[tk, 2]
-            cx_ = rig_x0[i3, 0] + tool_u[tk, 0]
-            cy_ = rig_x0[i3, 1] + tool_u[tk, 1]
-            cz_ = rig_x0[i3, 2] + tool_u[tk, 2]
+            ax = rig_x[i1, 0]
+            ay = rig_x[i1, 1]
+            az = rig_x[i1, 2]
+            bx = rig_x[i2, 0]
+            by = rig_x[i2, 1]
+            bz = rig_x[i2, 2]
+            cx_ = rig_x[i3, 0]
+            cy_ = rig_x[i3, 1]
+            cz_ = rig_x[i3, 2]
             nx = (by - ay) * (cz_ - az) - (bz - az) * (cy_ - ay)
             ny = (bz - az) * (cx_ - ax) - (bx - ax) * (cz_ - az)
             nz = (bx - ax) * (cy_ - ay) - (by - ay) * (cx_ - ax)
@@ -284,6 +380,8 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool, cp_fr
             # in-plane offset from the facet (0 when the node projects inside it); up to h
             # is accepted so that nodes over convex edges between facets still touch
             lat = np.sqrt(max(dist * dist - d * d, 0.0))
+            if d > -depth and lat <= h and d - h < gmin:
+                gmin = d - h
             if d < h and d > -depth and lat <= h and dist < br:
                 best = f
                 bd = d
@@ -291,47 +389,87 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool, cp_fr
                 bnx = nx
                 bny = ny
                 bnz = nz
+                bqx = qx
+                bqy = qy
+                bqz = qz
+        ct_aux[s, AUX_GAP] = gmin
         if best < 0:
+            ct_aux[s, AUX_P0] = 0.0
+        else:
+            ct_aux[s, AUX_N] = bnx
+            ct_aux[s, AUX_N + 1] = bny
+            ct_aux[s, AUX_N + 2] = bnz
+        pen = h - bd
+        if best >= 0 and cp_fric[pr, FR_IGNORE] > 0.0:
+            # ignored initial penetration: recorded once, then only ever reduced
+            if init:
+                ct_aux[s, AUX_P0] = max(pen, 0.0)
+            elif pen < ct_aux[s, AUX_P0]:
+                ct_aux[s, AUX_P0] = max(pen, 0.0)
+            pen -= ct_aux[s, AUX_P0]
+        if best < 0 or pen <= 0.0:
             ct_fn[s] = 0.0
             ct_ft[s, 0] = 0.0
             ct_ft[s, 1] = 0.0
             ct_ft[s, 2] = 0.0
             continue
-        pr = cs_pair[s]
         tk = rig_ftool[best]
-        k = cp_fric[pr, 4] * mass[n] / (dt * dt)
-        # relative velocity to the tool; normal damping: a fraction of critical 2 sqrt(k m)
-        rvx = v[n, 0] - tool_v[tk, 0]
-        rvy = v[n, 1] - tool_v[tk, 1]
-        rvz = v[n, 2] - tool_v[tk, 2]
+        k = cp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
+        # relative velocity to the tool point q (translation + rotation about c + u)
+        ox = bqx - rig_ref[tk, 0] - tool_u[tk, 0]
+        oy = bqy - rig_ref[tk, 1] - tool_u[tk, 1]
+        oz = bqz - rig_ref[tk, 2] - tool_u[tk, 2]
+        rvx = v[n, 0] - tool_v[tk, 0] - (tool_w[tk, 1] * oz - tool_w[tk, 2] * oy)
+        rvy = v[n, 1] - tool_v[tk, 1] - (tool_w[tk, 2] * ox - tool_w[tk, 0] * oz)
+        rvz = v[n, 2] - tool_v[tk, 2] - (tool_w[tk, 0] * oy - tool_w[tk, 1] * ox)
         vn = rvx * bnx + rvy * bny + rvz * bnz
-        fd = -2.0 * cp_fric[pr, 5] * np.sqrt(k * mass[n]) * vn
-        fn = max(k * (h - bd) + fd, 0.0)
-        diss -= (fn - k * (h - bd)) * vn * dt if fn > 0.0 else 0.0
+        # normal damping: a fraction of critical 2 sqrt(k m)
+        fsp = penalty_spring(pen, k, KCAP * mass[n] / (dt * dt), cp_fric[pr, FR_PREF])
+        fd = -2.0 * cp_fric[pr, FR_ZETA] * np.sqrt(k * mass[n]) * vn
+        fn = max(fsp + fd, 0.0)
+        dn = -(fn - fsp) * vn * dt if fn > 0.0 else 0.0
         ct_fn[s] = fn
         vtx = rvx - vn * bnx
         vty = rvy - vn * bny
         vtz = rvz - vn * bnz
-        fx, fy, fz, dd = friction_update(cp_fric[pr], fn, k, mass[n], ct_ft, s, cs_fib, bnx, bny,
-                                         bnz, vtx, vty, vtz, dt)
-        diss += dd
+        fx, fy, fz, dd = friction_update(cp_fric[pr], fn, cs_area[s], k, mass[n], ct_ft, s,
+                                         cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx, cy, coff)
+        diss += dn + dd
+        ct_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
         gx = fn * bnx + fx
         gy = fn * bny + fy
         gz = fn * bnz + fz
         fext[n, 0] += gx
         fext[n, 1] += gy
         fext[n, 2] += gz
-        p_ = cs_pair[s]
-        cp_force[p_, 0] -= gx
-        cp_force[p_, 1] -= gy
-        cp_force[p_, 2] -= gz
+        cp_force[pr, 0] -= gx
+        cp_force[pr, 1] -= gy
+        cp_force[pr, 2] -= gz
+        cp_acc[pr, ACC_FN] += fn
+        cp_acc[pr, ACC_FT] += fx
+        cp_acc[pr, ACC_FT + 1] += fy
+        cp_acc[pr, ACC_FT + 2] += fz
+        cp_acc[pr, ACC_DISS] += dn + dd
+        # moment of the force on the tool (-g at q) about its reference point c + u
+        cp_acc[pr, ACC_M] -= oy * gz - oz * gy
+        cp_acc[pr, ACC_M + 1] -= oz * gx - ox * gz
+        cp_acc[pr, ACC_M + 2] -= ox * gy - oy * gx
     return diss, vmax
 
 
 def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=0.1,
-                 damping=0.2):
-    """cp_fric row (6,): mu along / across the fibres, static/dynamic ratio, its decay with
-    slip rate [time/length], penalty factor alpha (k = alpha m / dt^2), normal damping
-    (fraction of critical)."""
-    return np.array([mu_along, mu_along if mu_across is None else mu_across, static_ratio, decay,
-                     penalty, damping], dtype=float)
+                 damping=0.2, *, tack=0.0, rebond=False, curve_velocity=-1, curve_pressure=-1,
+                 curve_hersey=-1, viscosity=0.0, penetration_ref=0.0, self_contact=False,
+                 ignore_initial=False):
+    """Pair row (NFRIC,) (FR_* columns): mu along / across the fibres, static/dynamic ratio,
+    its decay with slip rate [time/length], penalty factor alpha (k = alpha m / dt^2), normal
+    damping (fraction of critical), tack separation stress (0: none), rebond flag, ids of
+    the multiplier curves of slip speed / contact pressure / Hersey number (-1: none), the
+    viscosity of the Hersey number, reference penetration of the stiffening penalty (0:
+    linear), self-contact flag, ignore-initial-penetration flag."""
+    row = np.zeros(NFRIC)
+    row[:FR_SELF + 2] = [mu_along, mu_along if mu_across is None else mu_across, static_ratio,
+                         decay, penalty, damping, tack, 1.0 if rebond else 0.0, curve_velocity,
+                         curve_pressure, curve_hersey, viscosity, penetration_ref,
+                         1.0 if self_contact else 0.0, 1.0 if ignore_initial else 0.0]
+    return row

@@ -13,78 +13,78 @@ thickness, on the side where the slave node was when the pair was first found
            (A_s the node's share of its shell area), then releases (or re-bonds on the next
            touch when rebond is set); the spring energy k g^2 / 2 at release is the
            cohesive energy dissipated
-  friction elastic-slip Coulomb as in contact_rigid (elliptic along/across the slave's fibres)
+  friction elastic-slip Coulomb as in contact_rigid (elliptic along/across the slave's fibres,
+           static ratio, multiplier curves), stiffening penalty and ignored initial
+           penetrations as there
+  self     (a part against its own shells, folds) a facet counts only where the surfaces
+           have come together: the current distance to it is below SELF_RATIO times the
+           distance in the reference configuration (a flat or smoothly curved sheet never
+           touches itself; the node's own facets are excluded by the search)
 The force on the slave is balanced by forces on the facet's three nodes with the
 barycentric weights of c, so momentum is conserved exactly.
 
 Arrays: sh_node (ns,) slave nodes, sh_half (ns,) slave half thickness, sh_area (ns,),
 sh_pair (ns,), sh_tri (nf,3) master facets (node ids), sh_fhalf (nf,) master half
-thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,8): mu_a, mu_b,
-static ratio, decay, alpha, zeta, sigma_sep (0: no tack), rebond (0/1).
+thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,NFRIC) as
+contact_rigid's (FR_TACK the separation stress, 0: no tack; FR_REBOND 0/1).
 State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1, 0 unknown), st_bond (ns,)
-(1 bonded, -1 released for good), st_cand (ns,KMAX), st_ncand (ns,).
+(1 bonded, -1 released for good), st_aux (ns,NAUX) as ct_aux, st_cand (ns,KMAX),
+st_ncand (ns,); sp_acc (np,NACC) pair sums as cp_acc (no moment).
 """
 
 import numpy as np
 
-from .contact_rigid import KMAX, _cell, _closest_on_triangle, _hash, fill_grid, friction_update  # noqa: F401
+from .contact_rigid import (
+    ACC_DISS,
+    ACC_FN,
+    ACC_FT,
+    AUX_GAP,
+    AUX_N,
+    AUX_P0,
+    AUX_SLIP,
+    FR_ALPHA,
+    FR_IGNORE,
+    FR_PREF,
+    FR_REBOND,
+    FR_SELF,
+    FR_TACK,
+    FR_ZETA,
+    KCAP,
+    _closest_on_triangle,
+    friction_update,
+    gather_candidates,
+    hash_facets,
+    penalty_spring,
+)
 from .jit import kernel
+
+SELF_RATIO = 0.5
 
 
 @kernel
 def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_count, grid_start,
                  grid_facets, facet_hash, st_cand, st_ncand):
     """Candidate facets of each slave node (same pair, not containing the node), hashed grid."""
-    nf = sh_tri.shape[0]
+    hash_facets(x, sh_tri, cell_h, facet_hash, grid_count, grid_start, grid_facets)
     T = grid_count.shape[0]
-    for f in range(nf):
-        cx = (x[sh_tri[f, 0], 0] + x[sh_tri[f, 1], 0] + x[sh_tri[f, 2], 0]) / 3.0
-        cy = (x[sh_tri[f, 0], 1] + x[sh_tri[f, 1], 1] + x[sh_tri[f, 2], 1]) / 3.0
-        cz = (x[sh_tri[f, 0], 2] + x[sh_tri[f, 1], 2] + x[sh_tri[f, 2], 2]) / 3.0
-        facet_hash[f] = _hash(_cell(cx, cell_h), _cell(cy, cell_h), _cell(cz, cell_h), T)
-    fill_grid(facet_hash, grid_count, grid_start, grid_facets)
     for s in range(sh_node.shape[0]):
-        n = sh_node[s]
-        i0 = _cell(x[n, 0], cell_h)
-        j0 = _cell(x[n, 1], cell_h)
-        k0 = _cell(x[n, 2], cell_h)
-        nc = 0
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                for dk in range(-1, 2):
-                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
-                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
-                        f = grid_facets[q]
-                        if sh_fpair[f] != sh_pair[s]:
-                            continue
-                        if sh_tri[f, 0] == n or sh_tri[f, 1] == n or sh_tri[f, 2] == n:
-                            continue
-                        inside = True
-                        for d in range(3):
-                            lo = min(x[sh_tri[f, 0], d], min(x[sh_tri[f, 1], d], x[sh_tri[f, 2], d]))
-                            hi = max(x[sh_tri[f, 0], d], max(x[sh_tri[f, 1], d], x[sh_tri[f, 2], d]))
-                            if x[n, d] < lo - margin or x[n, d] > hi + margin:
-                                inside = False
-                        if not inside:
-                            continue
-                        dup = False
-                        for r in range(nc):
-                            if st_cand[s, r] == f:
-                                dup = True
-                        if not dup and nc < st_cand.shape[1]:
-                            st_cand[s, nc] = f
-                            nc += 1
-        st_ncand[s] = nc
+        st_ncand[s] = gather_candidates(x, sh_node[s], sh_node[s], sh_pair[s], sh_fpair, x, sh_tri,
+                                        cell_h, margin, grid_start, grid_facets, T, st_cand, s)
 
 
 @kernel
-def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf,
-                         sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, dt, depth,
-                         fext):
+def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
+                         sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
+                         st_aux, dt, depth, init, cx, cy, coff, fext, sp_acc):
     """Contact forces between shells, added to fext on slaves and masters.
 
     Returns (friction + damping dissipation, cohesive energy released, largest speed).
     """
+    for p in range(sp_acc.shape[0]):
+        sp_acc[p, ACC_FN] = 0.0
+        sp_acc[p, ACC_FT] = 0.0
+        sp_acc[p, ACC_FT + 1] = 0.0
+        sp_acc[p, ACC_FT + 2] = 0.0
     diss = 0.0
     coh = 0.0
     vmax = 0.0
@@ -92,6 +92,7 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
         n = sh_node[s]
         vmax = max(vmax, np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2))
         pr = sh_pair[s]
+        selfc = sp_fric[pr, FR_SELF] > 0.0
         best = -1
         bdist = 1e300
         for r in range(st_ncand[s]):
@@ -105,6 +106,14 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
             ry = x[n, 1] - qy
             rz = x[n, 2] - qz
             dist = np.sqrt(rx * rx + ry * ry + rz * rz)
+            if selfc and dist < bdist:
+                # a fold: the sheets came together compared with the reference configuration
+                px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0],
+                                                  x0[a, 1], x0[a, 2], x0[b, 0], x0[b, 1],
+                                                  x0[b, 2], x0[c, 0], x0[c, 1], x0[c, 2])
+                dref = np.sqrt((x0[n, 0] - px) ** 2 + (x0[n, 1] - py) ** 2 + (x0[n, 2] - pz) ** 2)
+                if dist >= SELF_RATIO * dref:
+                    continue
             if dist < bdist:
                 bdist = dist
                 best = f
@@ -115,6 +124,8 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
             st_ft[s, 0] = 0.0
             st_ft[s, 1] = 0.0
             st_ft[s, 2] = 0.0
+            st_aux[s, AUX_GAP] = np.inf
+            st_aux[s, AUX_P0] = 0.0
             continue
         f = best
         a = sh_tri[f, 0]
@@ -144,6 +155,16 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
         nz *= sd
         d *= sd
         gap = d - (sh_half[s] + sh_fhalf[f])
+        st_aux[s, AUX_GAP] = gap
+        st_aux[s, AUX_N] = nx
+        st_aux[s, AUX_N + 1] = ny
+        st_aux[s, AUX_N + 2] = nz
+        if sp_fric[pr, FR_IGNORE] > 0.0:
+            if init:
+                st_aux[s, AUX_P0] = max(-gap, 0.0)
+            elif -gap < st_aux[s, AUX_P0]:
+                st_aux[s, AUX_P0] = max(-gap, 0.0)
+            gap += st_aux[s, AUX_P0]
         # barycentric weights of the closest point
         px = qx - x[a, 0]
         py = qy - x[a, 1]
@@ -157,21 +178,21 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
         wb = (d11 * d20 - d01 * d21) / den
         wc = (d00 * d21 - d01 * d20) / den
         wa = 1.0 - wb - wc
-        sigma = sp_fric[pr, 6]
+        sigma = sp_fric[pr, FR_TACK]
         if gap >= 0.0 and not (st_bond[s] == 1.0 and sigma > 0.0):
             st_fn[s] = 0.0
             st_ft[s, 0] = 0.0
             st_ft[s, 1] = 0.0
             st_ft[s, 2] = 0.0
             continue
-        k = sp_fric[pr, 4] * mass[n] / (dt * dt)
+        k = sp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
         # velocity of the slave relative to the facet point
         rvx = v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[c, 0])
         rvy = v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[c, 1])
         rvz = v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[c, 2])
         vn = rvx * nx + rvy * ny + rvz * nz
-        fspring = -k * gap
-        fdamp = -2.0 * sp_fric[pr, 5] * np.sqrt(k * mass[n]) * vn
+        fspring = penalty_spring(-gap, k, KCAP * mass[n] / (dt * dt), sp_fric[pr, FR_PREF])
+        fdamp = -2.0 * sp_fric[pr, FR_ZETA] * np.sqrt(k * mass[n]) * vn
         fn = fspring + fdamp
         if gap < 0.0 and sigma > 0.0 and st_bond[s] == 0.0:
             st_bond[s] = 1.0
@@ -181,19 +202,26 @@ def shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
                 if -fn > lim:
                     # the bond breaks: its spring energy is the cohesive energy released
                     coh += 0.5 * k * gap * gap
-                    st_bond[s] = 0.0 if sp_fric[pr, 7] > 0.0 else -1.0
+                    st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
                     fn = 0.0
             else:
                 fn = 0.0
-        diss -= fdamp * vn * dt if fn != 0.0 else 0.0
+        dn = -fdamp * vn * dt if fn != 0.0 else 0.0
         st_fn[s] = fn
         # friction (only in compression)
         vtx = rvx - vn * nx
         vty = rvy - vn * ny
         vtz = rvz - vn * nz
-        fx, fy, fz, dd = friction_update(sp_fric[pr], fn, k, mass[n], st_ft, s, sh_fib, nx, ny, nz,
-                                         vtx, vty, vtz, dt)
-        diss += dd
+        fx, fy, fz, dd = friction_update(sp_fric[pr], fn, sh_area[s], k, mass[n], st_ft, s, sh_fib,
+                                         nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff)
+        diss += dn + dd
+        if fn > 0.0:
+            st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
+        sp_acc[pr, ACC_FN] += fn
+        sp_acc[pr, ACC_FT] += fx
+        sp_acc[pr, ACC_FT + 1] += fy
+        sp_acc[pr, ACC_FT + 2] += fz
+        sp_acc[pr, ACC_DISS] += dn + dd
         gx = fn * nx + fx
         gy = fn * ny + fy
         gz = fn * nz + fz

@@ -1,7 +1,8 @@
 """Result fields computed from the state for frames and histories (vectorised numpy).
 
 Point data: displacement (n,3), velocity (n,3), rotation (n,3) (accumulated
-nodal rotation increments, rad; meaningful for small rotations).
+nodal rotation increments, rad; meaningful for small rotations); with contacts
+contact_force, contact_pressure, contact_gap, contact_slip (n,).
 Cell data (current co-rotational element frame): stress (e,3) membrane Cauchy
 stress sxx, syy, sxy; moment (e,3) mxx, myy, mxy per unit width; shear_force
 (e,2) qx, qy per unit width; strain (e,3) logarithmic (Hencky) membrane strain
@@ -51,15 +52,8 @@ def log_strain(F: np.ndarray) -> np.ndarray:
 
 def nodal_areas(model) -> np.ndarray:
     """Share of the reference shell area of every node (n,): A/4 per quad, A/3 per triangle."""
-    from ..physics.shell_bt import REF_A0
-    conn = model.conn
-    tri = conn[:, 3] == conn[:, 2]
-    share = model.eref[:, REF_A0] * np.where(tri, 1.0 / 3.0, 0.25)
-    area = np.zeros(model.n_nodes)
-    for a in range(4):
-        use = np.ones(len(conn), bool) if a < 3 else ~tri
-        np.add.at(area, conn[use, a], share[use])
-    return np.maximum(area, 1e-300)
+    from ..model.build import node_areas
+    return node_areas(model.conn, model.eref, model.n_nodes)
 
 
 def forming_fields(model, state) -> dict[str, np.ndarray]:
@@ -130,6 +124,21 @@ def element_field(model, state, name: str) -> np.ndarray:
     raise KeyError(name)
 
 
+def contact_gap_slip(model, state) -> dict[str, np.ndarray]:
+    """contact_gap (n,): smallest gap of a node to any master surface it has found (negative:
+    penetration; NaN: no master within the search depth or not a slave node); contact_slip
+    (n,): largest accumulated tangential slip distance while in contact (length)."""
+    from ..physics.contact_rigid import AUX_GAP, AUX_SLIP
+    gap = np.full(model.n_nodes, np.inf)
+    slip = np.zeros(model.n_nodes)
+    for nodes, aux in ((model.cs_node, state.ct_aux), (model.sh_node, state.st_aux)):
+        if len(nodes):
+            np.minimum.at(gap, nodes, aux[:, AUX_GAP])
+            np.maximum.at(slip, nodes, aux[:, AUX_SLIP])
+    gap[~np.isfinite(gap)] = np.nan
+    return {"contact_gap": gap, "contact_slip": slip}
+
+
 def frame_fields(model, state):
     """(point_data, cell_data) dictionaries for one VTU frame."""
     point = {"displacement": state.x - model.x0, "velocity": state.v, "rotation": state.rot}
@@ -139,6 +148,7 @@ def frame_fields(model, state):
         np.maximum.at(fn, model.sh_node, state.st_fn)
         point["contact_force"] = fn
         point["contact_pressure"] = fn / nodal_areas(model)
+        point.update(contact_gap_slip(model, state))
     cell = {"stress": element_field(model, state, "stress"),
             "moment": state.mom, "shear_force": state.qs,
             "strain": log_strain(state.Fst), "thickness": state.thick,

@@ -87,52 +87,13 @@ class Integrator:
         """Slave nodes that start inside a master surface: one line per contact pair.
 
         Runs the contact search and one force evaluation on the initial state (into a
-        scratch force array) and converts the penalty forces back to depths p = f dt^2 /
-        (alpha m). The penalty then pushes such nodes out during the first steps.
+        scratch force array; model.penetrations) and reads the gaps of the entries.
         """
-        from ..physics.contact_rigid import contact_forces, search, tool_motion
-        from ..physics.contact_shell import shell_contact_forces, shell_search
-        m, s = self.model, self.state
-        dt = self.dt_scale * float(np.min(m.dt_elem0))
-        scratch = np.zeros_like(s.fext)
-        out = []
-        if len(m.cs_node):
-            tool_motion(m.rig_curve, m.rig_scale, m.cx, m.cy, m.coff, 0.0, s.tool_u, s.tool_v)
-            search(s.x, m.cs_node, m.cs_pair, m.cp_tool, m.rig_x0, m.rig_tri, m.rig_ftool, s.tool_u,
-                   m.contact_cell,
-                   2.0 * m.contact_margin, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
-                   s.ct_cand, s.ct_ncand)
-            contact_forces(s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_pair, s.cs_fib, m.cp_tool,
-                           m.cp_fric, m.rig_x0, m.rig_tri, m.rig_ftool, s.tool_u, s.tool_v,
-                           s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, dt, m.contact_depth, scratch,
-                           s.cp_force)
-            depth = s.ct_fn * dt * dt / (m.cp_fric[m.cs_pair, 4] * m.mass[m.cs_node])
-            out += self._penetration_lines(depth, m.cs_node, m.cs_pair, m.pair_names, m.cs_half)
-            s.ct_fn[:] = 0.0
-            s.cp_force[:] = 0.0
-        if len(m.sh_node):
-            shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
-                         2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
-                         s.sfacet_hash, s.st_cand, s.st_ncand)
-            shell_contact_forces(s.x, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair,
-                                 s.sh_fib, m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand,
-                                 s.st_side, s.st_bond, s.st_ft, s.st_fn, dt, m.shell_depth, scratch)
-            depth = np.maximum(s.st_fn, 0.0) * dt * dt / (m.sp_fric[m.sh_pair, 4] * m.mass[m.sh_node])
-            out += self._penetration_lines(depth, m.sh_node, m.sh_pair, m.shell_pair_names,
-                                           m.sh_half)
-            s.st_fn[:] = 0.0
-        return out
-
-    def _penetration_lines(self, depth, nodes, pairs, names, half):
-        lines = []
-        for k, name in enumerate(names):
-            sel = (pairs == k) & (depth > 1e-3 * half)
-            if sel.any():
-                i = int(np.argmax(np.where(sel, depth, -1.0)))
-                lines.append(f"contact {name}: {int(sel.sum())} nodes start inside the master "
-                             f"surface, up to {depth[i]:.3g} (node {int(nodes[i])}, half thickness "
-                             f"{half[i]:.3g}); the penalty pushes them out in the first steps")
-        return lines
+        from ..model.penetrations import evaluate_contacts, penetration_lines
+        if not (len(self.model.cs_node) or len(self.model.sh_node)):
+            return []
+        evaluate_contacts(self.model, self.state, self.dt_scale * float(np.min(self.model.dt_elem0)))
+        return penetration_lines(self.model, self.state)
 
     def hot_spot(self) -> str:
         """Where the motion is most violent: the node of largest velocity (for messages)."""

@@ -15,7 +15,7 @@ resume without Python holding any state.
 import numpy as np
 from numba import prange
 
-from ..physics.contact_rigid import contact_forces, search, tool_motion
+from ..physics.contact_rigid import contact_forces, place_tools, search, tool_motion
 from ..physics.contact_shell import shell_contact_forces, shell_search
 from ..physics.curves import curve_value
 from ..physics.jit import kernel
@@ -199,13 +199,15 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             dq, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
             x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
             qnode, reac,
-            rig_x0, rig_tri, rig_ftool, rig_curve, rig_scale, rig_free, rig_mass, tool_free_u,
-            tool_free_v, cs_node, cs_half, cs_pair, cp_tool,
+            rig_x0, rig_tri, rig_ftool, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
+            rig_free, rig_mass, rig_x, tool_th, tool_w, tool_free_u, tool_free_v, cs_node,
+            cs_half, cs_area, cs_pair, cp_tool,
             cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
-            ct_cand, ct_ncand, cs_fib, cp_force, grid_count, grid_start, grid_facets, facet_hash,
+            ct_aux, ct_cand, ct_ncand, cs_fib, cp_force, cp_acc, grid_count, grid_start,
+            grid_facets, facet_hash,
             sh_node, sh_half, sh_area, sh_pair, sh_tri, sh_fhalf, sh_fpair, sp_fric, shell_margin,
-            shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_cand, st_ncand, sh_fib,
-            sgrid_count, sgrid_start, sgrid_facets, sfacet_hash):
+            shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_aux, sp_acc, st_cand,
+            st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
@@ -258,22 +260,25 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext)
         apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext)
         if cs_node.shape[0] > 0:
-            tool_motion(rig_curve, rig_scale, cx, cy, coff, t, tool_u, tool_v)
+            tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, tool_u, tool_v, tool_th,
+                        tool_w)
             for k in range(rig_free.shape[0]):       # free axes: the integrated state
                 for d in range(3):
                     if rig_free[k, d] != 0.0:
                         tool_u[k, d] = tool_free_u[k, d]
                         tool_v[k, d] = tool_free_v[k, d]
+            place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, tool_th, rig_x)
             if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
-                search(x, cs_node, cs_pair, cp_tool, rig_x0, rig_tri, rig_ftool, tool_u, contact_cell,
+                search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, contact_cell,
                        2.0 * contact_margin,
                        grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
                 sc[SC_TRAVEL] = 0.0
-            dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_pair, cs_fib, cp_tool,
-                                         cp_fric, rig_x0, rig_tri, rig_ftool, tool_u, tool_v,
-                                         ct_cand, ct_ncand, ct_ft, ct_fn, dt, contact_depth, fext,
-                                         cp_force)
+            dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
+                                         cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref,
+                                         tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
+                                         ct_aux, dt, contact_depth, sc[SC_STEP] == 0.0, cx, cy,
+                                         coff, fext, cp_force, cp_acc)
             sc[SC_WFRIC] += dfric
             sc[SC_TRAVEL] += vmax * dt
             free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
@@ -285,10 +290,12 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                              sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, sh_node, sh_fib)
                 sc[SC_STRAVEL] = 0.0
-            dfric, dcoh, vmax = shell_contact_forces(x, v, mass, sh_node, sh_half, sh_area, sh_pair,
-                                                     sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand,
-                                                     st_ncand, st_side, st_bond, st_ft, st_fn, dt,
-                                                     shell_depth, fext)
+            dfric, dcoh, vmax = shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area,
+                                                     sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric,
+                                                     st_cand, st_ncand, st_side, st_bond, st_ft,
+                                                     st_fn, st_aux, dt, shell_depth,
+                                                     sc[SC_STEP] == 0.0, cx, cy, coff, fext,
+                                                     sp_acc)
             sc[SC_WFRIC] += dfric
             sc[SC_WCOH] += dcoh
             # relative motion of two plies is at most twice the largest speed

@@ -113,7 +113,8 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
         warnings.append(line)
     meta = {"afpform_version": __version__, "title": d.get("title", ""), "units": deck.units,
             "deck_file": str(deck.path), "command_line": command_line, "deck_text": deck.text,
-            "deck_resolved": deck.resolved_yaml()}
+            "deck_resolved": deck.resolved_yaml(),
+            "parts": json.dumps(list(model.part_names))}
     hist = HistoryWriter(out / "results.h5", meta)
     frames = FrameWriter(out, name, model.conn)
     series = _define_series(hist, model, deck)
@@ -221,15 +222,45 @@ def _define_series(hist, model: Model, deck) -> list:
                         "reaction moment of the set")
         series.append((f"reaction/{sname}/force", lambda i, g=g: i.state.reac[g, :3].copy()))
         series.append((f"reaction/{sname}/moment", lambda i, g=g: i.state.reac[g, 3:].copy()))
+    from ..physics.contact_rigid import ACC_DISS, ACC_FN, ACC_FT, ACC_M
+    mu_ = units.get("moment", "")
     for k, pname in enumerate(model.pair_names):
         hist.add_series(f"contact/{pname}/force", 3, fu, ["x", "y", "z"],
                         "force of the slave part on the rigid tool (the machine force)")
         series.append((f"contact/{pname}/force", lambda i, k=k: i.state.cp_force[k].copy()))
+        hist.add_series(f"contact/{pname}/moment", 3, mu_, ["x", "y", "z"],
+                        "moment of that force about the tool's reference point")
+        series.append((f"contact/{pname}/moment",
+                       lambda i, k=k: i.state.cp_acc[k, ACC_M:ACC_M + 3].copy()))
     for k, pname in enumerate(model.shell_pair_names):
-        mask = model.sh_pair == k
         hist.add_series(f"contact/{pname}/normal", 1, fu,
                         description="total normal contact force (negative: tack in tension)")
-        series.append((f"contact/{pname}/normal", lambda i, m=mask: float(i.state.st_fn[m].sum())))
+        series.append((f"contact/{pname}/normal", lambda i, k=k: float(i.state.sp_acc[k, ACC_FN])))
+    for names, acc in ((model.pair_names, "cp_acc"), (model.shell_pair_names, "sp_acc")):
+        for k, pname in enumerate(names):
+            if acc == "cp_acc":
+                hist.add_series(f"contact/{pname}/normal", 1, fu,
+                                description="total normal contact force of the pair")
+                series.append((f"contact/{pname}/normal",
+                               lambda i, k=k: float(i.state.cp_acc[k, ACC_FN])))
+            hist.add_series(f"contact/{pname}/tangential", 1, fu,
+                            description="magnitude of the summed friction force on the slave")
+            series.append((f"contact/{pname}/tangential", lambda i, k=k, a=acc: float(
+                np.linalg.norm(getattr(i.state, a)[k, ACC_FT:ACC_FT + 3]))))
+            hist.add_series(f"contact/{pname}/dissipation", 1, eu,
+                            description="friction and contact damping dissipated by the pair")
+            series.append((f"contact/{pname}/dissipation",
+                           lambda i, k=k, a=acc: float(getattr(i.state, a)[k, ACC_DISS])))
+    for k, tname in enumerate(model.tool_names):
+        lu, vu = units.get("length", ""), units.get("velocity", "")
+        hist.add_series(f"tool/{tname}/displacement", 3, lu, ["x", "y", "z"],
+                        "translation of the rigid tool")
+        series.append((f"tool/{tname}/displacement", lambda i, k=k: i.state.tool_u[k].copy()))
+        hist.add_series(f"tool/{tname}/velocity", 3, vu, ["x", "y", "z"], "velocity of the tool")
+        series.append((f"tool/{tname}/velocity", lambda i, k=k: i.state.tool_v[k].copy()))
+        hist.add_series(f"tool/{tname}/rotation", 1, "rad",
+                        description="rotation angle about the tool's axis")
+        series.append((f"tool/{tname}/rotation", lambda i, k=k: float(i.state.tool_th[k])))
     if model.shell_pair_names:
         hist.add_series("energy/cohesive", 1, eu, description="tack energy released")
         series.append(("energy/cohesive", lambda i: i.energies()["cohesive"]))

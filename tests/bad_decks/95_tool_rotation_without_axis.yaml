@@ -1,7 +1,7 @@
-# expect: 14:28 self contact (master = slave) is not available yet
+# expect: 12:63 missing required key 'axis'
 afpform: 1
 curves:
-  down: {x: [0, 10], y: [0, -1]}
+  turn: {x: [0, 10], y: [0, 1]}
 materials:
   steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
 parts:
@@ -9,7 +9,7 @@ parts:
     mesh: {plate: {size: [100, 100], elements: [10, 10]}}
     section: {material: steel, thickness: 1.0}
   punch:
-    rigid: {surface: {rectangle: {size: 200, h: 5}}}
+    rigid: {surface: {rectangle: {size: 200, h: 5}}, motion: {rotation: {curve: turn}}}
 contacts:
-  - {slave: plate, master: plate}
+  - {slave: plate, master: punch, friction: 0.2}
 control: {end_time: 10}
