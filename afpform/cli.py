@@ -1,4 +1,4 @@
-"""Command line: ``afpform run | check | schema``.
+"""Command line: ``afpform run | check | schema | compare | diff | sweep``.
 
 Exit codes: 0 success, 2 bad input (DeckError: file:line:col, key path, what
 was expected), 3 numerical failure (SolverError: step, time, where), 130
@@ -97,6 +97,18 @@ def schema():
     """Print the JSON Schema of a deck (for editors)."""
     from .deck import deck_json_schema
     click.echo(json.dumps(deck_json_schema(), indent=2))
+
+
+def _register_tools():
+    """Post-processing and batch commands (their own modules, each a click command)."""
+    from .batch.sweep import sweep
+    from .post.compare import compare
+    from .post.history_diff import diff
+    for cmd in (compare, diff, sweep):
+        main.add_command(cmd)
+
+
+_register_tools()
 
 
 if __name__ == "__main__":  # pragma: no cover

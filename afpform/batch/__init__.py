@@ -1,0 +1,1 @@
+"""Batch runs of afpform decks: parameter sweeps (``afpform sweep``, :mod:`afpform.batch.sweep`)."""

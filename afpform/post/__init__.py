@@ -1,0 +1,1 @@
+"""Post-processing of afpform results (fibre angles, comparisons with measurements)."""

@@ -1,0 +1,476 @@
+"""Tests of afpform.post (fibre angles projected onto the tool plane, axial means, area
+selection) and of the ``afpform compare`` command. Every reference is independent of the code
+under test: closed-form projections of rotated or sheared directions, brute-force loops for
+the area counts, meshio for reading the written VTU back."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from afpform.output import FrameWriter, HistoryWriter
+from afpform.post import fibre_angles as fa
+from afpform.post.compare import compare, compare_results, read_measured
+
+
+# ----------------------------------------------------------------------------- helpers
+def grid(nx, ny, lx, ly, z=0.0, first=0):
+    """nx*ny quads on [0,lx]x[0,ly] at height z: (points (n,3), conn (e,4) offset by first)."""
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+
+    def nid(a, b):
+        return first + a * (ny + 1) + b
+
+    conn = np.stack([nid(i, j), nid(i + 1, j), nid(i + 1, j + 1), nid(i, j + 1)], -1)
+    x, y = np.meshgrid(np.linspace(0, lx, nx + 1), np.linspace(0, ly, ny + 1), indexing="ij")
+    pts = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], -1)
+    return pts, conn.reshape(-1, 4)
+
+
+def ref_fold(a):
+    """Fold one angle into (-90, 90] by explicit steps (reference for fold_axial)."""
+    while a > 90.0:
+        a -= 180.0
+    while a <= -90.0:
+        a += 180.0
+    return a
+
+
+def ref_centre(pts, row):
+    """Mean of the distinct nodes of one element, by a Python loop."""
+    nodes = list(row[:3]) + ([row[3]] if row[3] != row[2] else [])
+    return [sum(pts[n][k] for n in nodes) / len(nodes) for k in range(3)]
+
+
+def rot_y(alpha):
+    c, s = math.cos(alpha), math.sin(alpha)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+# ----------------------------------------------------------------------------- folding
+def test_fold_axial_values():
+    vals = [0.0, 45.0, 90.0, -90.0, 90.5, -90.5, 179.0, 180.0, -180.0, 270.0, -270.0, 360.0,
+            -89.999, 89.999, 1000.3, -1000.3]
+    got = fa.fold_axial(np.array(vals))
+    for v, g in zip(vals, got, strict=True):
+        assert -90.0 < g <= 90.0
+        assert g == pytest.approx(ref_fold(v), abs=1e-9)
+    assert fa.fold_axial(-90.0) == 90.0 and fa.fold_axial(90.0) == 90.0
+    assert np.isnan(fa.fold_axial(np.nan))
+
+
+# ----------------------------------------------------------------------------- tilted plate
+BETAS = [0.0, 15.0, 30.0, -45.0, 60.0, 89.0, 89.9, 89.999, -89.9, -89.999, 90.0, -90.0, 120.0,
+         -150.0]
+
+
+@pytest.mark.parametrize("beta", BETAS)
+def test_tilted_plate_projected_angle(beta, tmp_path):
+    """A flat plate rotated by alpha = 30 deg about y, fibres at beta in the plate.
+
+    The fibre (cos b, sin b, 0) becomes R_y(a) (cos b, sin b, 0) = (cos b cos a, sin b,
+    -cos b sin a); on the x-y plane it is (cos b cos a, sin b), so tan(theta) = tan(b) / cos(a),
+    theta = atan(tan b / cos a) in (-90, 90), and exactly 90 for b = +-90.
+    """
+    alpha = math.radians(30.0)
+    pts, conn = grid(4, 3, 10.0, 6.0)
+    conn[5, 3] = conn[5, 2]  # one triangle
+    R = rot_y(alpha)
+    x = pts @ R.T + np.array([3.0, -2.0, 7.0])
+    b = math.radians(beta)
+    f = np.tile(R @ np.array([math.cos(b), math.sin(b), 0.0]), (len(conn), 1))
+
+    if abs(abs(beta) - 90.0) < 1e-12:
+        theta = 90.0
+    else:
+        theta = math.degrees(math.atan(math.tan(b) / math.cos(alpha)))
+    basis = fa.plane_basis((0, 0, 1))
+    got = fa.projected_angles(f, basis)
+    assert np.all(got > -90.0) and np.all(got <= 90.0)
+    np.testing.assert_allclose(got, theta, rtol=0, atol=1e-9)
+    # relative to the y axis and to an axis at 30 deg: theta - axis, folded
+    np.testing.assert_allclose(fa.projected_angles(f, basis, 90.0), ref_fold(theta - 90.0),
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fa.projected_angles(f, basis, 30.0), ref_fold(theta - 30.0),
+                               rtol=0, atol=1e-9)
+    # the opposite fibre sense is the same fibre
+    np.testing.assert_allclose(fa.projected_angles(-f, basis), theta, rtol=0, atol=1e-9)
+    # projected onto the plate's own plane (normal R e_z), the angle is beta itself
+    np.testing.assert_allclose(fa.projected_angles(f, fa.plane_basis(R[:, 2])), ref_fold(beta),
+                               rtol=0, atol=1e-9)
+    # the same through a results folder and compare_results (one area over the whole plate,
+    # centred at the projected plate centre (3 + 5 cos a, 1, ...))
+    h = HistoryWriter(tmp_path / "results.h5", {"parts": json.dumps(["plate"])})
+    fw = FrameWriter(tmp_path, "tilt", conn)
+    h.add_frame(1.0, fw.write(1.0, x, cell_data={"fibre1": f, "part_id": np.zeros(len(conn),
+                                                                                  np.int32)}))
+    h.close()
+    (tmp_path / "m.csv").write_text(f"name,x,y,size,ply,axis,measured\n"
+                                    f"all,{3 + 5 * math.cos(alpha)!r},1,12,plate,x,0\n")
+    rep = compare_results(tmp_path, tmp_path / "m.csv")
+    assert rep.rows[0].n_elements == len(conn)
+    assert abs(ref_fold(rep.rows[0].mean - theta)) < 1e-9
+    assert rep.rows[0].std == pytest.approx(0.0, abs=1e-6)
+
+
+def test_tilted_plate_areas_and_centres():
+    """Projected areas of a plate tilted by 30 deg: cos(30 deg) times the true areas (a quad
+    5 x 2, a triangle half of it); centres: the rotated mean of the distinct nodes."""
+    alpha = math.radians(30.0)
+    pts, conn = grid(4, 3, 20.0, 6.0)
+    conn[[2, 7], 3] = conn[[2, 7], 2]
+    R = rot_y(alpha)
+    x = pts @ R.T
+    basis = fa.plane_basis()
+    areas = fa.projected_areas(x, conn, basis)
+    ref = np.full(len(conn), 5.0 * 2.0 * math.cos(alpha))
+    ref[[2, 7]] *= 0.5
+    np.testing.assert_allclose(areas, ref, rtol=1e-12)
+    c = fa.element_centres(x, conn)
+    for e in range(len(conn)):
+        np.testing.assert_allclose(c[e], R @ np.array(ref_centre(pts, conn[e])), atol=1e-12)
+    # fibre along the plane normal: no projected angle
+    assert np.isnan(fa.projected_angles(np.array([[0.0, 0.0, 1.0]]), basis)[0])
+
+
+def test_plane_basis_tilted_normal():
+    n = np.array([1.0, 0.0, 1.0])
+    e1, e2, nn = fa.plane_basis(n)
+    np.testing.assert_allclose(nn, n / math.sqrt(2), atol=1e-15)
+    np.testing.assert_allclose(e1, [1 / math.sqrt(2), 0.0, -1 / math.sqrt(2)], atol=1e-15)
+    np.testing.assert_allclose(e2, [0.0, 1.0, 0.0], atol=1e-15)
+    # normal along x: axis 1 from global y
+    e1, e2, nn = fa.plane_basis((2.0, 0.0, 0.0))
+    np.testing.assert_allclose(e1, [0.0, 1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(e2, [0.0, 0.0, 1.0], atol=1e-15)
+    with pytest.raises(ValueError):
+        fa.plane_basis((0.0, 0.0, 0.0))
+
+
+# ----------------------------------------------------------------------------- sheared mesh
+@pytest.mark.parametrize("k", [0.5, -0.5, 2.0, -3.0, 0.0])
+def test_sheared_mesh_angles(k):
+    """Simple shear x' = x + k y, F = [[1, k], [0, 1]]: F e_x = e_x (0 deg); F e_y = (k, 1), at
+    atan2(1, k), which is > 90 for k < 0 and must fold to atan2(1, k) - 180."""
+    pts, conn = grid(5, 4, 10.0, 8.0)
+    x = pts.copy()
+    x[:, 0] += k * pts[:, 1]
+    F = np.array([[1.0, k, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    basis = fa.plane_basis()
+    for a0_deg, ref in ((0.0, 0.0), (90.0, math.degrees(math.atan2(1.0, k)))):
+        a0 = np.array([math.cos(math.radians(a0_deg)), math.sin(math.radians(a0_deg)), 0.0])
+        d = F @ a0
+        f = np.tile(d / np.linalg.norm(d), (len(conn), 1))
+        got = fa.projected_angles(f, basis)
+        exp = ref if ref <= 90.0 else ref - 180.0
+        assert -90.0 < exp <= 90.0
+        np.testing.assert_allclose(got, exp, rtol=0, atol=1e-9)
+    # shear keeps areas (det F = 1) and moves centres affinely
+    np.testing.assert_allclose(fa.projected_areas(x, conn, basis), 4.0, rtol=1e-12)
+    c0 = fa.element_centres(pts, conn)
+    np.testing.assert_allclose(fa.element_centres(x, conn), c0 @ F.T, atol=1e-12)
+
+
+def test_axial_mean_near_plus_minus_90():
+    """Angles at 90 +- 1 and 90 +- 1.5, written as 89, -89, 88.5, -88.5: the axial mean is 90
+    (an arithmetic mean would give 0); the spread is the RMS deviation, sqrt(1.625) deg, to
+    within the O(d^3) difference of the circular std."""
+    mean, std, n = fa.axial_mean([89.0, -89.0, 88.5, -88.5])
+    assert n == 4
+    assert abs(ref_fold(mean - 90.0)) < 1e-9 and mean > 0
+    assert std == pytest.approx(math.sqrt(1.625), rel=1e-3)
+    # weights 3:1 on 89 and -89: doubled angles 178 (w 3) and -178 (w 1) sum to
+    # (-4 cos 2, 2 sin 2); half its angle is 90 - atan(tan(2 deg) / 2) / 2
+    mean, _, _ = fa.axial_mean([89.0, -89.0], [3.0, 1.0])
+    assert mean == pytest.approx(90.0 - 0.5 * math.degrees(math.atan(math.tan(math.radians(2))
+                                                                       / 2)), abs=1e-9)
+    # the set on the sheared mesh: half the elements at +89, half at -89 (fibres (cos, sin))
+    f = np.array([[math.cos(math.radians(a)), math.sin(math.radians(a)), 0.0]
+                  for a in (89.0, -89.0) * 5])
+    m, s, n = fa.axial_mean(fa.projected_angles(f, fa.plane_basis()))
+    assert n == 10 and m == pytest.approx(90.0, abs=1e-9) and s == pytest.approx(1.0, rel=1e-3)
+    # one direction: std 0; NaN entries ignored; empty set
+    assert fa.axial_mean([30.0, 30.0, np.nan]) == pytest.approx((30.0, 0.0, 2), abs=1e-6)
+    m, s, n = fa.axial_mean([])
+    assert n == 0 and math.isnan(m) and math.isnan(s)
+
+
+# ----------------------------------------------------------------------------- areas
+def _points():
+    rng = np.random.default_rng(7)
+    lattice = np.stack(np.meshgrid(np.arange(-3, 3.01, 0.5), np.arange(-3, 3.01, 0.5)),
+                       -1).reshape(-1, 2)  # hits the edges of the areas below exactly
+    return np.vstack([lattice + [1.0, -1.0], rng.uniform(-4, 5, size=(2000, 2))])
+
+
+def test_area_selection_square_and_circle():
+    xy = _points()
+    cx, cy, size = 1.0, -1.0, 4.0
+    sq = fa.area_mask(xy, (cx, cy), size, "square")
+    ci = fa.area_mask(xy, (cx, cy), size, "circle")
+    ref_sq = ref_ci = 0
+    for (x, y), s, c in zip(xy, sq, ci, strict=True):
+        in_sq = cx - 2.0 <= x <= cx + 2.0 and cy - 2.0 <= y <= cy + 2.0
+        in_ci = math.hypot(x - cx, y - cy) <= 2.0
+        assert s == in_sq and c == in_ci
+        ref_sq += in_sq
+        ref_ci += in_ci
+    assert sq.sum() == ref_sq and ci.sum() == ref_ci
+    assert ref_sq > ref_ci > 100
+    # the 13 x 13 lattice (step 0.5) has 9 x 9 points in the closed square |d| <= 2
+    lat = xy[:169]
+    assert fa.area_mask(lat, (cx, cy), size, "square").sum() == 81
+
+
+@pytest.mark.parametrize("shape", ["square", "circle"])
+def test_area_split(shape):
+    xy = _points()
+    cx, cy, size, nx, ny = 1.0, -1.0, 4.0, 3, 2
+    inside = fa.area_mask(xy, (cx, cy), size, shape)
+    ij = fa.split_index(xy, (cx, cy), size, nx, ny)
+    hx, hy = size / nx, size / ny
+    x0, y0 = cx - size / 2, cy - size / 2
+    total = 0
+    for i in range(nx):
+        for j in range(ny):
+            sub = inside & (ij[:, 0] == i) & (ij[:, 1] == j)
+            ref = 0
+            for (x, y), ins in zip(xy, inside, strict=True):
+                if not ins:
+                    continue
+                okx = x0 + i * hx <= x < x0 + (i + 1) * hx or (i == nx - 1 and x == x0 + size)
+                oky = y0 + j * hy <= y < y0 + (j + 1) * hy or (j == ny - 1 and y == y0 + size)
+                ref += okx and oky
+            assert sub.sum() == ref
+            total += ref
+    assert total == inside.sum()  # every point of the area in exactly one sub-area
+
+
+# ----------------------------------------------------------------------------- end to end
+def theta0(x):
+    """In-plane fibre angle [deg] of ply ud0 at the final frame, linear in x."""
+    return 10.0 + 0.2 * x
+
+
+@pytest.fixture(scope="module")
+def results_dir(tmp_path_factory):
+    """Two plies on [0,100] x [0,50] with 5 x 5 elements: ud0 (part 0, z = 0, fibre angle
+    theta0(x_centre)) and ud45 (part 1, z = 0.5, 45 deg, triangles for x > 80). Frame 0 has
+    all fibres at 0 deg, frame 1 the final state."""
+    out = tmp_path_factory.mktemp("res")
+    p0, c0 = grid(20, 10, 100.0, 50.0, z=0.0)
+    p1, c1 = grid(20, 10, 100.0, 50.0, z=0.5, first=len(p0))
+    xc1 = p1[c1 - len(p0)][:, :, 0].mean(axis=1)
+    c1[xc1 > 80.0, 3] = c1[xc1 > 80.0, 2]
+    pts = np.vstack([p0, p1])
+    conn = np.vstack([c0, c1])
+    part = np.r_[np.zeros(len(c0)), np.ones(len(c1))].astype(np.int32)
+    cen = np.array([ref_centre(pts, r) for r in conn])
+    ang = np.where(part == 0, theta0(cen[:, 0]), 45.0)
+    f1 = np.stack([np.cos(np.radians(ang)), np.sin(np.radians(ang)), 0 * ang], -1)
+    f2 = np.stack([-f1[:, 1], f1[:, 0], 0 * ang], -1)
+    zero = np.tile([1.0, 0.0, 0.0], (len(conn), 1))
+    h = HistoryWriter(out / "results.h5", {"parts": json.dumps(["ud0", "ud45"]),
+                                            "units": {"length": "mm", "time": "ms"}})
+    fw = FrameWriter(out, "plies", conn)
+    for t, fib in ((0.0, zero), (2.0, f1)):
+        cd = {"fibre1": fib, "fibre2": f2, "part_id": part, "shear_angle": 0 * ang}
+        h.add_frame(t, fw.write(t, pts, {"displacement": 0 * pts}, cd))
+    h.write_summary({"status": "completed"})
+    h.close()
+    return out, pts, conn, part
+
+
+MEASURED = """\
+# measured fibre angles, deg
+name, x, y, size, ply, axis, measured, shape, std, split, frame
+A1, 50, 25, 20, ud0, x, 19.0, , 0.5, ,
+A2, 50, 25, 20, ud45, y, -40, square, 2, ,
+A3, 90, 25, 10, 1, 30, 10, circle, , ,
+A4, 25, 25, 20, ud0, x, 15, , , 2x2,
+A5, 500, 500, 10, ud0, x, 0, , , ,
+A6, 50, 25, 20, ud0, x, 2, , , , 0
+"""
+
+
+def test_compare_end_to_end(results_dir, tmp_path):
+    out, pts, conn, part = results_dir
+    csv_path = tmp_path / "areas.csv"
+    csv_path.write_text(MEASURED)
+    dest = tmp_path / "cmp"
+    r = CliRunner().invoke(compare, [str(out), "--measured", str(csv_path), "--out", str(dest)])
+    assert r.exit_code == 0, r.output
+    assert "Traceback" not in r.output
+
+    # brute-force count of the circle A3 (ply 1, centre (90, 25), diameter 10)
+    cen = [ref_centre(pts, row) for row in conn]
+    n_a3 = sum(1 for c, p in zip(cen, part, strict=True)
+               if p == 1 and math.hypot(c[0] - 90.0, c[1] - 25.0) <= 5.0)
+    assert n_a3 > 0
+    # expected: (name, n, simulated mean, deviation); theta0 is linear and the selections are
+    # symmetric about their centres with equal element areas, so the mean is theta0(centre)
+    exp = {
+        "A1": (16, theta0(50.0), theta0(50.0) - 19.0),
+        "A2": (16, -45.0, -5.0),
+        "A3": (n_a3, 15.0, 5.0),
+        "A4/1,1": (4, theta0(20.0), theta0(20.0) - 15.0),
+        "A4/1,2": (4, theta0(20.0), theta0(20.0) - 15.0),
+        "A4/2,1": (4, theta0(30.0), theta0(30.0) - 15.0),
+        "A4/2,2": (4, theta0(30.0), theta0(30.0) - 15.0),
+        "A5": (0, math.nan, math.nan),
+        "A6": (16, 0.0, -2.0),
+    }
+    with open(dest / "compare.csv", newline="") as fh:
+        rows = {row["area"]: row for row in csv.DictReader(fh)}
+    assert list(rows) == list(exp)
+    for name, (n, mean, dev) in exp.items():
+        row = rows[name]
+        assert int(row["n_elements"]) == n, name
+        if n == 0:
+            assert row["simulated_mean"] == "nan" and row["abs_deviation"] == "nan"
+            continue
+        assert float(row["simulated_mean"]) == pytest.approx(mean, abs=1e-9), name
+        assert float(row["deviation"]) == pytest.approx(dev, abs=1e-9), name
+        assert float(row["abs_deviation"]) == pytest.approx(abs(dev), abs=1e-9), name
+        assert float(row["simulated_std"]) >= 0.0
+    assert rows["A2"]["ply"] == "ud45" and rows["A3"]["ply"] == "ud45"
+    assert rows["A6"]["frame"] == "0" and rows["A1"]["frame"] == "1"
+    assert float(rows["A2"]["simulated_std"]) == pytest.approx(0.0, abs=1e-6)
+    assert float(rows["A1"]["measured_std"]) == 0.5
+
+    # printed table and summary
+    devs = [abs(d) for n, _, d in exp.values() if n]
+    text = r.stdout
+    for name in exp:
+        assert name in text
+    line_a1 = next(li for li in text.splitlines() if li.startswith("A1 "))
+    assert line_a1.split() == ["A1", "ud0", "16", "19.00", "0.50", "20.00",
+                               f"{float(rows['A1']['simulated_std']):.2f}", "1.00"]
+    # A1: 4 columns at 18.5, 19.5, 20.5, 21.5 deg: RMS spread sqrt(1.25)
+    assert float(rows["A1"]["simulated_std"]) == pytest.approx(math.sqrt(1.25), rel=1e-3)
+    assert f"mean |deviation|: {np.mean(devs):.2f} deg over {len(devs)} areas" in text
+    assert "1 empty area" in text
+    assert "warning: area 'A5'" in r.stderr
+
+    # compare.vtu: the last frame with the new cell fields, in element order
+    m = meshio.read(dest / "compare.vtu")
+    cd = {k: np.concatenate(v) for k, v in m.cell_data.items()}
+    for k in ("fibre_angle", "angle_deviation", "compare_area", "fibre1", "part_id"):
+        assert k in cd
+    assert len(m.cells) > 1  # quads and triangles, in several blocks
+    cen = np.array(cen)
+    ref_ang = np.where(part == 0, theta0(cen[:, 0]), 45.0)
+    np.testing.assert_allclose(cd["fibre_angle"], ref_ang, atol=1e-9)
+    in_a1 = ((part == 0) & (np.abs(cen[:, 0] - 50) <= 10) & (np.abs(cen[:, 1] - 25) <= 10))
+    order = list(exp)
+    a1 = cd["compare_area"] == order.index("A1")
+    assert np.array_equal(a1, in_a1)
+    np.testing.assert_allclose(cd["angle_deviation"][a1], theta0(cen[a1, 0]) - 19.0, atol=1e-9)
+    untouched = cd["compare_area"] == -1
+    assert untouched.sum() > 0 and np.all(np.isnan(cd["angle_deviation"][untouched]))
+    assert m.field_data["TimeValue"][0] == 2.0
+    # the row on frame 0 gets its own file
+    m0 = meshio.read(dest / "compare_frame0.vtu")
+    cd0 = {k: np.concatenate(v) for k, v in m0.cell_data.items()}
+    np.testing.assert_allclose(cd0["fibre_angle"], 0.0, atol=1e-12)
+    assert (cd0["compare_area"] == order.index("A6")).sum() == 16
+
+
+def test_compare_options(results_dir, tmp_path):
+    """--frame, the .h5 path as RESULTS, --weight count, and the function API."""
+    out, *_ = results_dir
+    csv_path = tmp_path / "a.csv"
+    csv_path.write_text("name,x,y,size,ply,axis,measured\nB,50,25,20,ud0,x,1\n")
+    r = CliRunner().invoke(compare, [str(out / "results.h5"), "--measured", str(csv_path),
+                                     "--frame", "0", "--weight", "count", "--out",
+                                     str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    with open(tmp_path / "compare.csv", newline="") as fh:
+        (row,) = list(csv.DictReader(fh))
+    assert row["frame"] == "0" and float(row["simulated_mean"]) == pytest.approx(0.0, abs=1e-9)
+    assert float(row["abs_deviation"]) == pytest.approx(1.0, abs=1e-9)
+    # a plane normal along -z mirrors the view: e1 = x, e2 = -y, so the area's y and the
+    # angles change sign
+    csv_path.write_text("name,x,y,size,ply,axis,measured\nB,50,-25,20,ud0,x,1\n")
+    rep = compare_results(out, csv_path, normal=(0, 0, -1))
+    assert rep.rows[0].mean == pytest.approx(-theta0(50.0), abs=1e-9)
+    assert rep.rows[0].n_elements == 16
+
+
+BAD = [
+    ("name,x,y,size,ply,axis,measured\nA,1,2,3,ud0,x,10\nB,1,2,3,ud0,x,abc\n",
+     ["areas.csv:3", "'measured'", "abc"]),
+    ("# c\nname,x,y,size,ply,measured\nA,1,2,3,ud0,10\n",
+     ["areas.csv:2", "missing column 'axis'"]),
+    ("name,x,y,size,ply,axis,measured\nA,1,2,3,ud90,x,10\n",
+     ["areas.csv:2", "'ply'", "ud90", "ud0, ud45"]),
+    ("name,x,y,size,ply,axis,measured\nA,1,2,3,7,x,10\n", ["areas.csv:2", "'ply'", "out of range"]),
+    ("name,x,y,size,ply,axis,measured,split\nA,1,2,3,ud0,x,10,2by2\n",
+     ["areas.csv:2", "'split'", "2by2"]),
+    ("name,x,y,size,ply,axis,measured,frame\nA,1,2,3,ud0,x,10,9\n",
+     ["areas.csv:2", "'frame'", "out of range"]),
+    ("name,x,y,size,ply,axis,measured\nA,1,2,-3,ud0,x,10\n", ["areas.csv:2", "'size'"]),
+    ("name,x,y,size,ply,axis,measured\nA,1,2,3,ud0,z,10\n", ["areas.csv:2", "'axis'"]),
+    ("name,x,y,size,ply,axis,measured\nA,1,2,3,ud0,x\n", ["areas.csv:2", "6 fields"]),
+    ("name,x,y,size,ply,axis,measured,colour\n", ["areas.csv:1", "unknown column 'colour'"]),
+    ("name,x,y,size,ply,axis,measured\nA,1,2,3,ud0,x,1\nA,1,2,3,ud0,x,1\n",
+     ["areas.csv:3", "already used on line 2"]),
+]
+
+
+@pytest.mark.parametrize("text,needles", BAD)
+def test_compare_bad_csv(results_dir, tmp_path, text, needles):
+    out, *_ = results_dir
+    p = tmp_path / "areas.csv"
+    p.write_text(text)
+    r = CliRunner().invoke(compare, [str(out), "--measured", str(p), "--out", str(tmp_path)])
+    assert r.exit_code == 2
+    assert isinstance(r.exception, SystemExit)
+    assert "Traceback" not in r.output
+    for s in needles:
+        assert s in r.stderr, (s, r.stderr)
+    assert not (tmp_path / "compare.csv").exists()
+
+
+def test_compare_bad_paths(results_dir, tmp_path):
+    out, *_ = results_dir
+    p = tmp_path / "areas.csv"
+    p.write_text("name,x,y,size,ply,axis,measured\nA,1,2,3,ud0,x,10\n")
+    cases = [
+        ([str(out), "--measured", str(tmp_path / "nope.csv")], ["nope.csv", "not found"]),
+        ([str(tmp_path / "nores"), "--measured", str(p)], ["nores", "not found"]),
+        ([str(tmp_path), "--measured", str(p)], ["no results.h5"]),
+        ([str(out), "--measured", str(p), "--normal", "0,0"], ["--normal", "three numbers"]),
+        ([str(out), "--measured", str(p), "--frame", "5"], ["--frame", "out of range"]),
+    ]
+    for args, needles in cases:
+        r = CliRunner().invoke(compare, args)
+        assert r.exit_code == 2, (args, r.output)
+        assert isinstance(r.exception, SystemExit) and "Traceback" not in r.output
+        for s in needles:
+            assert s in r.stderr, (s, r.stderr)
+
+
+def test_read_measured_defaults(tmp_path):
+    p = tmp_path / "m.csv"
+    p.write_text("\ufeffName,X,Y,Size,Ply,Axis,Measured,split\n# comment\n\n"
+                 "a,1,2,3,ud0,-30.5,10,3\n")
+    (a,) = read_measured(p)
+    assert (a.shape, a.split, a.frame, a.axis_deg, a.line) == ("square", (3, 3), None, -30.5, 4)
+    assert math.isnan(a.std)
+    assert Path(a.file) == p
+
+
+def test_table_number_format():
+    from afpform.post.compare import _fmt
+
+    assert _fmt(-1e-15) == "0.00" and _fmt(-0.004) == "0.00" and _fmt(float("nan")) == "nan"
+    assert _fmt(-89.999999, axial=True) == "90.00" and _fmt(-89.99, axial=True) == "-89.99"
+    assert _fmt(-89.999999) == "-90.00"
