@@ -1,4 +1,4 @@
-"""Command line: ``afpform run | check | schema | compare | diff | sweep``.
+"""Command line: ``afpform run | check | schema | post | compare | diff | drape | sweep``.
 
 Exit codes: 0 success, 2 bad input (DeckError: file:line:col, key path, what
 was expected), 3 numerical failure (SolverError: step, time, where), 130
@@ -99,12 +99,35 @@ def schema():
     click.echo(json.dumps(deck_json_schema(), indent=2))
 
 
+@main.command()
+@click.argument("results", type=click.Path())
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for the CSV and PNG (default: <results folder>/post).")
+def post(results, out_dir):
+    """Post-process a characterization test: the test's measured quantity (from the deck's
+    'test' section) as CSV and PNG against the experiment, and its scalar results."""
+    from pathlib import Path
+
+    from .post.characterization import measure, results_file, write_outputs
+    try:
+        curve = measure(results)
+    except DeckError as exc:
+        _fail(exc, 2)
+    out = Path(out_dir) if out_dir else results_file(results).parent / "post"
+    csv_path, png = write_outputs(curve, out)
+    click.echo(f"{curve.test} test: {curve.y_name} versus {curve.x_name}, {len(curve.x)} points")
+    for k, v in curve.scalars.items():
+        click.echo(f"  {k} = {v:.6g}")
+    click.echo(f"wrote {csv_path} and {png}")
+
+
 def _register_tools():
     """Post-processing and batch commands (their own modules, each a click command)."""
     from .batch.sweep import sweep
+    from .drape.command import drape
     from .post.compare import compare
     from .post.history_diff import diff
-    for cmd in (compare, diff, sweep):
+    for cmd in (compare, diff, drape, sweep):
         main.add_command(cmd)
 
 
