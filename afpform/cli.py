@@ -1,4 +1,4 @@
-"""Command line: ``afpform run | check | schema | post | compare | diff | drape | sweep``.
+"""Command line: ``afpform run | check | schema | post | calibrate | compare | diff | drape | sweep``.
 
 Exit codes: 0 success, 2 bad input (DeckError: file:line:col, key path, what
 was expected), 3 numerical failure (SolverError: step, time, where), 130
@@ -125,9 +125,10 @@ def _register_tools():
     """Post-processing and batch commands (their own modules, each a click command)."""
     from .batch.sweep import sweep
     from .drape.command import drape
+    from .post.calibrate import calibrate_command
     from .post.compare import compare
     from .post.history_diff import diff
-    for cmd in (compare, diff, drape, sweep):
+    for cmd in (calibrate_command, compare, diff, drape, sweep):
         main.add_command(cmd)
 
 

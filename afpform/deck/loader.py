@@ -953,6 +953,14 @@ def _resolve_paths(data: dict, ld: _Loader) -> None:
         if not p.is_file():
             raise ld.error(at, f"mesh file not found: '{f['path']}' (looked for {p})")
         f["path"] = str(p)
+    exp_csv = ((data.get("test") or {}).get("experiment") or {}).get("csv")
+    if exp_csv:
+        at = ("test", "experiment", "csv", "path")
+        p = Path(os.path.expanduser(exp_csv["path"]))
+        p = (p if p.is_absolute() else ld.base_dir(at) / p).resolve()
+        if not p.is_file():
+            raise ld.error(at, f"experiment file not found: '{exp_csv['path']}' (looked for {p})")
+        exp_csv["path"] = str(p)
 
 
 def _require_name(ld: _Loader, table: dict, name, at: tuple, what: str, section: str) -> None:
@@ -1094,6 +1102,18 @@ def _check(data: dict, ld: _Loader) -> None:
                            f"contacts[{i}])")
         pairs[key] = i
 
+    test = data.get("test")
+    if test:
+        for key in ("set", "clamp", "tip"):
+            if test.get(key) is not None:
+                _require_set(ld, sets, test[key], ("test", key), "nodes", f"test.{key}")
+        need = {"friction": ["contact", "set"], "tensile": ["set", "length", "width", "thickness"],
+                "bending": ["clamp", "tip", "length"],
+                "picture_frame": ["set", "length", "width", "thickness"]}[test["type"]]
+        for key in need:
+            if test.get(key) is None:
+                raise ld.error(("test",), f"a {test['type']} test needs '{key}' (needed: "
+                               f"{', '.join(need)})", at="key")
     hist = data["output"]["histories"]
     for kind in ("nodes", "elements"):
         for i, h in enumerate(hist[kind]):
@@ -1186,7 +1206,7 @@ def _complete(data: dict, ld: _Loader) -> None:
         for c in data["contacts"]:
             c["friction"] = _friction_mapping(c["friction"])
     # keep the documented section order
-    order = ["afpform", "title", "units", *SECTIONS]
+    order = ["afpform", "title", "units", *SECTIONS, "test"]
     for k in order:
         if k in data:
             data[k] = data.pop(k)

@@ -1079,6 +1079,53 @@ def _output() -> dict:
     )
 
 
+def _experiment() -> dict:
+    table = obj("Tabulated experiment curve (x, y in the test's output units).",
+                {"x": array("Abscissae (increasing).", number("a number"), minItems=2),
+                 "y": array("Ordinates.", number("a number"), minItems=2)}, required=["x", "y"])
+    csv_ = obj("Experiment curve from a CSV file with a header row.",
+               {"path": string("CSV file, relative to the deck.", minLength=1),
+                "x": string("Column of the abscissa.", minLength=1),
+                "y": string("Column of the ordinate.", minLength=1)}, required=["path", "x", "y"])
+    piece = obj("One polynomial piece y = sum a_i x^i, valid up to x <= upto (null: beyond the "
+                "previous piece).", {"upto": _nullable(number("Upper end of the piece.")),
+                                     "coefficients": array("a_0, a_1, ...", number("a number"),
+                                                           minItems=1)},
+                required=["coefficients"])
+    return obj("The measured result the test is compared with: a single value, a table, a CSV "
+               "file or piecewise polynomial coefficients (exactly one).",
+               {"value": number("A single measured value (e.g. the chord angle 41.5 deg, a "
+                                "friction coefficient)."),
+                "table": table, "csv": csv_,
+                "polynomial": array("Polynomial pieces in increasing x.", piece, minItems=1),
+                "scale": number("Multiplies the experiment's y (unit conversion, e.g. 1e-3 "
+                                "for N to kN).", default=1)},
+               exactly_one=["value", "table", "csv", "polynomial"])
+
+
+def _test() -> dict:
+    return obj(
+        "The characterization test this deck simulates (afpform post and calibrate read it): "
+        "what to measure from the results and the experiment to compare with.",
+        {"type": enum(["friction", "tensile", "bending", "picture_frame"], "The test."),
+         "contact": string("friction: the contact pair '<slave>-<master>' whose tangential / "
+                           "normal force is mu.", minLength=1),
+         "set": name_ref("node set", "friction: the sled's nodes (slide distance); tensile: "
+                         "the pulled grip (reaction and displacement); picture_frame: the "
+                         "pulled hinge nodes."),
+         "clamp": name_ref("node set", "bending: nodes at the clamp (chord start)."),
+         "tip": name_ref("node set", "bending: nodes at the free tip (chord end)."),
+         "direction": enum(["x", "y", "z"], "tensile / picture_frame: the pull direction.",
+                           default="x"),
+         "length": _length("tensile: free length l0; bending: overhang l; picture_frame: "
+                           "frame edge.", nullable=True, exclusiveMinimum=0),
+         "width": _length("tensile: specimen width b; bending: strip width.", nullable=True,
+                          exclusiveMinimum=0),
+         "thickness": _length("Specimen thickness t0.", nullable=True, exclusiveMinimum=0),
+         "experiment": _experiment()},
+        required=["type"])
+
+
 def build_schema() -> dict:
     """The deck schema (a new dict on every call)."""
     body = obj(
@@ -1104,6 +1151,7 @@ def build_schema() -> dict:
             "contacts": _contacts(),
             "control": _control(),
             "output": _output(),
+            "test": _test(),
         },
         required=["afpform", "parts", "control"],
     )

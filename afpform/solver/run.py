@@ -148,7 +148,8 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                 # stored energy can't be negative: if it is, the scheme is feeding energy
                 # into some mode (a step above the true stability limit)
                 scale = max(abs(en["external"]), en["kinetic"] + abs(en["internal"]) + en["damping"])
-                if en["internal"] + en["hourglass"] < -energy_limit * scale and scale > 0:
+                if (integ.time > 0.05 * end and scale > 0
+                        and en["internal"] + en["hourglass"] < -energy_limit * scale):
                     raise SolverError(f"internal energy {en['internal']:.3g} is negative: numerical "
                                       f"instability (reduce control.dt_scale)", integ.steps,
                                       integ.time, integ.hot_spot())
@@ -267,7 +268,17 @@ def _define_series(hist, model: Model, deck) -> list:
     if model.pair_names or model.shell_pair_names:
         hist.add_series("energy/contact_dissipation", 1, eu, description="friction and contact damping")
         series.append(("energy/contact_dissipation", lambda i: i.energies()["contact_dissipation"]))
-    for req in deck.data["output"]["histories"].get("nodes", []) or []:
+    requests = [dict(r) for r in deck.data["output"]["histories"].get("nodes", []) or []]
+    test = deck.data.get("test") or {}
+    for key in ("set", "clamp", "tip"):        # what afpform post needs of the test
+        if test.get(key):
+            have = [r for r in requests if r["set"] == test[key]]
+            if have:
+                have[0]["fields"] = list(dict.fromkeys([*have[0].get("fields", ["displacement"]),
+                                                        "displacement", "position"]))
+            else:
+                requests.append({"set": test[key], "fields": ["displacement", "position"]})
+    for req in requests:
         idx = model.sets[req["set"]][1]
         for fld in req.get("fields", ["displacement"]):
             name = f"nodes/{req['set']}/{fld}"

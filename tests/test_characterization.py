@@ -1,0 +1,118 @@
+"""Characterization decks (short variants here, full ones under `make regress`), afpform post
+and afpform calibrate, against the brief's measured data and known parameters."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from afpform.post.calibrate import calibrate, load_calibration
+from afpform.post.characterization import experiment_at, measure
+
+ROOT = Path(__file__).resolve().parents[1]
+CHAR = ROOT / "decks" / "characterization"
+# short variants: the brief's set-ups on coarser meshes and shorter schedules
+FRICTION_SHORT = ["curves.press.x=[0, 5]", "curves.pull.x=[0, 6, 7, 25]", "control.end_time=25"]
+TENSILE_SHORT = ["parts.strip.mesh.plate={size: [30, 20], elements: [6, 2]}", "test.width=20"]
+
+
+def _run(deck, out, sets=()):
+    args = [sys.executable, "-m", "afpform.cli", "run", str(deck), "--out", str(out),
+            "--no-progress", "--threads", "1"]
+    for s in sets:
+        args += ["--set", s]
+    res = subprocess.run(args, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr[-2000:]
+    return out
+
+
+def _post(out):
+    res = subprocess.run([sys.executable, "-m", "afpform.cli", "post", str(out)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    return res.stdout
+
+
+def test_experiment_pieces_and_tables():
+    """Polynomial pieces (the brief's F_m(d) form), tables and values."""
+    spec = {"polynomial": [{"upto": 5, "coefficients": [1, 2]}, {"coefficients": [0, 0, 1]}],
+            "scale": 2.0}
+    x = np.array([0.0, 5.0, 6.0])
+    assert experiment_at(spec, x) == pytest.approx([2.0, 22.0, 72.0])
+    t = {"table": {"x": [0, 1], "y": [0, 10]}}
+    got = experiment_at(t, np.array([0.5, 2.0]))
+    assert got[0] == pytest.approx(5.0) and np.isnan(got[1])
+    assert experiment_at({"value": 41.5}, np.zeros(2)) == pytest.approx([41.5, 41.5])
+
+
+@pytest.mark.parametrize("mu", [0.22, 1.68])
+def test_friction_deck_returns_the_input_mu(tmp_path, mu):
+    """The brief's sled (short schedule): afpform post's mu equals the input within 1 %."""
+    out = _run(CHAR / "friction.yaml", tmp_path / "f",
+               [*FRICTION_SHORT, f"contacts.0.friction={mu}", f"test.experiment.value={mu}"])
+    text = _post(out)
+    c = measure(out)
+    assert c.scalars["mu_mean"] == pytest.approx(mu, rel=0.01)
+    assert c.scalars["slide_distance"] > 2.0
+    assert "mu_mean" in text and (out / "post" / "friction.csv").is_file()
+    assert (out / "post" / "friction.png").stat().st_size > 1000
+
+
+def test_tensile_deck_follows_the_transverse_curve_then_localises(tmp_path):
+    """Before the peak sigma_T = F / (b t) follows the brief's calibrated curve (the input) within
+    5 %; after it the strain localises in one element row and the global stress drops."""
+    out = _run(CHAR / "tensile.yaml", tmp_path / "t", TENSILE_SHORT)
+    c = measure(out)
+    pre = (c.x > 0.035) & (c.x < 0.06)
+    rel = np.abs(c.y[pre] - c.experiment[pre]) / c.experiment[pre]
+    assert rel.max() < 0.05
+    assert 0.05 < c.scalars["strain_at_peak"] < 0.09
+    assert c.scalars["peak_stress"] == pytest.approx(3.8e-5, rel=0.05)
+    assert c.y[-1] < 0.6 * c.scalars["peak_stress"]                 # localised: softened
+
+
+def test_calibrate_recovers_a_known_scalar(tmp_path):
+    """Start 30 % off (transverse.scale = 1.3) and calibrate the peak stress against the value
+    simulated with the true scale 1: the secant returns 1 within 1 %."""
+    truth = measure(_run(CHAR / "tensile.yaml", tmp_path / "truth", TENSILE_SHORT))
+    target = truth.scalars["peak_stress"]
+    f = tmp_path / "calib.yaml"
+    sets = "\n".join(f"  {s.split('=', 1)[0]}: {s.split('=', 1)[1]}" for s in TENSILE_SHORT)
+    f.write_text(f"deck: {CHAR / 'tensile.yaml'}\nout: {tmp_path / 'cal'}\n"
+                 "parameter: {path: materials.t800_3900_2.transverse.scale, start: 1.3}\n"
+                 f"target: {{scalar: peak_stress, value: {target!r}}}\n"
+                 f"tolerance: 1.0e-3\nmax_iterations: 6\nworkers: 2\nset:\n{sets}\n")
+    cal = load_calibration(f)
+    res = calibrate(cal, echo=lambda s: None)
+    assert res["converged"]
+    assert res["value"] == pytest.approx(1.0, rel=0.01)
+    card = (tmp_path / "cal" / "calibrated.yaml").read_text()
+    assert "transverse" in card and (tmp_path / "cal" / "iterations.png").is_file()
+
+
+def test_calibrate_rejects_bad_files(tmp_path):
+    from afpform.post.calibrate import CalibrationError
+    f = tmp_path / "c.yaml"
+    f.write_text(f"deck: {CHAR / 'tensile.yaml'}\nparameter: {{path: a.b}}\nfoo: 1\n")
+    with pytest.raises(CalibrationError, match=r"c.yaml:3:1: unknown key 'foo'"):
+        load_calibration(f)
+    f.write_text("deck: nowhere.yaml\nparameter: {path: a}\n")
+    with pytest.raises(CalibrationError, match="deck not found"):
+        load_calibration(f)
+    res = subprocess.run([sys.executable, "-m", "afpform.cli", "calibrate", str(f)],
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+
+
+@pytest.mark.regress
+@pytest.mark.parametrize("deck", ["friction", "tensile"])
+def test_full_characterization_decks(tmp_path, deck):
+    """The full decks of the brief (make regress)."""
+    out = _run(CHAR / f"{deck}.yaml", tmp_path / deck)
+    c = measure(out)
+    if deck == "friction":
+        assert c.scalars["mu_mean"] == pytest.approx(0.88, rel=0.01)
+    else:
+        assert 0.05 < c.scalars["strain_at_peak"] < 0.09
