@@ -133,6 +133,8 @@ def measure(path) -> TestCurve:
         curve = fn(f, deck, test)
     curve.experiment = experiment_at(test.get("experiment"), curve.x)
     ok = np.isfinite(curve.experiment) & np.isfinite(curve.y)
+    if kind == "friction" and len(curve.x):       # the steady slide, as for mu_mean
+        ok &= curve.x >= curve.x.min() + 0.1 * (curve.x.max() - curve.x.min())
     if ok.any() and kind != "bending":
         # relative to the experiment, floored at 5 % of its largest value (near-zero starts)
         e = curve.experiment[ok]
