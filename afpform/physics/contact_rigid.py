@@ -169,11 +169,14 @@ def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz,
             mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
     mu *= 1.0 + (fric[FR_STATIC] - 1.0) * np.exp(-fric[FR_DECAY] * vt)
     # multiplier curves (id -1: 1) of slip speed, contact pressure and Hersey number
-    pc = max(fn, 0.0) / area
-    mu *= curve_value(cx, cy, coff, int(fric[FR_CV]), vt)
-    mu *= curve_value(cx, cy, coff, int(fric[FR_CP]), pc)
-    if fric[FR_CH] >= 0.0:
-        mu *= curve_value(cx, cy, coff, int(fric[FR_CH]), fric[FR_ETA] * vt / max(pc, 1e-300))
+    if fric[FR_CV] >= 0.0:
+        mu *= curve_value(cx, cy, coff, int(fric[FR_CV]), vt)
+    if fric[FR_CP] >= 0.0 or fric[FR_CH] >= 0.0:
+        pc = max(fn, 0.0) / area
+        if fric[FR_CP] >= 0.0:
+            mu *= curve_value(cx, cy, coff, int(fric[FR_CP]), pc)
+        if fric[FR_CH] >= 0.0:
+            mu *= curve_value(cx, cy, coff, int(fric[FR_CH]), fric[FR_ETA] * vt / max(pc, 1e-300))
     lim = mu * max(fn, 0.0)
     # while sticking, the tangential spring is damped like the normal one
     cd = 2.0 * fric[FR_ZETA] * np.sqrt(k * m)
