@@ -1,4 +1,4 @@
-"""The two exception types users see.
+"""The exception types users see.
 
 DeckError: a mistake in the input (exit code 2). SolverError: a numerical
 failure during the run (exit code 3). The CLI prints either without a traceback.
@@ -49,6 +49,17 @@ class DeckError(Exception):
         if self.excerpt:
             s += "\n" + self.excerpt
         return s
+
+
+class InputError(DeckError):
+    """Bad input outside a deck (a results file, a calibration file) whose message already
+    says where: printed as the message alone, exit code 2 like a DeckError."""
+
+    def __init__(self, message: str):
+        super().__init__(message)
+
+    def __str__(self) -> str:
+        return self.message
 
 
 class SolverError(Exception):

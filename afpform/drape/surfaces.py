@@ -110,24 +110,14 @@ def _vec(value, name: str, what: str, n: int = 3) -> np.ndarray:
     return a
 
 
-_AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-
-
 def _direction(value, name: str, what: str) -> np.ndarray:
-    """A unit vector from a 3-vector or '+x', '-z', 'y', ..."""
-    if isinstance(value, str):
-        s = value.strip().lower()
-        sign = -1.0 if s.startswith("-") else 1.0
-        s = s.lstrip("+-")
-        if s not in _AXES:
-            raise DrapeError(f"{what} {name} must be a vector or one of +x, -x, +y, -y, +z, -z; "
-                             f"got {value!r}", key=name)
-        return sign * np.array(_AXES[s])
-    v = _vec(value, name, what)
-    n = float(np.linalg.norm(v))
-    if n == 0.0:
-        raise DrapeError(f"{what} {name} must not be the zero vector", key=name)
-    return v / n
+    """A unit vector from a 3-vector or '+x', '-z', 'y', ... (the tool generators' parser)."""
+    from ..model.mesh import MeshError
+    from ..model.tools import _direction as tool_direction
+    try:
+        return tool_direction(value, f"{what} {name}")
+    except MeshError as exc:
+        raise DrapeError(str(exc), key=name) from None
 
 
 def _choice(value, name: str, what: str, choices) -> str:

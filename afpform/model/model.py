@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..physics.contact_rigid import NFRIC
 from ..physics.shell_bt import NREF
 
 
@@ -87,7 +88,7 @@ class Model:
     cs_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
     cs_pair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cp_tool: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
-    cp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 16)))
+    cp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, NFRIC)))
     contact_margin: float = 1.0
     contact_cell: float = 1.0
     contact_depth: float = 1.0
@@ -101,7 +102,7 @@ class Model:
     sh_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     sh_fhalf: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sh_fpair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    sp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, 16)))
+    sp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, NFRIC)))
     shell_margin: float = 1.0
     shell_cell: float = 1.0
     shell_depth: float = 1.0

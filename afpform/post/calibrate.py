@@ -46,19 +46,14 @@ import click
 import numpy as np
 import yaml
 
-from ..errors import DeckError
+from ..errors import DeckError, InputError
 
 KEYS = {"deck", "out", "parameter", "target", "tolerance", "max_iterations", "damping", "set",
         "workers", "write", "step", "threads"}
 
 
-class CalibrationError(DeckError):
-    def __init__(self, message: str):
-        Exception.__init__(self, message)
-        self.message = message
-
-    def __str__(self) -> str:
-        return self.message
+class CalibrationError(InputError):
+    """A calibration file or run that cannot go on (exit 2, one line)."""
 
 
 @dataclass

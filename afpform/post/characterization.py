@@ -30,18 +30,11 @@ import h5py
 import numpy as np
 import yaml
 
-from ..errors import DeckError
+from ..errors import InputError
 
 
-class PostError(DeckError):
+class PostError(InputError):
     """A results file that cannot be post-processed (exit 2, one line)."""
-
-    def __init__(self, message: str):
-        Exception.__init__(self, message)
-        self.message = message
-
-    def __str__(self) -> str:
-        return self.message
 
 
 @dataclass
