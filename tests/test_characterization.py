@@ -106,6 +106,26 @@ def test_calibrate_rejects_bad_files(tmp_path):
     assert res.returncode == 2 and "Traceback" not in res.stderr
 
 
+PF_SHORT = ["parts.specimen.mesh.plate.elements=[10, 10]", "control.end_time=500"]
+
+
+def test_picture_frame_deck_machine_force_against_the_measured_polynomial(tmp_path):
+    """The brief's picture frame on a coarse mesh to 40 mm: the energy balances and the machine
+    force (virtual work of the ties) lies within 30 % of the measured F_m(d) beyond 10 mm with
+    the measured (uncalibrated) G curve; the shear angle follows the frame kinematics."""
+    import h5py
+    out = _run(CHAR / "picture_frame.yaml", tmp_path / "pf", PF_SHORT)
+    with h5py.File(out / "results.h5", "r") as f:
+        assert f["summary"].attrs["energy_error"] < 1e-3
+    c = measure(out)
+    sel = c.x > 10.0
+    rel = np.abs(c.y[sel] - c.experiment[sel]) / c.experiment[sel]
+    assert rel.max() < 0.3
+    d = 40.0
+    assert c.scalars["max_shear_angle_deg"] == pytest.approx(
+        np.degrees(np.pi / 2 - 2 * np.arccos((np.sqrt(2) * 200 + d) / 400)), rel=0.02)
+
+
 @pytest.mark.regress
 @pytest.mark.parametrize("deck", ["friction", "tensile"])
 def test_full_characterization_decks(tmp_path, deck):

@@ -1059,6 +1059,11 @@ def _check(data: dict, ld: _Loader) -> None:
         _require_set(ld, sets, bc["set"], at + ("set",), "nodes", "a boundary condition")
         if "prescribe" in bc:
             curve_ref(bc["prescribe"], at + ("prescribe",))
+        if "tie" in bc:
+            require_part(bc["tie"]["tool"], at + ("tie", "tool"), "rigid", "a tie")
+            if parts[bc["tie"]["tool"]]["rigid"].get("free"):
+                raise ld.error(at + ("tie", "tool"), f"'{bc['tie']['tool']}' has free axes; a "
+                               "tie follows a tool with prescribed motion only")
 
     loads = data["loads"]
     if loads.get("gravity") is not None:
@@ -1109,7 +1114,9 @@ def _check(data: dict, ld: _Loader) -> None:
                 _require_set(ld, sets, test[key], ("test", key), "nodes", f"test.{key}")
         need = {"friction": ["contact", "set"], "tensile": ["set", "length", "width", "thickness"],
                 "bending": ["clamp", "tip", "length"],
-                "picture_frame": ["set", "length", "width", "thickness"]}[test["type"]]
+                "picture_frame": ["tool", "length"]}[test["type"]]
+        if test.get("tool") is not None:
+            require_part(test["tool"], ("test", "tool"), "rigid", "test.tool")
         for key in need:
             if test.get(key) is None:
                 raise ld.error(("test",), f"a {test['type']} test needs '{key}' (needed: "

@@ -967,11 +967,21 @@ def _boundary() -> dict:
         },
         required=["dof", "type", "curve"],
     )
+    tie = obj(
+        "The nodes move with a rigid tool (its prescribed translation and rotation), e.g. a "
+        "specimen clamped in the bars of a picture frame.",
+        {"tool": name_ref("rigid part", "The rigid part the nodes are tied to (prescribed "
+                          "motion only, no free axes)."),
+         "along": enum(["all", "fibre"], "all: every translation; fibre: only the component "
+                       "along the ply's fibre direction at the node (rotating with the tool), "
+                       "free across it.", default="all")},
+        required=["tool"])
     item = obj(
-        "A boundary condition on a node set: exactly one of fix or prescribe.",
-        {"set": name_ref("node set", "Name of a node set."), "fix": fix, "prescribe": prescribe},
+        "A boundary condition on a node set: exactly one of fix, prescribe or tie.",
+        {"set": name_ref("node set", "Name of a node set."), "fix": fix, "prescribe": prescribe,
+         "tie": tie},
         required=["set"],
-        exactly_one=["fix", "prescribe"],
+        exactly_one=["fix", "prescribe", "tie"],
     )
     return array("Boundary conditions.", item, default=[])
 
@@ -1111,12 +1121,13 @@ def _test() -> dict:
          "contact": string("friction: the contact pair '<slave>-<master>' whose tangential / "
                            "normal force is mu.", minLength=1),
          "set": name_ref("node set", "friction: the sled's nodes (slide distance); tensile: "
-                         "the pulled grip (reaction and displacement); picture_frame: the "
-                         "pulled hinge nodes."),
+                         "the pulled grip (reaction and displacement)."),
+         "tool": name_ref("rigid part", "picture_frame: the pulled bar (its displacement along "
+                          "'direction' is the head displacement)."),
          "clamp": name_ref("node set", "bending: nodes at the clamp (chord start)."),
          "tip": name_ref("node set", "bending: nodes at the free tip (chord end)."),
-         "direction": enum(["x", "y", "z"], "tensile / picture_frame: the pull direction.",
-                           default="x"),
+         "direction": _nullable(enum(["x", "y", "z"], "tensile / picture_frame: the pull "
+                                     "direction (null: x for tensile, y for picture_frame).")),
          "length": _length("tensile: free length l0; bending: overhang l; picture_frame: "
                            "frame edge.", nullable=True, exclusiveMinimum=0),
          "width": _length("tensile: specimen width b; bending: strip width.", nullable=True,

@@ -249,26 +249,53 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
         fric.append(pair_row(c, curve_id))
         ptool.append(tool_names.index(c["master"]))
         pnames.append(f"{c['slave']}-{c['master']}")
+    tools = dict(rig_x0=np.ascontiguousarray(np.concatenate(xs)), rig_tri=np.concatenate(tris),
+                 rig_ftool=np.concatenate(ftool).astype(np.int64),
+                 rig_vtool=np.concatenate(vtool).astype(np.int64), rig_ref=np.array(refs, float),
+                 rig_rot=np.array(rots, float), rig_curve=np.array(curves, dtype=np.int64),
+                 rig_scale=np.array(scales, float), rig_free=np.array(free, float),
+                 rig_mass=np.array(tmass, float), tool_names=tool_names)
     if not cs_node:
-        return {}
+        return tools     # tools without contacts (moved for ties and the histories)
     cs_node = np.concatenate(cs_node).astype(np.int64)
     cc = d["control"].get("contact") or {}
     hmax = float(half[cs_node].max())
     fmax = float(max(sizes))
     margin = float(cc.get("margin") or max(2.0 * hmax, 0.05 * fmax))
     depth = float(cc.get("depth") or max(4.0 * hmax, 0.5 * fmax))
-    return dict(rig_x0=np.ascontiguousarray(np.concatenate(xs)), rig_tri=np.concatenate(tris),
-                rig_ftool=np.concatenate(ftool).astype(np.int64),
-                rig_vtool=np.concatenate(vtool).astype(np.int64), rig_ref=np.array(refs, float),
-                rig_rot=np.array(rots, float),
+    return dict(**tools,
                 cs_area=np.ascontiguousarray(node_areas(conn, eref, len(x0))[cs_node]),
-                rig_curve=np.array(curves, dtype=np.int64), rig_scale=np.array(scales, float),
-                rig_free=np.array(free, float), rig_mass=np.array(tmass, float),
                 cs_node=cs_node, cs_half=np.ascontiguousarray(half[cs_node]),
                 cs_pair=np.concatenate(cs_pair).astype(np.int64),
                 cp_tool=np.array(ptool, dtype=np.int64), cp_fric=np.array(fric),
                 contact_margin=margin, contact_cell=fmax + 4.0 * margin, contact_depth=depth,
-                tool_names=tool_names, pair_names=pnames)
+                pair_names=pnames)
+
+
+def _ties(tie: dict, core: dict) -> dict:
+    """Tie arrays: nodes, tool, reaction group and direction (the mean reference fibre
+    direction of the node's elements for 'fibre' ties, zero for 'all')."""
+    if not tie["node"]:
+        return {}
+    node = np.concatenate(tie["node"]).astype(np.int64)
+    along = np.concatenate(tie["along"])
+    fib = core["fibre0"]
+    ptr, elem = core["node_ptr"], core["node_elem"]
+    dirs = np.zeros((len(node), 3))
+    for k in np.flatnonzero(along):
+        f = fib[elem[ptr[node[k]]:ptr[node[k] + 1]]]
+        f = f * np.sign(f @ f[0])[:, None]          # a fibre has no sign
+        dirs[k] = f.sum(axis=0) / np.linalg.norm(f.sum(axis=0))
+    # a node tied to two tools (a hinge, where both bars meet) keeps its first tie, made
+    # full: two ties on one node fight (their targets agree only to the curves' sampling)
+    # and each one's reaction work would be counted with the other's velocity
+    _, first, cnt = np.unique(node, return_index=True, return_counts=True)
+    keep = np.sort(first)
+    multi = np.zeros(len(node), bool)
+    multi[first[cnt > 1]] = True
+    dirs[multi] = 0.0
+    return dict(tie_node=node[keep], tie_tool=np.concatenate(tie["tool"]).astype(np.int64)[keep],
+                tie_group=np.concatenate(tie["group"]).astype(np.int64)[keep], tie_dir=dirs[keep])
 
 
 def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
@@ -423,6 +450,7 @@ def build_model(deck) -> Model:
             for name, spec in d["sets"].items()}
     # constraints
     bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group", "item")}
+    tie = {k: [] for k in ("node", "tool", "group", "along")}
     groups: list[str] = []
     for i_item, item in enumerate(d["boundary"]):
         sname = item["set"]
@@ -430,6 +458,12 @@ def build_model(deck) -> Model:
             groups.append(sname)
         g = groups.index(sname)
         nodes = sets[sname][1]
+        if "tie" in item:
+            tie["node"].append(nodes)
+            tie["tool"].append(np.full(len(nodes), list(rigid).index(item["tie"]["tool"])))
+            tie["group"].append(np.full(len(nodes), g))
+            tie["along"].append(np.full(len(nodes), item["tie"].get("along") == "fibre"))
+            continue
         if "fix" in item:
             fix = item["fix"]
             dofs = {"all": list(DOFS), "translations": ["ux", "uy", "uz"],
@@ -503,7 +537,7 @@ def build_model(deck) -> Model:
         bc_node=cat("node", np.int64), bc_dof=cat("dof", np.int64), bc_type=cat("type", np.int64),
         bc_curve=cat("curve", np.int64), bc_scale=cat("scale", float), bc_group=cat("group", np.int64),
         part_names=part_names, mat_names=row_names, curve_names=curve_names, bc_group_names=groups,
-        sets=sets, control=control)
+        sets=sets, control=control, **_ties(tie, core))
     # ply on ply: a symmetric pair of node-to-shell contacts; both passes act on the same
     # interface, so each carries half the tack strength (the bond then breaks at tack x area).
     # Self contact is one pass whose nodes lie on both sides of the fold: half the tack too.

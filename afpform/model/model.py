@@ -71,6 +71,11 @@ class Model:
     part_mass: np.ndarray       # (npart,) physical mass
     dt_elem0: np.ndarray        # (e,) stable step of each element at build (after mass scaling)
     control: dict = field(default_factory=dict)
+    # nodes tied to rigid tools (physics.contact_rigid.apply_ties); empty = none
+    tie_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    tie_tool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    tie_group: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    tie_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # 0: all translations
     # rigid tools and contact (physics.contact_rigid); empty = no contact
     rig_x0: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     rig_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
@@ -162,6 +167,7 @@ class State:
     tool_free_u: np.ndarray
     tool_free_v: np.ndarray
     tool_th: np.ndarray
+    tie_vprev: np.ndarray
     tool_w: np.ndarray
     rig_x: np.ndarray
     ct_aux: np.ndarray
@@ -209,6 +215,7 @@ def init_state(model: Model) -> State:
         tool_u=z(model.rig_curve.shape), tool_v=z(model.rig_curve.shape),
         tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
         tool_th=z(len(model.rig_curve)), tool_w=z(model.rig_curve.shape),
+        tie_vprev=z((len(model.tie_node), 3)),
         rig_x=model.rig_x0.copy(), ct_aux=_aux(len(model.cs_node), NAUX),
         cp_acc=z((len(model.cp_fric), NACC)), st_aux=_aux(len(model.sh_node), NAUX),
         sp_acc=z((len(model.sp_fric), NACC)),
@@ -253,6 +260,7 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.cx, m.cy, m.coff, m.grav, m.grav_curve, m.pr_elem, m.pr_val, m.pr_curve,
             m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_curve,
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
+            m.tie_node, m.tie_tool, m.tie_dir, m.tie_group, s.tie_vprev,
             s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
             s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac,
             m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_vtool, m.rig_ref, m.rig_rot, m.rig_curve,

@@ -91,28 +91,85 @@ def tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, u, vel, th, om):
 
 
 @kernel
+def rotate(rig_rot, k, a, rx, ry, rz):
+    """r rotated by angle a about tool k's unit axis rig_rot[k, :3] (Rodrigues' formula)."""
+    if a == 0.0:
+        return rx, ry, rz
+    ax = rig_rot[k, 0]
+    ay = rig_rot[k, 1]
+    az = rig_rot[k, 2]
+    ca = np.cos(a)
+    sa = np.sin(a)
+    dot = (ax * rx + ay * ry + az * rz) * (1.0 - ca)
+    return (rx * ca + (ay * rz - az * ry) * sa + ax * dot,
+            ry * ca + (az * rx - ax * rz) * sa + ay * dot,
+            rz * ca + (ax * ry - ay * rx) * sa + az * dot)
+
+
+@kernel
 def place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, th, rig_x):
-    """Current tool vertices rig_x (nm,3) = c + u + R(th) (X - c) (Rodrigues' formula)."""
+    """Current tool vertices rig_x (nm,3) = c + u + R(th) (X - c)."""
     for i in range(rig_x0.shape[0]):
         k = rig_vtool[i]
-        rx = rig_x0[i, 0] - rig_ref[k, 0]
-        ry = rig_x0[i, 1] - rig_ref[k, 1]
-        rz = rig_x0[i, 2] - rig_ref[k, 2]
-        a = th[k]
-        if a != 0.0:
-            ax = rig_rot[k, 0]
-            ay = rig_rot[k, 1]
-            az = rig_rot[k, 2]
-            ca = np.cos(a)
-            sa = np.sin(a)
-            dot = (ax * rx + ay * ry + az * rz) * (1.0 - ca)
-            qx = rx * ca + (ay * rz - az * ry) * sa + ax * dot
-            qy = ry * ca + (az * rx - ax * rz) * sa + ay * dot
-            qz = rz * ca + (ax * ry - ay * rx) * sa + az * dot
-            rx, ry, rz = qx, qy, qz
+        rx, ry, rz = rotate(rig_rot, k, th[k], rig_x0[i, 0] - rig_ref[k, 0],
+                            rig_x0[i, 1] - rig_ref[k, 1], rig_x0[i, 2] - rig_ref[k, 2])
         rig_x[i, 0] = rig_ref[k, 0] + tool_u[k, 0] + rx
         rig_x[i, 1] = rig_ref[k, 1] + tool_u[k, 1] + ry
         rig_x[i, 2] = rig_ref[k, 2] + tool_u[k, 2] + rz
+
+
+@kernel
+def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_rot, rig_curve,
+               rig_scale, cx, cy, coff, t, dt, dt_prev, mass, qnode, x0, x, v, reac):
+    """Nodes tied to a rigid tool: after the velocity update, the velocity that carries each
+    node onto its tool position at t + dt, x = c + u + R (X0 - c) (all translations, or only
+    the component along tie_dir (nt,3) rotated with the tool; a zero row ties all). The
+    reaction m dv (1 + q dt/2) / dt is summed into reac[tie_group] (force, columns 0..2) as
+    for constraints. Returns the work of the reactions in the step."""
+    dta = 0.5 * (dt + dt_prev)
+    work = 0.0
+    tn = t + dt
+    for k in range(tie_node.shape[0]):
+        n = tie_node[k]
+        tk = tie_tool[k]
+        u0 = 0.0
+        u1 = 0.0
+        u2 = 0.0
+        if rig_curve[tk, 0] >= 0:
+            u0 = rig_scale[tk, 0] * curve_value(cx, cy, coff, rig_curve[tk, 0], tn)
+        if rig_curve[tk, 1] >= 0:
+            u1 = rig_scale[tk, 1] * curve_value(cx, cy, coff, rig_curve[tk, 1], tn)
+        if rig_curve[tk, 2] >= 0:
+            u2 = rig_scale[tk, 2] * curve_value(cx, cy, coff, rig_curve[tk, 2], tn)
+        a = 0.0
+        if rig_rot[tk, 3] >= 0.0:
+            a = rig_rot[tk, 4] * curve_value(cx, cy, coff, int(rig_rot[tk, 3]), tn)
+        rx, ry, rz = rotate(rig_rot, tk, a, x0[n, 0] - rig_ref[tk, 0], x0[n, 1] - rig_ref[tk, 1],
+                            x0[n, 2] - rig_ref[tk, 2])
+        d0 = (rig_ref[tk, 0] + u0 + rx - x[n, 0]) / dt - v[n, 0]
+        d1 = (rig_ref[tk, 1] + u1 + ry - x[n, 1]) / dt - v[n, 1]
+        d2 = (rig_ref[tk, 2] + u2 + rz - x[n, 2]) / dt - v[n, 2]
+        if tie_dir[k, 0] != 0.0 or tie_dir[k, 1] != 0.0 or tie_dir[k, 2] != 0.0:
+            ex, ey, ez = rotate(rig_rot, tk, a, tie_dir[k, 0], tie_dir[k, 1], tie_dir[k, 2])
+            p = d0 * ex + d1 * ey + d2 * ez
+            d0 = p * ex
+            d1 = p * ey
+            d2 = p * ez
+        v[n, 0] += d0
+        v[n, 1] += d1
+        v[n, 2] += d2
+        f = mass[n] * (1.0 + 0.5 * qnode[n] * dta) / dta if dta > 0.0 else 0.0
+        g = tie_group[k]
+        reac[g, 0] += f * d0
+        reac[g, 1] += f * d1
+        reac[g, 2] += f * d2
+        work += f * (d0 * 0.5 * (dt_prev * tie_vprev[k, 0] + dt * v[n, 0])
+                     + d1 * 0.5 * (dt_prev * tie_vprev[k, 1] + dt * v[n, 1])
+                     + d2 * 0.5 * (dt_prev * tie_vprev[k, 2] + dt * v[n, 2]))
+        tie_vprev[k, 0] = v[n, 0]
+        tie_vprev[k, 1] = v[n, 1]
+        tie_vprev[k, 2] = v[n, 2]
+    return work
 
 
 @kernel

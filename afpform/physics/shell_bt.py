@@ -270,7 +270,10 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
             ehg = props[EHG]
             km = phg[p, 1] * ehg * t0 * area * bb * 0.125
             kw = phg[p, 2] * eref[e, REF_SHEAR] * props[G13] * t0 * t0 * t0 * bb / 12.0
-            kr = phg[p, 3] * ehg * t0 * t0 * t0 * area * bb / 192.0
+            # rotation modes are bending-like: their stiffness follows the bending moduli
+            # (for elastic laws the same as EHG; for an AFP ply the fibre bending modulus,
+            # not the soft matrix one, which left a hanging tow free to sag in hourglass)
+            kr = phg[p, 3] * max(props[DB11], props[DB22]) * t0 * t0 * t0 * area * bb / 192.0
             Q1 = hgq[e, 0]
             Q2 = hgq[e, 1]
             Q3 = hgq[e, 2]

@@ -10,7 +10,8 @@ picture_frame) and where to measure; ``measure(results)`` returns a ``TestCurve`
   bending       chord angle clamp-to-tip [deg] versus time; the scalar is the final angle,
                 with B = F_l l^3 / 8 (F_l = g m / l the weight per length) and Peirce's
                 B = F_l l^3 cos(theta/2) / (8 tan theta) at the simulated angle theta;
-  picture_frame machine force versus head displacement, with the shear angle
+  picture_frame machine force F_m = dW/dd (virtual work of the ties, W the external work)
+                versus the head displacement d of the pulled bar; shear angle
                 theta = pi/2 - 2 acos((sqrt(2) l + d) / (2 l)).
 
 Everything is in the deck's consistent units (mm, ms, kg: force kN, stress GPa). The
@@ -202,15 +203,20 @@ def _bending(f, deck, test) -> TestCurve:
 
 
 def _picture_frame(f, deck, test) -> TestCurve:
+    """Machine force by virtual work: F_m = dW/dd, W the work of the ties (the external work
+    of a deck without other loads), d the pulled bar's displacement."""
     a = AXES[test.get("direction") or "y"]
-    force = np.abs(_series(f, f"reaction/{test['set']}/force")[:, a])
-    d = np.abs(_series(f, f"nodes/{test['set']}/displacement")[:, :, a].mean(axis=1))
+    d = np.abs(_series(f, f"tool/{test['tool']}/displacement")[:, a])
+    w = _series(f, "energy/external")
+    keep = np.concatenate([[False], np.diff(d) > 1e-12 * max(float(d.max()), 1e-300)])
+    d, w = d[keep], w[keep]
+    force = np.gradient(w, d) if len(d) > 1 else np.zeros_like(d)
     L = float(test["length"])
     theta = np.pi / 2 - 2 * np.arccos(np.clip((np.sqrt(2) * L + d) / (2 * L), -1, 1))
-    keep = d > 0
-    sc = {"max_shear_angle_deg": float(np.degrees(theta[keep]).max()) if keep.any() else 0.0}
-    return TestCurve("picture_frame", "head displacement", "machine force", d[keep], force[keep],
-                     np.full(int(keep.sum()), np.nan), sc)
+    sc = {"max_shear_angle_deg": float(np.degrees(theta).max()) if len(d) else 0.0,
+          "max_machine_force": float(force.max()) if len(d) else 0.0}
+    return TestCurve("picture_frame", "head displacement", "machine force", d, force,
+                     np.full(len(d), np.nan), sc)
 
 
 def write_outputs(curve: TestCurve, out_dir) -> tuple[Path, Path]:

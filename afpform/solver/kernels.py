@@ -15,7 +15,7 @@ resume without Python holding any state.
 import numpy as np
 from numba import prange
 
-from ..physics.contact_rigid import contact_forces, place_tools, search, tool_motion
+from ..physics.contact_rigid import apply_ties, contact_forces, place_tools, search, tool_motion
 from ..physics.contact_shell import shell_contact_forces, shell_search
 from ..physics.curves import curve_value
 from ..physics.jit import kernel
@@ -197,6 +197,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             mass, mphys, inertia,
             cx, cy, coff, grav, grav_curve, pr_elem, pr_val, pr_curve, pl_node, pl_val, pl_curve,
             dq, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
+            tie_node, tie_tool, tie_dir, tie_group, tie_vprev,
             x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
             qnode, reac,
             rig_x0, rig_tri, rig_ftool, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
@@ -259,7 +260,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         fext[:, :] = 0.0
         apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext)
         apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext)
-        if cs_node.shape[0] > 0:
+        if rig_x0.shape[0] > 0:
             tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, tool_u, tool_v, tool_th,
                         tool_w)
             for k in range(rig_free.shape[0]):       # free axes: the integrated state
@@ -267,6 +268,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                     if rig_free[k, d] != 0.0:
                         tool_u[k, d] = tool_free_u[k, d]
                         tool_v[k, d] = tool_free_v[k, d]
+        if cs_node.shape[0] > 0:
             place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, tool_th, rig_x)
             if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
                 search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, contact_cell,
@@ -308,6 +310,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         sc[SC_WREAC] += apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group,
                                           bc_vprev, cx, cy, coff, t, dt, dt_prev, mass, inertia,
                                           qnode, x, x0, v, w, rot, reac)
+        if tie_node.shape[0] > 0:
+            sc[SC_WREAC] += apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref,
+                                       rig_rot, rig_curve, rig_scale, cx, cy, coff, t, dt,
+                                       dt_prev, mass, qnode, x0, x, v, reac)
         dwi, dwe, dwd, ke, nnan, gross = update_positions_and_work(mass, mphys, inertia, grav, gs, qnode,
                                                             dt, dt_prev, v, w, vold, wold, fint,
                                                             fext, x, rot)
