@@ -12,6 +12,7 @@ from afpform.post.calibrate import calibrate, load_calibration
 from afpform.post.characterization import experiment_at, measure
 
 ROOT = Path(__file__).resolve().parents[1]
+BENDING_TOL = 0.5      # deg: short variant (coarse mesh, faster ramp) against the elastica
 CHAR = ROOT / "decks" / "characterization"
 # short variants: the brief's set-ups on coarser meshes and shorter schedules
 FRICTION_SHORT = ["curves.press.x=[0, 5]", "curves.pull.x=[0, 6, 7, 25]", "control.end_time=25"]
@@ -92,6 +93,53 @@ def test_calibrate_recovers_a_known_scalar(tmp_path):
     assert "transverse" in card and (tmp_path / "cal" / "iterations.png").is_file()
 
 
+def _calib_file(tmp_path, name, body, sets):
+    f = tmp_path / f"{name}.yaml"
+    lines = "\n".join(f"  {k}: {v}" for k, v in sets.items())
+    f.write_text(body + f"out: {tmp_path / name}\nworkers: 2\nset:\n{lines}\n")
+    return load_calibration(f)
+
+
+def test_calibrate_recovers_a_bending_modulus_30_percent_off(tmp_path):
+    """Bending modulus across the fibres started at 1.3 x the truth, calibrated against the
+    chord angle simulated with the truth: the secant returns it within 1 %."""
+    true_e2 = 7.69e-4
+    truth = measure(_run(CHAR / "bending_90.yaml", tmp_path / "truth", BENDING_SHORT))
+    sets = dict(s.split("=", 1) for s in BENDING_SHORT)
+    cal = _calib_file(tmp_path, "cal_b", f"deck: {CHAR / 'bending_90.yaml'}\n"
+                      "parameter: {path: materials.t800_3900_2.bending.E2, "
+                      f"start: {1.3 * true_e2}}}\n"
+                      f"target: {{scalar: chord_angle, value: {truth.scalars['chord_angle']!r}}}\n"
+                      "tolerance: 1.0e-4\nmax_iterations: 6\n", sets)
+    res = calibrate(cal, echo=lambda s: None)
+    assert res["converged"]
+    assert res["value"] == pytest.approx(true_e2, rel=0.01)
+
+
+def test_calibrate_recovers_a_transverse_curve_scaled_by_0_6(tmp_path):
+    """The transverse curve started at 0.6 x the truth, calibrated point-wise against the
+    tensile test simulated with the truth (as a CSV experiment): returns the true curve
+    within 1 % at every point."""
+    truth_out = _run(CHAR / "tensile.yaml", tmp_path / "truth", TENSILE_SHORT)
+    _post(truth_out)
+    from afpform.deck import load_deck
+    d = load_deck(CHAR / "tensile.yaml")
+    c = d.data["curves"]["t800_3900_2_transverse"]
+    x, y = np.asarray(c["x"]), np.asarray(c["y"])
+    sets = dict(s.split("=", 1) for s in TENSILE_SHORT)
+    sets["curves.t800_3900_2_transverse"] = f"{{x: {x.tolist()}, y: {(0.6 * y).tolist()}}}"
+    sets["test.experiment"] = (f"{{csv: {{path: {truth_out / 'post' / 'tensile.csv'}, "
+                               "x: eps_ln, y: sigma_T}}")
+    cal = _calib_file(tmp_path, "cal_c", f"deck: {CHAR / 'tensile.yaml'}\n"
+                      "parameter: {curve: t800_3900_2_transverse}\n"
+                      "tolerance: 2.0e-3\nmax_iterations: 12\ndamping: 0.8\n", sets)
+    res = calibrate(cal, echo=lambda s: None)
+    assert res["converged"]
+    got = np.interp(x, res["x"], res["y"])               # on the original points
+    assert got[1:] == pytest.approx(y[1:], rel=0.01)
+    assert len(res["x"]) > len(x)                         # points added past the peak
+
+
 def test_calibrate_rejects_bad_files(tmp_path):
     from afpform.post.calibrate import CalibrationError
     f = tmp_path / "c.yaml"
@@ -104,6 +152,37 @@ def test_calibrate_rejects_bad_files(tmp_path):
     res = subprocess.run([sys.executable, "-m", "afpform.cli", "calibrate", str(f)],
                          capture_output=True, text=True)
     assert res.returncode == 2 and "Traceback" not in res.stderr
+
+
+BENDING_SHORT = ["parts.tow.mesh.plate.elements=[10, 2]",
+                 "curves.gravity_ramp={x: [0, 800, 1200], y: [0, 1, 1]}", "control.end_time=1200"]
+
+
+def elastica_chord_angle(k):
+    """Chord angle [deg] of a cantilever under its own weight, k = w l^3 / B, from the
+    elastica B theta'' = -w (l - s) cos(theta), theta(0) = 0, theta'(l) = 0 (scipy BVP)."""
+    from scipy.integrate import solve_bvp
+    s = np.linspace(0.0, 1.0, 201)
+    sol = solve_bvp(lambda s, y: np.vstack([y[1], -k * (1 - s) * np.cos(y[0])]),
+                    lambda a, b: np.array([a[0], b[1]]), s, np.vstack([0.3 * s, 0 * s]),
+                    tol=1e-10, max_nodes=100000)
+    th = sol.sol(s)[0]
+    return np.degrees(np.arctan2(np.trapezoid(np.sin(th), s), np.trapezoid(np.cos(th), s)))
+
+
+def test_bending_deck_chord_angle_is_the_elastica(tmp_path):
+    """Peirce cantilever across the fibres (short variant): with the measured modulus and the
+    measured overhang, w l^3 / B = 12 g rho l^3 / (E_b t^2) = 8.0, whose elastica chord angle
+    is 41.49 deg (the test's 41.5 deg); the simulated chord angle matches it."""
+    out = _run(CHAR / "bending_90.yaml", tmp_path / "b", BENDING_SHORT)
+    c = measure(out)
+    g, rho, l, eb, t = 9.81e-3, 1.193e-6, 13.23, 7.69e-4, 0.23
+    k = 12 * g * rho * l ** 3 / (eb * t * t)
+    assert k == pytest.approx(8.0, rel=0.002)
+    ref = elastica_chord_angle(k)
+    assert ref == pytest.approx(41.5, abs=0.05)
+    assert c.scalars["chord_angle"] == pytest.approx(ref, abs=BENDING_TOL)
+    assert c.scalars["B_at_41.5deg"] == pytest.approx(4.95e-6, rel=0.01)   # 4.95e-3 N mm^2
 
 
 PF_SHORT = ["parts.specimen.mesh.plate.elements=[10, 10]", "control.end_time=500"]

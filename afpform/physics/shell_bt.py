@@ -34,7 +34,7 @@ from numba import prange
 
 from .jit import kernel
 from .materials import membrane_resultant
-from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, ST_ERODED
+from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, EHG1, G13, G23, ST_ERODED
 
 # reference data slots in eref
 REF_B0X = 0      # 0..3 dN/dX at the centre, reference element frame
@@ -279,9 +279,15 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
             Q3 = hgq[e, 2]
             Q4 = hgq[e, 3]
             Q5 = hgq[e, 4]
+            # membrane modes: along the fibre with EHG1 (when the law gives one), across with EHG
+            kf = phg[p, 1] * props[EHG1] * t0 * area * bb * 0.125 if props[EHG1] > 0.0 else km
+            fca = eref[e, REF_CA]
+            fsa = eref[e, REF_SA]
+            qf = fca * qd1 + fsa * qd2
+            qt = fca * qd2 - fsa * qd1
             if phg[p, 0] == 0.0:
-                hgq[e, 0] += km * qd1 * dt_prev
-                hgq[e, 1] += km * qd2 * dt_prev
+                hgq[e, 0] += (fca * kf * qf - fsa * km * qt) * dt_prev
+                hgq[e, 1] += (fsa * kf * qf + fca * km * qt) * dt_prev
                 hgq[e, 2] += kw * qd3 * dt_prev
                 hgq[e, 3] += kr * qd4 * dt_prev
                 hgq[e, 4] += kr * qd5 * dt_prev
@@ -289,8 +295,10 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                 # viscous: a fraction (the coefficient) of critical damping 2 sqrt(k m)
                 mn = 0.25 * eref[e, REF_RHO] * t0 * area
                 inn = mn * (0.125 * area + t0 * t0 / 12.0)
-                hgq[e, 0] = 2.0 * np.sqrt(km * phg[p, 1] * mn) * qd1
-                hgq[e, 1] = 2.0 * np.sqrt(km * phg[p, 1] * mn) * qd2
+                cf = 2.0 * np.sqrt(kf * phg[p, 1] * mn) * qf
+                cm = 2.0 * np.sqrt(km * phg[p, 1] * mn) * qt
+                hgq[e, 0] = fca * cf - fsa * cm
+                hgq[e, 1] = fsa * cf + fca * cm
                 hgq[e, 2] = 2.0 * np.sqrt(kw * phg[p, 2] * mn) * qd3
                 hgq[e, 3] = 2.0 * np.sqrt(kr * phg[p, 3] * inn) * qd4
                 hgq[e, 4] = 2.0 * np.sqrt(kr * phg[p, 3] * inn) * qd5

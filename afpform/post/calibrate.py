@@ -24,7 +24,10 @@ write: calibrated.yaml                       # the card decks can include (in `o
 Scalar: runs p0 and p1 = p0 (1 + step) (in parallel), then secant steps
 p_{k+1} = p_k - e_k (p_k - p_{k-1}) / (e_k - e_{k-1}) on e = q(p) - target, until
 |e| / |target| < tolerance. Curve: at every point x_i of the input curve where the
-simulated test curve and the experiment exist, y_i <- y_i (exp(x_i) / sim(x_i))^damping;
+simulated test curve and the experiment exist, y_i <- y_i (exp(g_i) / sim(g_i))^damping,
+g_i = x_i for a uniform test; for a localising tensile test g_i is the global strain at
+which the most strained element reaches x_i (the input acts at the material point, not at
+the global strain: correcting at the global strain diverged after the peak);
 y stays >= 0 and the first point is kept; stops when the largest relative error at those
 points is below the tolerance. Each iteration's runs go to ``out/iterNN[a|b]``; the
 history is written as ``iterations.csv`` and ``iterations.png``, the result as a YAML
@@ -234,8 +237,18 @@ def calibrate(cal: Calibration, echo=print) -> dict:
         while True:
             c = run_case(cal, f"iter{it:02d}", {f"curves.{cal.curve}": {"x": cx.tolist(),
                                                                        "y": cy.tolist()}})
-            sim = np.interp(cx, c.x, c.y, left=np.nan, right=np.nan)
-            exp = np.interp(cx, c.x, c.experiment, left=np.nan, right=np.nan)
+            if c.x_local is not None:
+                # a localised test: input point x_i acts where the most strained element is at
+                # x_i; compare the test there (at that row's global strain)
+                xl = c.x_local
+                # (each iteration: the localised element goes further as the curve rises)
+                cx, cy = _extend_curve(cx, cy, c)
+                gx = np.interp(cx, xl, c.x, left=np.nan, right=np.nan)
+                gx[cx > xl.max()] = np.nan
+            else:
+                gx = cx
+            sim = np.interp(gx, c.x, c.y, left=np.nan, right=np.nan)
+            exp = np.interp(gx, c.x, c.experiment, left=np.nan, right=np.nan)
             ok = np.isfinite(sim) & np.isfinite(exp) & (np.abs(exp) > 0) & (np.abs(sim) > 0)
             rel = np.abs(sim[ok] - exp[ok]) / np.abs(exp[ok]) if ok.any() else np.array([np.inf])
             err = float(rel.max())
@@ -247,6 +260,9 @@ def calibrate(cal: Calibration, echo=print) -> dict:
                 break
             fac = np.ones_like(cy)
             fac[ok] = (exp[ok] / sim[ok]) ** cal.damping
+            if ok.any():                      # points past the reached range follow the last
+                last = int(np.flatnonzero(ok)[-1])
+                fac[last + 1:] = fac[last]
             fac[0] = 1.0
             cy = np.maximum(cy * fac, 0.0)
             it += 1
@@ -261,6 +277,32 @@ def calibrate(cal: Calibration, echo=print) -> dict:
         yaml.safe_dump(card, fh, sort_keys=False)
     result["card"] = str(card_path)
     return result
+
+
+def _extend_curve(cx, cy, c, n=8):
+    """Input points for the whole range of a localising test: past the peak the most
+    strained element runs far beyond the global strain (to ~1.5 at eps_ln = 0.3), so the
+    input curve's last point controls only the start of the softening. Adds points at the
+    element strains reached at n global strains between the one the last input point maps
+    to and the end of the experiment (values from the current curve: its constant
+    extrapolation)."""
+    have = np.isfinite(c.experiment)
+    if not have.any():
+        return cx, cy
+    g_last = float(np.interp(cx[-1], c.x_local, c.x))
+    g_end = float(c.x[have].max())
+    if not g_end > g_last:
+        return cx, cy
+    gs = np.linspace(g_last, g_end, n + 1)[1:]
+    xs = np.interp(gs, c.x, c.x_local)
+    # and a margin beyond the largest element strain: corrections push it further, and the
+    # curve is constant past its last point
+    xs = np.append(xs, 1.3 * float(c.x_local.max()))
+    new = xs[xs > cx[-1] * 1.05]
+    if not len(new):
+        return cx, cy
+    new = np.unique(np.round(new, 6))
+    return np.concatenate([cx, new]), np.concatenate([cy, np.interp(new, cx, cy)])
 
 
 def _nested(path: str, value):

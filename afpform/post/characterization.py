@@ -49,6 +49,9 @@ class TestCurve:
     y: np.ndarray
     experiment: np.ndarray
     scalars: dict = field(default_factory=dict)
+    # tensile: the largest element strain at each point (the material point of a localised
+    # test); None where the results do not have it
+    x_local: np.ndarray | None = None
 
     def rows(self) -> list[list[float]]:
         return [[float(a), float(b), float(c)] for a, b, c in zip(self.x, self.y, self.experiment,
@@ -173,7 +176,9 @@ def _tensile(f, deck, test) -> TestCurve:
     if len(y):
         k = int(np.argmax(y))
         sc = {"peak_stress": float(y[k]), "strain_at_peak": float(x[k]), "max_strain": float(x.max())}
-    return TestCurve("tensile", "eps_ln", "sigma_T", x, y, np.full_like(x, np.nan), sc)
+    local = (np.maximum.accumulate(_series(f, "test/eps2_max")[keep])
+             if "test/eps2_max" in f["histories"] else None)
+    return TestCurve("tensile", "eps_ln", "sigma_T", x, y, np.full_like(x, np.nan), sc, local)
 
 
 def _bending(f, deck, test) -> TestCurve:

@@ -278,6 +278,12 @@ def _define_series(hist, model: Model, deck) -> list:
                                                         "displacement", "position"]))
             else:
                 requests.append({"set": test[key], "fields": ["displacement", "position"]})
+    if test.get("type") == "tensile":
+        # the strain of the most strained element: where the material point of a localised
+        # test is (afpform calibrate corrects the input curve there)
+        hist.add_series("test/eps2_max", 1, "", description="largest eps2 of all elements")
+        series.append(("test/eps2_max",
+                       lambda i: float(fields.element_field(i.model, i.state, "eps2").max())))
     for req in requests:
         idx = model.sets[req["set"]][1]
         for fld in req.get("fields", ["displacement"]):

@@ -26,7 +26,7 @@ boundary:
 loads:
   gravity: {acceleration: [0, 0, "-9.81 m/s^2"], curve: gravity_ramp}
   damping: [{q: 4.845e-3}]
-control: {end_time: 6000, dt_scale: 0.5}     # 0.9 went unstable at 1400 ms (negative internal energy)
+control: {end_time: 6000}
 output:
   frames: {every: 500}
   histories: {every: 20}

@@ -26,7 +26,7 @@ boundary:
 loads:
   gravity: {acceleration: [0, 0, "-9.81 m/s^2"], curve: gravity_ramp}
   damping: [{q: 2.32e-2}]
-control: {end_time: 2500, dt_scale: 0.5}     # as bending_0 (0.9 went unstable)
+control: {end_time: 2500}
 output:
   frames: {every: 250}
   histories: {every: 10}

@@ -1,7 +1,7 @@
 # Characterization test 2 of the brief: tensile test in the matrix direction.
 # A 4-layer T800/3900-2 laminate (0.87 mm, one shell layer) 200 mm wide with 30 mm free
 # length, 5 mm shells; the bottom edge fixed, the top edge pulled at 0.21 mm/ms to 10.5 mm
-# (eps_ln = 0.3, 50 ms). The fibres run across the pull (fibre_angle 90 to the pull along x).
+# (eps_ln = 0.3, 52 ms). The fibres run across the pull (fibre_angle 90 to the pull along x).
 # afpform post: sigma_T = F / (b t), t = t0 l0 / l, versus eps_ln = ln((l0 + d) / l0), with
 # the brief's calibrated transverse curve as the experiment. The strain localises in one
 # element row after the peak (fields eps2, rupture, status in the frames).
@@ -9,7 +9,9 @@ afpform: 1
 title: Tensile test, matrix direction (brief test 2)
 include: [../materials/t800-3900-2.yaml]
 curves:
-  pull: {x: [0, 2, 50], y: [0, 0.21, 10.29]}            # 0.21 mm/ms after a 2 ms start [mm]
+  # displacement [mm]: the speed ramps up to 0.21 mm/ms over 4 ms (d = 0.21 t^2 / 8), then
+  # constant to 10.5 mm at 52 ms (a jump in speed rang through the first 3 % of strain)
+  pull: {x: [0, 1, 2, 3, 4, 52], y: [0, 0.02625, 0.105, 0.23625, 0.42, 10.5]}
 parts:
   strip:
     mesh: {plate: {size: [30, 200], elements: [6, 40]}}
@@ -23,7 +25,7 @@ boundary:
   - {set: grip, prescribe: {dof: ux, type: displacement, curve: pull, scale: 1.0}}
 loads:
   damping: [{q: 0.3}]
-control: {end_time: 50}
+control: {end_time: 52}
 output:
   frames: {every: 5}
   histories: {every: 0.25}

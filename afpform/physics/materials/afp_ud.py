@@ -53,6 +53,7 @@ from .slots import (
     DB22,
     DB66,
     EHG,
+    EHG1,
     KINEM,
     NPROP,
     RHO,
@@ -91,6 +92,9 @@ def reference_table_to_G(cos_phi, g_cos_phi):
         first = np.flatnonzero(nz)[0]
         G[~nz] = G[first]
     return gam, G
+
+
+E1_BAND = 1e-4     # strain band of the fibre's tension/compression transition
 
 
 def pack(card: dict, ctx) -> np.ndarray:
@@ -154,7 +158,11 @@ def pack(card: dict, ctx) -> np.ndarray:
     # common slots: time step and hourglass from the stiffest in-plane modulus
     e2max = float(np.max(np.diff(y2) / np.diff(x2))) if len(x2) > 1 else row[P_E2C]
     row[CWAVE] = max(E1, e2max, row[P_E2C], 2.0 * G0 * (1 + row[P_NU]) if row[P_COUPLED] else 0.0)
-    row[EHG] = max(e2max, row[P_E2C], G0)     # hourglass: matrix-dominated stiffness
+    row[EHG] = max(e2max, row[P_E2C], G0)     # hourglass across the fibres: the matrix
+    # along them: the geometric mean of fibre and matrix moduli. With the matrix value a
+    # hanging tow buckled into membrane hourglass; with the fibre value the picture frame
+    # locked (hourglass took 30 % of the work, 4x the machine force)
+    row[EHG1] = np.sqrt(E1 * row[EHG])
     # bending in the fibre frame
     t = ctx.thickness
     if be.get("E1") is not None:
@@ -232,8 +240,14 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
     status = h[H_STATUS]
     # fibre phase
     c1 = int(props[P_C1])
-    if e1 >= 0.0:
-        s1 = props[P_E1] * e1 if c1 < 0 else curve_value(cx, cy, coff, c1, e1)
+    if c1 < 0:
+        # the tension/compression kink smoothed over |e1| ~ E1_BAND: s1 = E(e1) e1 with E
+        # blending Ec1 -> E1 (a sharp kink pumped energy into a hanging tow whose fibres
+        # chatter about zero strain)
+        wgt = 0.5 * (1.0 + np.tanh(e1 / E1_BAND))
+        s1 = (props[P_E1C] + (props[P_E1] - props[P_E1C]) * wgt) * e1
+    elif e1 >= 0.0:
+        s1 = curve_value(cx, cy, coff, c1, e1)
     else:
         s1 = props[P_E1C] * e1
     # transverse: curve in tension with secant unloading once past the peak

@@ -5,6 +5,9 @@ RHO, CWAVE, EHG, G13, G23, DB11, DB22, DB12, DB66, TEXP, KINEM, RUPT, LAW0 = ran
 # last slot: the factor c_fac the law reports in the undeformed state (0 read as 1), so that
 # build-time step estimates (mass scaling, summaries, dt_fixed checks) match the kernel
 CFAC0 = NPROP - 1
+# hourglass modulus of the displacement pattern along the fibre direction (0: EHG, the same
+# in every direction); a UD ply resists its fibre-direction hourglass with the fibre modulus
+EHG1 = NPROP - 2
 
 # history slot 0 is the element status for every law
 ST_INTACT, ST_SEPARATED, ST_ERODED = 0.0, 1.0, 2.0
