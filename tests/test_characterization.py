@@ -185,7 +185,7 @@ def test_bending_deck_chord_angle_is_the_elastica(tmp_path):
     assert c.scalars["B_at_41.5deg"] == pytest.approx(4.95e-6, rel=0.01)   # 4.95e-3 N mm^2
 
 
-PF_SHORT = ["parts.specimen.mesh.plate.elements=[10, 10]", "control.end_time=500"]
+PF_SHORT = ["parts.specimen.mesh.plate.elements=[20, 20]", "control.end_time=500"]
 
 
 def test_picture_frame_deck_machine_force_against_the_measured_polynomial(tmp_path):

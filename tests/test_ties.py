@@ -89,9 +89,11 @@ def test_tied_edges_follow_the_hinged_bars_and_the_machine_force_is_closed_form(
 
 
 def test_tie_along_the_fibres_leaves_the_cross_direction_free(tmp_path):
-    """Tied along the fibres only: the component of each tied node's position along its
-    (tool-rotated) fibre direction is the bar's, the component across it is free (it
-    differs), and with fewer constraints the quasi-static strain energy cannot exceed the
+    """Tied along the fibres only: each tied node follows the bar except in the free
+    in-plane direction across its (tool-rotated) fibre: the position off that direction
+    (along the fibre and out of plane) is the bar's, the component along it is free (it
+    differs), the free direction is normal to the fibre and in the plane, and with fewer
+    constraints the quasi-static strain energy cannot exceed the
     fully tied frame's (a minimum over a larger set)."""
     full = Integrator(frame_deck(tmp_path))
     full.advance(20.0)
@@ -114,10 +116,11 @@ def test_tie_along_the_fibres_leaves_the_cross_direction_free(tmp_path):
         K = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
         R = np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
         target = m.rig_ref[tk] + u + R @ (m.x0[n] - m.rig_ref[tk])
-        e = R @ m.tie_dir[k]
+        e = R @ m.tie_dir[k]                              # the free direction
+        assert abs(m.tie_dir[k][2]) < 1e-12               # in the plate's plane (z normal)
         gap = s.x[n] - target
-        worst_along = max(worst_along, abs(gap @ e))
-        worst_across = max(worst_across, np.linalg.norm(gap - (gap @ e) * e))
+        worst_along = max(worst_along, np.linalg.norm(gap - (gap @ e) * e))
+        worst_across = max(worst_across, abs(gap @ e))
     assert worst_along < 1e-6 * L
     assert worst_across > 1e-3 * L
     assert part.energies()["internal"] <= full.energies()["internal"] * 1.01

@@ -39,7 +39,7 @@ SCHEMA_ID = "urn:afpform:deck-schema:1"
 QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
 
 DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
-NODE_FIELDS = ["displacement", "velocity", "position", "force"]
+NODE_FIELDS = ["displacement", "velocity", "position", "force", "draw_in"]
 ELEMENT_FIELDS = ["stress", "strain", "thickness", "moment", "stress_fibre", "shear_angle", "eps1", "eps2"]
 MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud"]
 VISCOSITY_MODELS = {  # model -> keys it needs (not null)
@@ -549,8 +549,29 @@ def _part() -> dict:
         },
         required=["path"],
     )
+    box = obj("An axis-aligned box.",
+              {"min": vector("length", 3, "Lower corner [x, y, z]."),
+               "max": vector("length", 3, "Upper corner [x, y, z] (>= min).")},
+              required=["min", "max"])
+    imperfection = obj(
+        "A smooth out-of-plane imperfection that lets a flat sheet wrinkle (a perfectly flat "
+        "sheet under in-plane load never leaves its plane): the nodes move along the shell "
+        "normal by a random field of plane waves of the given wavelength, scaled to the "
+        "amplitude; null: none.",
+        {"amplitude": quantity("length", "Largest normal offset (> 0), e.g. 1e-3 x thickness.",
+                               exclusiveMinimum=0),
+         "wavelength": quantity("length", "Wavelength of the waves (> 0), e.g. 4 elements.",
+                                exclusiveMinimum=0),
+         "seed": integer("Random seed (>= 0); the same seed gives the same field.", minimum=0,
+                         default=0)},
+        required=["amplitude", "wavelength"], nullable=True)
     mesh = obj("The part's mesh: exactly one of plate or file.",
-               {"plate": plate, "file": mesh_file}, exactly_one=["plate", "file"])
+               {"plate": plate, "file": mesh_file,
+                "remove": array("Elements whose centres lie in any of these boxes are removed "
+                                "(cut-outs, e.g. the corners of a picture-frame specimen); "
+                                "nodes left without an element go too.", box, default=[]),
+                "imperfection": imperfection},
+               exactly_one=["plate", "file"])
     section = obj(
         "Shell section.",
         {
@@ -707,7 +728,13 @@ def _rigid() -> dict:
             {**c(ds_common),
              "normal": enum(["up", "down"], "up: normals on the +z side (a die under the "
                             "laminate); down: on the -z side (a punch above it).",
-                            default="up")},
+                            default="up"),
+             "clearance": _length("Offset along the exact normal away from the contact "
+                                  "side (normal down: up, a punch with the same gap to the "
+                                  "nominal surface everywhere).", default=0),
+             "radius": _length("Only the cells within this plan distance of the origin (> 0; "
+                               "a punch inside a blankholder ring); null: the whole square.",
+                               nullable=True, exclusiveMinimum=0)},
             required=["wavelength", "amplitude", "size", "h"]),
         "double_sine_die": obj(
             "The double sine moved clearance down along its normal; normals up "
@@ -972,9 +999,10 @@ def _boundary() -> dict:
         "specimen clamped in the bars of a picture frame.",
         {"tool": name_ref("rigid part", "The rigid part the nodes are tied to (prescribed "
                           "motion only, no free axes)."),
-         "along": enum(["all", "fibre"], "all: every translation; fibre: only the component "
-                       "along the ply's fibre direction at the node (rotating with the tool), "
-                       "free across it.", default="all")},
+         "along": enum(["all", "fibre"], "all: every translation; fibre: all but the in-plane "
+                       "component across the ply's fibres at the node (rotating with the "
+                       "tool): held along the fibre and out of plane, free to slide across.",
+                       default="all")},
         required=["tool"])
     item = obj(
         "A boundary condition on a node set: exactly one of fix, prescribe or tie.",
@@ -1082,7 +1110,12 @@ def _output() -> dict:
             "frames": obj(
                 "Full-field frames (VTK).",
                 {"every": quantity("time", "Interval between frames (>= 0; 0 writes only the "
-                                   "first and last frame). Default end_time/20.", minimum=0)}),
+                                   "first and last frame). Default end_time/20.", minimum=0),
+                 "wrinkle_length": quantity("length", "The wrinkle indicator counts waves "
+                                            "up to this length as wrinkles, longer ones as "
+                                            "the part's shape (> 0); null: 10 x the median "
+                                            "element edge.", nullable=True,
+                                            exclusiveMinimum=0)}),
             "progress": {"description": "Progress display on a terminal.", "type": "boolean",
                          "default": True},
         },

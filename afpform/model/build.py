@@ -128,19 +128,38 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
 
 # ----------------------------------------------------------------------------- deck -> model
 def _mesh_for_part(deck, name, spec):
-    from .mesh import MeshError, plate_mesh, read_mesh
+    from .mesh import MeshError, add_imperfection, plate_mesh, read_mesh, remove_elements
     kp = ("parts", name, "mesh")
     try:
         if "plate" in spec:
             p = spec["plate"]
-            return plate_mesh(tuple(p["size"]), elements=tuple(p["elements"]) if p.get("elements") else None,
-                              element_size=p.get("element_size"), origin=tuple(p.get("origin", (0, 0, 0))),
+            mesh = plate_mesh(tuple(p["size"]),
+                              elements=tuple(p["elements"]) if p.get("elements") else None,
+                              element_size=p.get("element_size"),
+                              origin=tuple(p.get("origin", (0, 0, 0))),
                               rotation_deg=float(p.get("rotation", 0.0)))
-        f = spec["file"]
-        return read_mesh(f["path"], scale=float(f.get("scale", 1.0)),
-                         translate=tuple(f.get("translate", (0.0, 0.0, 0.0))))
+        else:
+            f = spec["file"]
+            mesh = read_mesh(f["path"], scale=float(f.get("scale", 1.0)),
+                             translate=tuple(f.get("translate", (0.0, 0.0, 0.0))))
     except (MeshError, ValueError) as exc:
         raise deck.error(kp, str(exc)) from None
+    boxes = spec.get("remove") or []
+    if boxes:
+        c = mesh.centres()
+        out = np.zeros(mesh.n_elements, bool)
+        for b in boxes:
+            lo, hi = np.asarray(b["min"], float), np.asarray(b["max"], float)
+            out |= np.all((c >= lo) & (c <= hi), axis=1)
+        try:
+            mesh = remove_elements(mesh, out)
+        except MeshError as exc:
+            raise deck.error(kp + ("remove",), str(exc)) from None
+    imp = spec.get("imperfection")
+    if imp:
+        mesh = add_imperfection(mesh, float(imp["amplitude"]), float(imp["wavelength"]),
+                                int(imp.get("seed") or 0))
+    return mesh
 
 
 SURFACE_ARGS = {"angle": "angle_deg", "length_angle": "length_angle_deg"}
@@ -273,8 +292,11 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
 
 
 def _ties(tie: dict, core: dict) -> dict:
-    """Tie arrays: nodes, tool, reaction group and direction (the mean reference fibre
-    direction of the node's elements for 'fibre' ties, zero for 'all')."""
+    """Tie arrays: nodes, tool, reaction group and the free direction (for 'fibre' ties the
+    in-plane direction across the fibres, n x a with a the mean reference fibre direction and
+    n the mean normal of the node's elements: the node follows the tool along the fibre and
+    out of plane, as in the clamps of a picture frame, and slides across; zero for 'all')."""
+    from .mesh import element_normals
     if not tie["node"]:
         return {}
     node = np.concatenate(tie["node"]).astype(np.int64)
@@ -283,9 +305,12 @@ def _ties(tie: dict, core: dict) -> dict:
     ptr, elem = core["node_ptr"], core["node_elem"]
     dirs = np.zeros((len(node), 3))
     for k in np.flatnonzero(along):
-        f = fib[elem[ptr[node[k]]:ptr[node[k] + 1]]]
+        es = elem[ptr[node[k]]:ptr[node[k] + 1]]
+        f = fib[es]
         f = f * np.sign(f @ f[0])[:, None]          # a fibre has no sign
-        dirs[k] = f.sum(axis=0) / np.linalg.norm(f.sum(axis=0))
+        nrm = element_normals(core["x0"], core["conn"][es]).sum(axis=0)
+        b = np.cross(nrm, f.sum(axis=0))
+        dirs[k] = b / np.linalg.norm(b)
     # a node tied to two tools (a hinge, where both bars meet) keeps its first tie, made
     # full: two ties on one node fight (their targets agree only to the curves' sampling)
     # and each one's reaction work would be counted with the other's velocity

@@ -38,6 +38,8 @@ __all__ = [
     "element_centres",
     "element_normals",
     "plate_mesh",
+    "remove_elements",
+    "add_imperfection",
     "read_mesh",
 ]
 
@@ -318,6 +320,58 @@ def plate_mesh(size: tuple[float, float], elements: tuple[int, int] | None = Non
     info = PlateInfo(origin=o, axis_x=R[:, 0].copy(), axis_y=R[:, 1].copy(),
                      size=(lx, ly), elements=(nx, ny))
     return Mesh(x=x, conn=conn, plate=info)
+
+
+def remove_elements(mesh: Mesh, remove: np.ndarray) -> Mesh:
+    """The mesh without the elements where remove (e,) is True; nodes left without an
+    element are dropped and the rest renumbered in their order. The plate frame is kept
+    (edge selections still work on what is left)."""
+    remove = np.asarray(remove, dtype=bool)
+    keep = ~remove
+    if not keep.any():
+        raise MeshError(f"remove takes away all {mesh.n_elements} elements of the mesh")
+    conn = mesh.conn[keep]
+    used = np.zeros(mesh.n_nodes, bool)
+    used[conn.ravel()] = True
+    new_id = np.cumsum(used) - 1
+    ids = mesh.original_node_ids
+    cids = mesh.original_cell_ids
+    return Mesh(x=np.ascontiguousarray(mesh.x[used]), conn=np.ascontiguousarray(new_id[conn]),
+                plate=mesh.plate, original_node_ids=None if ids is None else ids[used],
+                original_cell_ids=None if cids is None else cids[keep])
+
+
+def add_imperfection(mesh: Mesh, amplitude: float, wavelength: float, seed: int = 0,
+                     waves: int = 24) -> Mesh:
+    """The mesh with its nodes moved along the (area-averaged) node normals by
+    w(x) = A sum_k cos(k_k . x + phi_k), scaled so that max |w| = amplitude: `waves` plane
+    waves of wave number 2 pi / wavelength in random directions (in the plane normal to the
+    mean normal) with random phases (numpy default_rng(seed)). Smooth at the element scale
+    when the wavelength spans a few elements."""
+    if not (amplitude > 0 and wavelength > 0):
+        raise MeshError(f"imperfection needs amplitude > 0 and wavelength > 0, got "
+                        f"{amplitude!r}, {wavelength!r}")
+    x, conn = mesh.x, mesh.conn
+    en = element_normals(x, conn) * element_areas(x, conn)[:, None]
+    nn = np.zeros_like(x)
+    for a in range(4):
+        use = np.ones(len(conn), bool) if a < 3 else ~mesh.is_triangle
+        np.add.at(nn, conn[use, a], en[use])
+    nn /= np.maximum(np.linalg.norm(nn, axis=1), 1e-300)[:, None]
+    mean = en.sum(axis=0)
+    mean = mean / np.linalg.norm(mean) if np.linalg.norm(mean) > 0 else np.array([0, 0, 1.0])
+    t1 = np.cross(mean, [1.0, 0, 0] if abs(mean[0]) < 0.9 else [0, 1.0, 0])
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(mean, t1)
+    rng = np.random.default_rng(int(seed))
+    ang = rng.uniform(0, 2 * np.pi, waves)
+    phase = rng.uniform(0, 2 * np.pi, waves)
+    k = 2 * np.pi / wavelength * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
+    w = np.cos(x @ k.T + phase).sum(axis=1)
+    w *= amplitude / max(float(np.abs(w).max()), 1e-300)
+    return Mesh(x=np.ascontiguousarray(x + w[:, None] * nn), conn=conn, plate=mesh.plate,
+                original_node_ids=mesh.original_node_ids,
+                original_cell_ids=mesh.original_cell_ids)
 
 
 # --------------------------------------------------------------------------- file import

@@ -503,7 +503,8 @@ def _check_clearance(c, lam, A, what):
 
 def double_sine(wavelength: float, amplitude: float, size, h: float,
                 origin=(0.0, 0.0, 0.0), form: str = "sum", normal: str = "up",
-                peak_at_origin: bool = False) -> Mesh:
+                peak_at_origin: bool = False, clearance: float = 0.0,
+                radius: float | None = None) -> Mesh:
     """The Double Sine surface z = origin z + f(x - x0, y - y0) over a size × size square
     (or [lx, ly]) centred on ``origin``; see :func:`double_sine_height` for f.
 
@@ -517,16 +518,29 @@ def double_sine(wavelength: float, amplitude: float, size, h: float,
     laminate); 'down': on the -z side (a punch above it). Plan grid of
     quads with spacing h / sqrt(1 + g²/2), g = 2 pi A / wavelength the
     steepest slope, so 3D edges stay between about 0.8 h and 1.2 h.
+
+    ``clearance``: every node moved that far along the exact unit normal away from the
+    contact side (down for 'up', like :func:`double_sine_die`; up for 'down': a punch whose
+    gap to the nominal surface, and so to a die on it, is the same everywhere).
+    ``radius``: only the cells whose plan centre lies within this distance of the origin
+    (a punch over the inner zone, inside a blankholder ring); None: the whole square.
     """
     lam, A, lx, ly, d, o = _ds_args(wavelength, amplitude, size, h, origin, form, "double sine")
     if normal not in ("up", "down"):
         raise MeshError(f"double sine normal must be 'up' or 'down', got {normal!r}")
+    c = _num(clearance, "double sine clearance", positive=False)
+    _check_clearance(c, lam, A, "double sine")
     nx, ny = _ndiv(lx, d), _ndiv(ly, d)
     u, v = np.meshgrid(np.linspace(-lx / 2, lx / 2, nx + 1), np.linspace(-ly / 2, ly / 2, ny + 1))
     xy = np.stack([u.ravel(), v.ravel()], axis=1)
-    x = _ds_offset(xy, lam, A, form, peak_at_origin, 0.0)
+    x = _ds_offset(xy, lam, A, form, peak_at_origin, -c if normal == "up" else c)
     conn = _grid_conn(nx, ny)
-    return _mesh(x + o, conn if normal == "up" else _reverse(conn))
+    mesh = _mesh(x + o, conn if normal == "up" else _reverse(conn))
+    if radius is not None:
+        r = _num(radius, "double sine radius")
+        from .mesh import remove_elements
+        mesh = remove_elements(mesh, np.linalg.norm(xy[conn].mean(axis=1), axis=1) > r)
+    return mesh
 
 
 def double_sine_die(wavelength: float, amplitude: float, size, h: float,

@@ -122,8 +122,9 @@ def place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, th, rig_x):
 def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_rot, rig_curve,
                rig_scale, cx, cy, coff, t, dt, dt_prev, mass, qnode, x0, x, v, reac):
     """Nodes tied to a rigid tool: after the velocity update, the velocity that carries each
-    node onto its tool position at t + dt, x = c + u + R (X0 - c) (all translations, or only
-    the component along tie_dir (nt,3) rotated with the tool; a zero row ties all). The
+    node onto its tool position at t + dt, x = c + u + R (X0 - c) (all components, or all
+    but the one along the free direction tie_dir (nt,3) rotated with the tool; a zero row
+    ties all). The
     reaction m dv (1 + q dt/2) / dt is summed into reac[tie_group] (force, columns 0..2) as
     for constraints. Returns the work of the reactions in the step."""
     dta = 0.5 * (dt + dt_prev)
@@ -152,9 +153,9 @@ def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_r
         if tie_dir[k, 0] != 0.0 or tie_dir[k, 1] != 0.0 or tie_dir[k, 2] != 0.0:
             ex, ey, ez = rotate(rig_rot, tk, a, tie_dir[k, 0], tie_dir[k, 1], tie_dir[k, 2])
             p = d0 * ex + d1 * ey + d2 * ez
-            d0 = p * ex
-            d1 = p * ey
-            d2 = p * ez
+            d0 -= p * ex
+            d1 -= p * ey
+            d2 -= p * ez
         v[n, 0] += d0
         v[n, 1] += d1
         v[n, 2] += d2

@@ -10,10 +10,13 @@ parameter:
   path: materials.t800_3900_2.bending.E1     # a scalar (deck units, GPa): secant iteration
   start: 1.718                               # optional; default: the deck's value
   # or: curve: t800_3900_2_transverse        # a whole input curve: point-wise correction
+  # or: table: materials.t800_3900_2.shear.reference_table   # the (cos phi, G cos phi) table,
+  #     corrected as G(gamma), gamma = asin(cos phi) in degrees, and written back as the table
 target:
   scalar: chord_angle                        # a scalar of `afpform post` (scalar parameters)
   value: 41.5                                # default: the test's experiment value
 tolerance: 0.001                             # relative error to stop at
+range: [5, 70]                               # curves: test-curve x range compared (default all)
 max_iterations: 10
 damping: 1.0                                 # curves: exponent of the point-wise correction
 set: {}                                      # fixed overrides of every run
@@ -29,7 +32,11 @@ g_i = x_i for a uniform test; for a localising tensile test g_i is the global st
 which the most strained element reaches x_i (the input acts at the material point, not at
 the global strain: correcting at the global strain diverged after the peak);
 y stays >= 0 and the first point is kept; stops when the largest relative error at those
-points is below the tolerance. Each iteration's runs go to ``out/iterNN[a|b]``; the
+points is below the tolerance. For the picture frame the test gives x_local = the frame's
+shear angle gamma(d) [deg] and gain = dF_m/dG = V tan(gamma) dgamma/dd (the virtual work of
+a uniformly sheared specimen of volume V, tau = G tan gamma): the correction is additive,
+G_i <- G_i + damping (exp - sim) / gain at d(gamma_i), which also lifts points that start
+at (almost) zero, where a ratio cannot. Each iteration's runs go to ``out/iterNN[a|b]``; the
 history is written as ``iterations.csv`` and ``iterations.png``, the result as a YAML
 card (``write``) holding only the calibrated value (includable by decks).
 """
@@ -52,7 +59,7 @@ import yaml
 from ..errors import DeckError, InputError
 
 KEYS = {"deck", "out", "parameter", "target", "tolerance", "max_iterations", "damping", "set",
-        "workers", "write", "step", "threads"}
+        "workers", "write", "step", "threads", "range"}
 
 
 class CalibrationError(InputError):
@@ -66,6 +73,7 @@ class Calibration:
     out: Path
     param_path: str | None
     curve: str | None
+    table: str | None
     start: float | None
     scalar: str | None
     target_value: float | None
@@ -77,6 +85,7 @@ class Calibration:
     threads: int = 1
     write: str = "calibrated.yaml"
     step: float = 0.05
+    x_range: tuple[float, float] | None = None
 
 
 def load_calibration(path) -> Calibration:
@@ -108,9 +117,10 @@ def load_calibration(path) -> Calibration:
         raise CalibrationError(f"{where('deck')}: deck not found: {data['deck']} (looked for "
                                f"{deck})")
     par = data["parameter"]
-    if not isinstance(par, dict) or (("path" in par) == ("curve" in par)):
+    if not isinstance(par, dict) or sum(k in par for k in ("path", "curve", "table")) != 1:
         raise CalibrationError(f"{where('parameter')}: parameter needs exactly one of 'path' "
-                               "(a scalar) and 'curve' (a curve name)")
+                               "(a scalar), 'curve' (a curve name) and 'table' (the key path "
+                               "of a shear reference_table)")
     tgt = data.get("target") or {}
     if "path" in par and not tgt.get("scalar"):
         raise CalibrationError(f"{where('target') if 'target' in data else p}: a scalar "
@@ -124,16 +134,24 @@ def load_calibration(path) -> Calibration:
         except (TypeError, ValueError):
             raise CalibrationError(f"{where(key)}: {key} must be a number, got {v!r}") from None
 
+    rng = data.get("range")
+    if rng is not None:
+        ok = (isinstance(rng, list) and len(rng) == 2 and all(isinstance(v, (int, float))
+                                                               for v in rng))
+        if not ok or not rng[0] < rng[1]:
+            raise CalibrationError(f"{where('range')}: range must be [xmin, xmax] with xmin < "
+                                   f"xmax (the test curve's x compared), got {rng!r}")
     out = (p.parent / str(data.get("out") or f"results/{p.stem}")).resolve()
     return Calibration(
         path=p, deck=deck, out=out, param_path=par.get("path"), curve=par.get("curve"),
+        table=par.get("table"),
         start=None if par.get("start") is None else float(par["start"]),
         scalar=tgt.get("scalar"), target_value=None if tgt.get("value") is None
         else float(tgt["value"]), tolerance=num("tolerance", 1e-3),
         max_iterations=num("max_iterations", 10, int), damping=num("damping", 1.0),
         overrides=dict(data.get("set") or {}), workers=num("workers", 2, int),
         threads=num("threads", 1, int), write=str(data.get("write") or "calibrated.yaml"),
-        step=num("step", 0.05))
+        step=num("step", 0.05), x_range=None if rng is None else (float(rng[0]), float(rng[1])))
 
 
 def _flow(value) -> str:
@@ -170,6 +188,15 @@ def _deck_value(cal: Calibration):
                                        f"the deck {cal.deck}")
             cur = cur[seg]
         return float(cur), d
+    if cal.table:
+        cur = d.data
+        for seg in cal.table.split("."):
+            cur = cur.get(seg) if isinstance(cur, dict) else None
+        if not isinstance(cur, dict) or "cos_phi" not in cur:
+            raise CalibrationError(f"{cal.path}: parameter.table {cal.table} is not a shear "
+                                   f"reference_table (cos_phi, G_cos_phi) of the deck {cal.deck}")
+        from ..physics.materials.afp_ud import reference_table_to_G
+        return reference_table_to_G(cur["cos_phi"], cur["G_cos_phi"]), d
     c = d.data["curves"].get(cal.curve)
     if c is None:
         raise CalibrationError(f"{cal.path}: parameter.curve '{cal.curve}' is not a curve of "
@@ -235,21 +262,22 @@ def calibrate(cal: Calibration, echo=print) -> dict:
         cy = cy.copy()
         it = 0
         while True:
-            c = run_case(cal, f"iter{it:02d}", {f"curves.{cal.curve}": {"x": cx.tolist(),
-                                                                       "y": cy.tolist()}})
+            c = run_case(cal, f"iter{it:02d}", _curve_override(cal, cx, cy))
+            gx = cx
             if c.x_local is not None:
-                # a localised test: input point x_i acts where the most strained element is at
-                # x_i; compare the test there (at that row's global strain)
-                xl = c.x_local
-                # (each iteration: the localised element goes further as the curve rises)
-                cx, cy = _extend_curve(cx, cy, c)
-                gx = np.interp(cx, xl, c.x, left=np.nan, right=np.nan)
-                gx[cx > xl.max()] = np.nan
-            else:
-                gx = cx
+                # input point x_i acts where the material point is at x_i: compare the test
+                # at the x of that row (tensile: where the most strained element reaches x_i)
+                if c.gain is None:       # a localising test: the element goes further as
+                    cx, cy = _extend_curve(cx, cy, c)         # the curve rises
+                gx = np.interp(cx, c.x_local, c.x, left=np.nan, right=np.nan)
+                gx[cx > c.x_local.max()] = np.nan
             sim = np.interp(gx, c.x, c.y, left=np.nan, right=np.nan)
             exp = np.interp(gx, c.x, c.experiment, left=np.nan, right=np.nan)
             ok = np.isfinite(sim) & np.isfinite(exp) & (np.abs(exp) > 0) & (np.abs(sim) > 0)
+            if cal.x_range is not None:
+                with np.errstate(invalid="ignore"):
+                    ok &= (gx >= cal.x_range[0]) & (gx <= cal.x_range[1])
+            ok[0] = False                                     # the first point is kept
             rel = np.abs(sim[ok] - exp[ok]) / np.abs(exp[ok]) if ok.any() else np.array([np.inf])
             err = float(rel.max())
             history.append({"iteration": it, "parameter": cy.tolist(), "quantity": err,
@@ -258,17 +286,12 @@ def calibrate(cal: Calibration, echo=print) -> dict:
                  f"{int(ok.sum())} curve points: {100 * err:.3f} %")
             if err <= cal.tolerance or it >= cal.max_iterations:
                 break
-            fac = np.ones_like(cy)
-            fac[ok] = (exp[ok] / sim[ok]) ** cal.damping
-            if ok.any():                      # points past the reached range follow the last
-                last = int(np.flatnonzero(ok)[-1])
-                fac[last + 1:] = fac[last]
-            fac[0] = 1.0
-            cy = np.maximum(cy * fac, 0.0)
+            cy = _corrected(cy, ok, sim, exp, gx, c, cal.damping)
             it += 1
-        result = {"curve": cal.curve, "x": cx.tolist(), "y": cy.tolist(), "error": err,
-                  "converged": err <= cal.tolerance, "iterations": it}
-        card = {"curves": {cal.curve: {"x": cx.tolist(), "y": cy.tolist()}}}
+        result = {"curve": cal.curve or cal.table, "x": cx.tolist(), "y": cy.tolist(),
+                  "error": err, "converged": err <= cal.tolerance, "iterations": it}
+        card = (_nested(cal.table, _curve_override(cal, cx, cy)[cal.table]) if cal.table else
+                {"curves": {cal.curve: {"x": cx.tolist(), "y": cy.tolist()}}})
     _write_history(cal, history)
     card_path = cal.out / cal.write
     with open(card_path, "w") as fh:
@@ -277,6 +300,40 @@ def calibrate(cal: Calibration, echo=print) -> dict:
         yaml.safe_dump(card, fh, sort_keys=False)
     result["card"] = str(card_path)
     return result
+
+
+def _curve_override(cal: Calibration, cx, cy) -> dict:
+    """The --set override that puts the curve (x, y) into a run: a named curve, or a shear
+    reference_table from (gamma [deg], G)."""
+    if cal.table:
+        c = np.sin(np.radians(cx))
+        return {cal.table: {"cos_phi": c.tolist(), "G_cos_phi": (cy * c).tolist()}}
+    return {f"curves.{cal.curve}": {"x": cx.tolist(), "y": cy.tolist()}}
+
+
+def _corrected(cy, ok, sim, exp, gx, c, damping):
+    """One damped point-wise correction of the curve values cy at the compared points ok:
+    multiplicative y (exp/sim)^damping, or additive y + damping (exp - sim)/gain where the
+    test gives its sensitivity dy/dvalue (picture frame). Points past the last compared one
+    follow it (same factor or same increment); earlier uncompared ones are kept."""
+    new = cy.copy()
+    if not ok.any():
+        return new
+    if c.gain is not None:
+        g = np.interp(gx[ok], c.x, c.gain)
+        inc = np.zeros_like(cy)
+        inc[ok] = damping * (exp[ok] - sim[ok]) / np.where(g > 0, g, np.inf)
+        last = int(np.flatnonzero(ok)[-1])
+        inc[last + 1:] = inc[last]
+        new = cy + inc
+    else:
+        fac = np.ones_like(cy)
+        fac[ok] = (exp[ok] / sim[ok]) ** damping
+        last = int(np.flatnonzero(ok)[-1])
+        fac[last + 1:] = fac[last]
+        new = cy * fac
+    new[0] = cy[0]
+    return np.maximum(new, 0.0)
 
 
 def _extend_curve(cx, cy, c, n=8):

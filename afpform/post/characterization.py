@@ -52,6 +52,9 @@ class TestCurve:
     # tensile: the largest element strain at each point (the material point of a localised
     # test); None where the results do not have it
     x_local: np.ndarray | None = None
+    # picture frame: x_local is the frame's shear angle gamma [deg] at each point and gain
+    # dy/dG (kN per GPa) of a uniformly sheared specimen; None for the other tests
+    gain: np.ndarray | None = None
 
     def rows(self) -> list[list[float]]:
         return [[float(a), float(b), float(c)] for a, b, c in zip(self.x, self.y, self.experiment,
@@ -217,11 +220,17 @@ def _picture_frame(f, deck, test) -> TestCurve:
     d, w = d[keep], w[keep]
     force = np.gradient(w, d) if len(d) > 1 else np.zeros_like(d)
     L = float(test["length"])
-    theta = np.pi / 2 - 2 * np.arccos(np.clip((np.sqrt(2) * L + d) / (2 * L), -1, 1))
+    cos_a = np.clip((np.sqrt(2) * L + d) / (2 * L), -1, 1)
+    theta = np.pi / 2 - 2 * np.arccos(cos_a)
+    # virtual work of a uniform shear: F = V tau(theta) dtheta/dd, tau = G tan(theta),
+    # dtheta/dd = 1 / (L sin a): the sensitivity dF/dG at fixed theta
+    vol = float(test["width"]) * L * float(test["thickness"])
+    sin_a = np.sqrt(np.maximum(1.0 - cos_a ** 2, 1e-30))
+    gain = vol * np.tan(theta) / (L * sin_a)
     sc = {"max_shear_angle_deg": float(np.degrees(theta).max()) if len(d) else 0.0,
           "max_machine_force": float(force.max()) if len(d) else 0.0}
     return TestCurve("picture_frame", "head displacement", "machine force", d, force,
-                     np.full(len(d), np.nan), sc)
+                     np.full(len(d), np.nan), sc, np.degrees(theta), gain)
 
 
 def write_outputs(curve: TestCurve, out_dir) -> tuple[Path, Path]:

@@ -16,6 +16,7 @@ eps1, eps2 (e,) log strains along 1 and 2 (ud: 2 is the stretch of the fibre
 spacing); stress_fibre (e,3) Cauchy s11, s22, s12 in the orthogonal fibre frame
 (1, e3 x 1); rupture (e,) int, eps2 above the material's rupture strain;
 status (e,) int, 0 intact, 1 tows separated (no transverse tension), 2 eroded.
+Laminate results (solver.forming_fields): wrinkle (e,) [deg], draw_in (n,), ply_slip (n,).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ NODE_UNITS = {
     "position": lambda u: u.get("length", ""),
     "velocity": lambda u: u.get("velocity", ""),
     "force": lambda u: u.get("force", ""),
+    "draw_in": lambda u: u.get("length", ""),
 }
 ELEM_UNITS = {
     "stress": lambda u: u.get("stress", ""),
@@ -101,6 +103,13 @@ def node_field(model, state, name: str) -> np.ndarray:
         return state.v.copy()
     if name == "force":
         return state.fint[:, :3].copy()
+    if name == "draw_in":
+        from .forming_fields import boundary_normals, draw_in
+        bnd = getattr(model, "_boundary", None)
+        if bnd is None:
+            bnd = boundary_normals(model.x0, model.conn)
+            model._boundary = bnd
+        return draw_in(model, state.x, bnd)
     raise KeyError(name)
 
 
@@ -139,8 +148,9 @@ def contact_gap_slip(model, state) -> dict[str, np.ndarray]:
     return {"contact_gap": gap, "contact_slip": slip}
 
 
-def frame_fields(model, state):
-    """(point_data, cell_data) dictionaries for one VTU frame."""
+def frame_fields(model, state, forming=None):
+    """(point_data, cell_data) dictionaries for one VTU frame; forming: a
+    solver.forming_fields.FormingFields of the model (wrinkle, draw_in, ply_slip)."""
     point = {"displacement": state.x - model.x0, "velocity": state.v, "rotation": state.rot}
     if len(model.cs_node) or len(model.sh_node):
         fn = np.zeros(model.n_nodes)
@@ -153,4 +163,7 @@ def frame_fields(model, state):
             "moment": state.mom, "shear_force": state.qs,
             "strain": log_strain(state.Fst), "thickness": state.thick,
             "part_id": model.epart.astype(np.int32), **forming_fields(model, state)}
+    if forming is not None:
+        point.update(forming.point_data(state.x))
+        cell.update(forming.cell_data(state.x))
     return point, cell

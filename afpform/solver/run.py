@@ -117,6 +117,8 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
             "parts": json.dumps(list(model.part_names))}
     hist = HistoryWriter(out / "results.h5", meta)
     frames = FrameWriter(out, name, model.conn)
+    from .forming_fields import FormingFields
+    forming = FormingFields(model, output["frames"].get("wrinkle_length"))
     series = _define_series(hist, model, deck)
     h_times = output_times(end, float(output["histories"]["every"]))
     f_times = output_times(end, float(output["frames"]["every"]))
@@ -154,16 +156,19 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                                       f"instability (reduce control.dt_scale)", integ.steps,
                                       integ.time, integ.hot_spot())
             if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-9 * end)):
-                fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state))
+                fname = frames.write(integ.time, integ.state.x,
+                                     *fields.frame_fields(model, integ.state, forming))
                 hist.add_frame(integ.time, fname)
         prog.update(integ.time, integ.steps, integ.dt, force=True)
     except SolverError as exc:
         status, message = "failed", str(exc)
-        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0)
+        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
+                       forming=forming)
         raise
     except KeyboardInterrupt:
         status, message = "interrupted", "interrupted by the user (Ctrl-C)"
-        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0)
+        _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
+                       forming=forming)
         raise
     except BaseException as exc:
         status, message = "failed", f"internal error: {exc!r}"
@@ -288,8 +293,13 @@ def _define_series(hist, model: Model, deck) -> list:
         idx = model.sets[req["set"]][1]
         for fld in req.get("fields", ["displacement"]):
             name = f"nodes/{req['set']}/{fld}"
-            hist.add_series(name, (len(idx), 3), fields.NODE_UNITS[fld](units), ["x", "y", "z"],
-                            f"{fld} of the nodes of set {req['set']}")
+            if fld == "draw_in":
+                hist.add_series(name, (len(idx),), units.get("length", ""), None,
+                                f"draw-in (inward in-plane displacement of the free boundary; "
+                                f"NaN inside) of the nodes of set {req['set']}")
+            else:
+                hist.add_series(name, (len(idx), 3), fields.NODE_UNITS[fld](units),
+                                ["x", "y", "z"], f"{fld} of the nodes of set {req['set']}")
             series.append((name, lambda i, idx=idx, fld=fld: fields.node_field(i.model, i.state, fld)[idx]))
     for req in deck.data["output"]["histories"].get("elements", []) or []:
         idx = model.sets[req["set"]][1]
@@ -317,10 +327,12 @@ class _Series(list):
     last_step = -1
 
 
-def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=True):
+def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=True,
+                   forming=None):
     try:
         if frame and integ.steps > 0 and np.isfinite(integ.state.x).all():
-            fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state))
+            fname = frames.write(integ.time, integ.state.x,
+                                 *fields.frame_fields(model, integ.state, forming))
             hist.add_frame(integ.time, fname)
         if status != "completed" and np.isfinite(integ.state.x).all():
             _write_history(hist, integ, series)

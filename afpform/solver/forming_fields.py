@@ -1,0 +1,225 @@
+"""Forming results of a laminate: wrinkle indicator, draw-in and ply-to-ply slip.
+
+All three are written into every frame of a model with shells (the last two only where
+they exist) and are plain numpy on the state; the one search (the initial material point
+of every ply node on its neighbour ply) runs once per model in a numba kernel.
+
+- ``wrinkle`` (e,) [deg]: the angle between an element's normal and the normal of its
+  smoothed neighbourhood (element normals averaged to the nodes and back, ``rings`` times,
+  area weighted, within its part). A smooth surface (plane, sphere, cylinder, the tool the
+  ply lies on) gives ~0 at any curvature, since the mean normal of a symmetric patch is the
+  centre normal; a wave of amplitude a and wavelength lambda gives up to atan(2 pi a /
+  lambda) when lambda is well below the wrinkle length L. Each ring is a diffusion step
+  (a wave of wave number k keeps cos^2(k h / 2) of itself per ring, h the element size),
+  so ``rings_for(L, h)`` = 0.121 (L/h)^2 rings keep 30 % of a wave of length L and remove
+  > 99 % of one of L / 2. It measures waviness relative to the shape the ply follows, with
+  no tool needed.
+- ``draw_in`` (n,) [length]: at the nodes of a part's free boundary, the in-plane
+  displacement toward the inside of the part, -u . m with m the outward in-plane normal of
+  the boundary in the reference configuration; NaN inside the part.
+- ``ply_slip`` (n,) [length]: for the nodes of a ply in a ply-ply contact, the relative
+  tangential displacement to the neighbour ply at the material point the node started over
+  (its initial closest point on the other ply, fixed in that ply's material):
+  |P (u_node - sum_i w_i u_i)|, P the projector off the current normal of that triangle;
+  largest over the node's neighbour plies; NaN for nodes in no ply-ply pair.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..physics.contact_rigid import _closest_on_triangle, gather_candidates, hash_facets
+from ..physics.jit import kernel
+
+WRINKLE_RINGS = 3
+MAX_RINGS = 400
+
+
+def rings_for(length: float, h: float) -> int:
+    """Smoothing rings for the wrinkle length L (waves up to L count as wrinkles) at element
+    size h: Gaussian width sigma = 0.246 L, rings = 2 sigma^2 / h^2."""
+    return int(min(MAX_RINGS, max(1, np.ceil(0.121 * (length / h) ** 2))))
+
+
+def element_normals_now(x, conn):
+    """Unit normals (e,3) and areas (e,) of the current elements (diagonal cross product)."""
+    d = np.cross(x[conn[:, 2]] - x[conn[:, 0]], x[conn[:, 3]] - x[conn[:, 1]])
+    tri = conn[:, 3] == conn[:, 2]
+    if tri.any():
+        d[tri] = np.cross(x[conn[tri, 1]] - x[conn[tri, 0]], x[conn[tri, 2]] - x[conn[tri, 0]])
+    a = np.linalg.norm(d, axis=1)
+    return d / np.maximum(a, 1e-300)[:, None], 0.5 * a
+
+
+def wrinkle_indicator(x, conn, rings: int = WRINKLE_RINGS) -> np.ndarray:
+    """Angle [deg] (e,) between each element normal and its smoothed neighbourhood normal."""
+    n_e, area = element_normals_now(x, conn)
+    nn = x.shape[0]
+    flat = conn.reshape(-1)
+    cnt = np.bincount(flat, minlength=nn).astype(float)
+    s = n_e * area[:, None]
+    for _ in range(max(1, int(rings))):
+        node = np.zeros((nn, 3))
+        np.add.at(node, flat, np.repeat(s, 4, axis=0))
+        node /= np.maximum(cnt, 1.0)[:, None]
+        s = node[conn].mean(axis=1)
+    smooth = s / np.maximum(np.linalg.norm(s, axis=1), 1e-300)[:, None]
+    c = np.clip(np.abs(np.einsum("ij,ij->i", n_e, smooth)), 0.0, 1.0)
+    return np.degrees(np.arccos(c))
+
+
+def boundary_normals(x0, conn):
+    """Free-boundary nodes of every part and their outward in-plane normals (reference).
+
+    Returns (nodes (b,), normals (b,3)): edges used by one element are boundary edges (parts
+    share no nodes); a node's normal is the sum over its boundary edges of edge x element
+    normal, turned away from the element, normalised."""
+    n_e, _ = element_normals_now(x0, conn)
+    e = np.concatenate([conn[:, [a, (a + 1) % 4]] for a in range(4)])
+    own = np.tile(np.arange(len(conn)), 4)
+    keep = e[:, 0] != e[:, 1]                      # the collapsed edge of a triangle
+    edges, owner = e[keep], own[keep]
+    key = np.sort(edges, axis=1)
+    _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    free = cnt[inv.ravel()] == 1
+    fe, fo = edges[free], owner[free]
+    t = x0[fe[:, 1]] - x0[fe[:, 0]]
+    m = np.cross(t, n_e[fo])                       # outward for counter-clockwise elements
+    centre = x0[conn[fo]].mean(axis=1)
+    mid = 0.5 * (x0[fe[:, 0]] + x0[fe[:, 1]])
+    flip = np.einsum("ij,ij->i", m, mid - centre) < 0
+    m[flip] *= -1.0
+    acc = np.zeros_like(x0)
+    np.add.at(acc, fe[:, 0], m)
+    np.add.at(acc, fe[:, 1], m)
+    nodes = np.unique(fe.ravel())
+    nrm = acc[nodes]
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1), 1e-300)[:, None]
+    return nodes, nrm
+
+
+@kernel
+def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, grid_count,
+                    grid_start, grid_facets, cand, best_f, best_p):
+    """For each node, the closest point best_p (k,3) on the facets of its group and the facet
+    best_f (k,) (-1: none within margin of the facets' boxes)."""
+    hash_facets(x, tri, cell_h, facet_hash, grid_count, grid_start, grid_facets)
+    T = grid_count.shape[0]
+    for s in range(nodes.shape[0]):
+        n = nodes[s]
+        nc = gather_candidates(x, n, -1, ngroup[s], fgroup, x, tri, cell_h, margin, grid_start,
+                               grid_facets, T, cand, s)
+        dbest = 1e300
+        best_f[s] = -1
+        for r in range(nc):
+            f = cand[s, r]
+            a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+            px, py, pz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1],
+                                              x[a, 2], x[b, 0], x[b, 1], x[b, 2], x[c, 0],
+                                              x[c, 1], x[c, 2])
+            d = (px - x[n, 0]) ** 2 + (py - x[n, 1]) ** 2 + (pz - x[n, 2]) ** 2
+            if d < dbest:
+                dbest = d
+                best_f[s] = f
+                best_p[s, 0] = px
+                best_p[s, 1] = py
+                best_p[s, 2] = pz
+
+
+def _barycentric(p, a, b, c):
+    """Barycentric weights (k,3) of points p (k,3) in triangles abc (each (k,3))."""
+    v0, v1, v2 = b - a, c - a, p - a
+    d00 = np.einsum("ij,ij->i", v0, v0)
+    d01 = np.einsum("ij,ij->i", v0, v1)
+    d11 = np.einsum("ij,ij->i", v1, v1)
+    d20 = np.einsum("ij,ij->i", v2, v0)
+    d21 = np.einsum("ij,ij->i", v2, v1)
+    den = np.where(np.abs(d00 * d11 - d01 * d01) > 0, d00 * d11 - d01 * d01, 1.0)
+    v = (d11 * d20 - d01 * d21) / den
+    w = (d00 * d21 - d01 * d20) / den
+    return np.stack([1.0 - v - w, v, w], axis=1)
+
+
+def ply_slip_points(model) -> dict:
+    """Initial material points of ply nodes on their neighbour plies: {'node' (k,), 'tri'
+    (k,3) master triangle vertices, 'w' (k,3) weights}, one entry per node and ordered
+    ply-ply pass (self contact is skipped); empty arrays without ply-ply contact."""
+    empty = {"node": np.zeros(0, np.int64), "tri": np.zeros((0, 3), np.int64),
+             "w": np.zeros((0, 3))}
+    if not len(model.sh_node):
+        return empty
+    from ..physics.contact_rigid import FR_SELF
+    use = model.sp_fric[model.sh_pair, FR_SELF] <= 0.0
+    nodes = np.ascontiguousarray(model.sh_node[use])
+    if not len(nodes):
+        return empty
+    group = np.ascontiguousarray(model.sh_pair[use])
+    tri = np.ascontiguousarray(model.sh_tri)
+    nf = len(tri)
+    T = 1 << max(6, int(np.ceil(np.log2(2 * nf))))
+    fh = np.zeros(nf, np.int64)
+    gc = np.zeros(T, np.int64)
+    gs = np.zeros(T + 1, np.int64)
+    gf = np.zeros(nf, np.int64)
+    cand = np.zeros((len(nodes), 64), np.int64)
+    bf = np.zeros(len(nodes), np.int64)
+    bp = np.zeros((len(nodes), 3))
+    margin = float(model.shell_depth)
+    _initial_points(model.x0, nodes, group, np.ascontiguousarray(model.sh_fpair), tri,
+                    float(model.shell_cell) + 2.0 * margin, margin, fh, gc, gs, gf, cand, bf, bp)
+    ok = bf >= 0
+    t = tri[bf[ok]]
+    x0 = model.x0
+    w = _barycentric(bp[ok], x0[t[:, 0]], x0[t[:, 1]], x0[t[:, 2]])
+    return {"node": nodes[ok], "tri": t, "w": w}
+
+
+def ply_slip(model, x, pts: dict) -> np.ndarray:
+    """Ply-to-ply slip magnitude (n,) [length] at the current positions x (NaN: no pair)."""
+    out = np.full(model.n_nodes, np.nan)
+    if not len(pts["node"]):
+        return out
+    u = x - model.x0
+    t, w, n = pts["tri"], pts["w"], pts["node"]
+    rel = u[n] - np.einsum("kj,kjd->kd", w, u[t])
+    nrm = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1), 1e-300)[:, None]
+    rel -= np.einsum("kd,kd->k", rel, nrm)[:, None] * nrm
+    mag = np.linalg.norm(rel, axis=1)
+    val = np.full(model.n_nodes, -1.0)
+    np.maximum.at(val, n, mag)
+    out[val >= 0] = val[val >= 0]
+    return out
+
+
+def draw_in(model, x, bnd) -> np.ndarray:
+    """Inward in-plane displacement (n,) of the free-boundary nodes (NaN inside)."""
+    nodes, m = bnd
+    out = np.full(model.n_nodes, np.nan)
+    if len(nodes):
+        out[nodes] = -np.einsum("ij,ij->i", x[nodes] - model.x0[nodes], m)
+    return out
+
+
+class FormingFields:
+    """The three forming results of one model (the searches done once, at construction)."""
+
+    def __init__(self, model, wrinkle_length: float | None = None):
+        """wrinkle_length: the longest wave counted as a wrinkle (length; None: 10 x the
+        median element edge)."""
+        self.model = model
+        x0, c = model.x0, model.conn
+        h = float(np.median(np.linalg.norm(x0[c[:, 1]] - x0[c[:, 0]], axis=1)))
+        self.wrinkle_length = 10.0 * h if wrinkle_length is None else float(wrinkle_length)
+        self.rings = rings_for(self.wrinkle_length, h)
+        self.boundary = boundary_normals(model.x0, model.conn)
+        self.points = ply_slip_points(model)
+
+    def point_data(self, x) -> dict:
+        out = {"draw_in": draw_in(self.model, x, self.boundary)}
+        if len(self.points["node"]):
+            out["ply_slip"] = ply_slip(self.model, x, self.points)
+        return out
+
+    def cell_data(self, x) -> dict:
+        return {"wrinkle": wrinkle_indicator(x, self.model.conn, self.rings)}

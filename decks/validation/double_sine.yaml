@@ -1,0 +1,95 @@
+# Double Sine stamping of a flat 4-ply AFP laminate (brief, "Forming validation geometries"):
+# two intersecting sinusoidal waves, wavelength 2 pi inch = 159.59 mm, amplitude 1/2 inch =
+# 12.7 mm each (z = A (cos kx + cos ky), a 25.4 mm crest at the centre, valleys of -25.4 mm at
+# (+-lambda/2, +-lambda/2); the 300 mm laminate spans almost one period each way). Same
+# laminate and process as hemisphere.yaml (read its header): 4 plies 0/0/0/0 of 0.23 mm,
+# 2 mm shells (150, 149, 151, 150 a side), mid-surfaces 0.5 mm apart, friction 0.22 to the
+# tools (PTFE foil), 1.37 / 1.14 ply on ply with tack 1.0e-2 MPa, gravity, fibre modulus
+# 2.5 GPa (the time step without mass scaling), a smooth stroke over 120 ms.
+#
+# Tools (z up), 320 mm squares:
+# - die: the double sine itself (normals up); the bottom ply's mid-surface starts 0.125 mm
+#   above its crest (z = 25.525).
+# - punch: the double sine over the inner disc of radius 112 mm (0.35 x 320), offset 1.75 mm
+#   up along its exact normal (the modelled stack: 3 x 0.5 mm + 0.23 mm, so the gap to the
+#   die is the same everywhere), normals down; pushed down by 50.85 mm, from its lowest point
+#   0.1 mm above the top ply to the closed tool.
+# - blankholder: the double sine outside that disc, offset 1.75 mm the same way, 5 kg free in
+#   z, starting with its lowest point 0.1 mm above the top ply: it rides on the laminate's
+#   outer zone and settles as the laminate forms.
+afpform: 1
+title: Double Sine stamping, 4 plies 0/0/0/0 (brief validation)
+include: [../materials/t800-3900-2.yaml]
+materials:
+  t800_3900_2:
+    fibre: {E1: "2.5 GPa"}           # numerical choice, see hemisphere.yaml
+curves:
+  # punch stroke as a fraction of the travel (the scale on uz) over the forming time T
+  # (x_scale = T = control.end_time): the speed rises as (1 - cos) over the first T/8, stays
+  # at 8/7 travel/T, and falls the same way over the last T/8 (the punch ends at rest).
+  # Halve the speed with --set curves.stroke.x_scale=240 --set control.end_time=240.
+  # Generator: s(u) = (u - r/pi sin(pi u/r))/2 for u < r = 1/8, r/2 + (u - r) between,
+  # mirrored at the end, divided by s(1) = 1 - r.
+  stroke:
+    x: [0, 0.015625, 0.03125, 0.046875, 0.0625, 0.078125, 0.09375, 0.109375, 0.125, 0.2, 0.3,
+        0.4, 0.5, 0.6, 0.7, 0.8, 0.875, 0.890625, 0.90625, 0.921875, 0.9375, 0.953125,
+        0.96875, 0.984375, 1]
+    y: [0, 0.00022772, 0.00178007, 0.00578, 0.0129779, 0.0236371, 0.0374944, 0.0537991,
+        0.0714286, 0.157143, 0.271429, 0.385714, 0.5, 0.614286, 0.728571, 0.842857, 0.928571,
+        0.946201, 0.962506, 0.976363, 0.987022, 0.99422, 0.99822, 0.999772, 1]
+    x_scale: 120
+parts:
+  ply1:
+    mesh: {plate: {size: [300, 300], elements: [150, 150], origin: [-150, -150, 25.525]}}
+    section: {material: t800_3900_2, thickness: 0.23, fibre_angle: 0}
+  ply2:
+    mesh: {plate: {size: [300, 300], elements: [149, 149], origin: [-150, -150, 26.025]}}
+    section: {material: t800_3900_2, thickness: 0.23, fibre_angle: 0}
+  ply3:
+    mesh: {plate: {size: [300, 300], elements: [151, 151], origin: [-150, -150, 26.525]}}
+    section: {material: t800_3900_2, thickness: 0.23, fibre_angle: 0}
+  ply4:
+    mesh: {plate: {size: [300, 300], elements: [150, 150], origin: [-150, -150, 27.025]}}
+    section: {material: t800_3900_2, thickness: 0.23, fibre_angle: 0}
+  punch:
+    rigid:
+      surface: {double_sine: {wavelength: 159.59, amplitude: 12.7, size: 320, h: 3,
+                              origin: [0, 0, 50.85], normal: down, peak_at_origin: true,
+                              clearance: 1.75, radius: 112}}
+      motion: {uz: {curve: stroke, scale: -50.85}}
+  die:
+    rigid:
+      surface: {double_sine: {wavelength: 159.59, amplitude: 12.7, size: 320, h: 3,
+                              peak_at_origin: true}}
+  blankholder:
+    rigid:
+      surface: {double_sine_blankholder: {wavelength: 159.59, amplitude: 12.7, size: 320, h: 4,
+                                          origin: [0, 0, 50.88], peak_at_origin: true,
+                                          inner_radius: 112, clearance: 1.75}}
+      free: [uz]
+      mass: 5 kg
+sets:
+  top_xmin: {part: ply4, select: {box: {min: [-150.5, -5.5, -100], max: [-149.5, 5.5, 100]}}}
+  top_xmax: {part: ply4, select: {box: {min: [149.5, -5.5, -100], max: [150.5, 5.5, 100]}}}
+  top_ymin: {part: ply4, select: {box: {min: [-5.5, -150.5, -100], max: [5.5, -149.5, 100]}}}
+  top_ymax: {part: ply4, select: {box: {min: [-5.5, 149.5, -100], max: [5.5, 150.5, 100]}}}
+loads:
+  gravity: {acceleration: [0, 0, -9.81e-3]}
+contacts:
+  - {slave: ply4, master: punch, friction: 0.22}
+  - {slave: ply4, master: blankholder, friction: 0.22}
+  - {slave: ply1, master: die, friction: 0.22}
+  - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+  - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+  - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+control:
+  end_time: 120
+output:
+  frames: {every: 12, wrinkle_length: 30}
+  histories:
+    every: 1
+    nodes:
+      - {set: top_xmin, fields: [displacement, draw_in]}
+      - {set: top_xmax, fields: [displacement, draw_in]}
+      - {set: top_ymin, fields: [displacement, draw_in]}
+      - {set: top_ymax, fields: [displacement, draw_in]}

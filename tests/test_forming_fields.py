@@ -1,0 +1,116 @@
+"""Laminate results against closed forms: the wrinkle indicator (zero on smooth surfaces of
+any curvature, the slope angle atan(2 pi a / lambda) of a short wave), draw-in of a rigidly
+moved and of a uniformly contracted plate, and ply-to-ply slip of sliding plies."""
+
+import numpy as np
+import pytest
+
+from afpform.model.build import add_shell_contact
+from afpform.model.mesh import add_imperfection, plate_mesh, remove_elements
+from afpform.physics.contact_rigid import friction_row
+from afpform.solver.forming_fields import (
+    FormingFields,
+    boundary_normals,
+    draw_in,
+    rings_for,
+    wrinkle_indicator,
+)
+from tests.test_contact_shell import _stack
+
+
+def _plate(n=40, size=80.0):
+    m = plate_mesh((size, size), elements=(n, n), origin=(-size / 2, -size / 2, 0.0))
+    return m.x.copy(), m.conn
+
+
+def test_wrinkle_indicator_is_zero_on_smooth_surfaces_of_any_curvature():
+    x, conn = _plate()
+    assert wrinkle_indicator(x, conn).max() < 1e-10                     # flat
+    for R in (63.5, 200.0):                                             # a spherical cap
+        xs = x.copy()
+        xs[:, 2] = np.sqrt(R * R - x[:, 0] ** 2 - x[:, 1] ** 2)
+        w = wrinkle_indicator(xs, conn)
+        inner = np.linalg.norm(xs[conn].mean(axis=1)[:, :2], axis=1) < 30.0   # off the rim
+        # the element normals themselves turn by h / R = 1.8 deg between neighbours; what is
+        # left is the asymmetry of the plan grid on the flanks (28 deg slope at r = 30)
+        assert w[inner].max() < 0.1 * np.degrees(2.0 / R), (R, w[inner].max())
+    xc = x.copy()                                                       # a cylinder R 63.5
+    xc[:, 2] = np.sqrt(63.5 ** 2 - x[:, 0] ** 2)
+    inner = np.abs(xc[conn].mean(axis=1)[:, :2]).max(axis=1) < 30.0
+    assert wrinkle_indicator(xc, conn)[inner].max() < 0.1 * np.degrees(2.0 / 63.5)
+
+
+@pytest.mark.parametrize("amp", [0.05, 0.2])
+def test_wrinkle_indicator_of_a_short_wave_is_its_slope_angle(amp):
+    """z = a sin(2 pi x / lambda), lambda = 8 elements, wrinkle length 2 lambda: the smoothed
+    normal is the mean normal (vertical), so the indicator is the wave's slope angle,
+    largest at the zero crossings: the steepest element chord slope (10 % below
+    atan(2 pi a / lambda) at 8 elements per wave). A wave three times longer than the wrinkle length counts
+    as shape (12 % of its slope)."""
+    x, conn = _plate(n=64)
+    h = 80.0 / 64
+    lam = 8 * h
+    x[:, 2] = amp * np.sin(2 * np.pi * x[:, 0] / lam)
+    w = wrinkle_indicator(x, conn, rings=rings_for(2 * lam, h))
+    ref = np.degrees(np.arctan(2 * np.pi * amp / lam))
+    z = x[conn, 2]                                 # the steepest element chord slope
+    chord = np.degrees(np.arctan(np.abs(z[:, 1] - z[:, 0]).max() / h))
+    assert w.max() == pytest.approx(chord, rel=0.03)
+    assert chord == pytest.approx(ref, rel=0.12)        # 8 elements per wave: chord vs tangent
+    long = 40.0                                                    # 32 elements
+    x[:, 2] = amp * np.sin(2 * np.pi * x[:, 0] / long)
+    inner = np.abs(x[conn].mean(axis=1)[:, 0]) < 20.0
+    w = wrinkle_indicator(x, conn, rings=rings_for(long / 3, h))
+    # Gaussian filter: a wave 3 L long keeps 1 - exp(-(0.246 x 2 pi / 3)^2 / 2) = 12 %
+    assert w[inner].max() < 0.15 * np.degrees(np.arctan(2 * np.pi * amp / long))
+
+
+def test_draw_in_of_a_translated_and_of_a_contracted_plate():
+    m = plate_mesh((100.0, 60.0), elements=(20, 12))
+    bnd = boundary_normals(m.x, m.conn)
+    assert len(bnd[0]) == 2 * (20 + 12)
+
+    class _M:                                 # draw_in needs only x0 and the node count
+        x0 = m.x
+        n_nodes = len(m.x)
+    x = m.x + np.array([2.0, 0.0, 0.0])      # moved +x by 2
+    d = draw_in(_M, x, bnd)
+    xmin = np.isclose(m.x[:, 0], 0) & (m.x[:, 1] > 1) & (m.x[:, 1] < 59)
+    xmax = np.isclose(m.x[:, 0], 100) & (m.x[:, 1] > 1) & (m.x[:, 1] < 59)
+    ymid = np.isclose(m.x[:, 1], 0) & (m.x[:, 0] > 1) & (m.x[:, 0] < 99)
+    assert np.allclose(d[xmin], 2.0) and np.allclose(d[xmax], -2.0)
+    assert np.allclose(d[ymid], 0.0, atol=1e-12)
+    corner = np.flatnonzero(np.isclose(m.x[:, 0], 0) & np.isclose(m.x[:, 1], 0))[0]
+    assert d[corner] == pytest.approx(2.0 / np.sqrt(2.0))
+    assert np.isnan(d[~np.isin(np.arange(len(m.x)), bnd[0])]).all()
+    c = np.array([50.0, 30.0, 0.0])                                    # 10 % contraction
+    d = draw_in(_M, c + 0.9 * (m.x - c), bnd)
+    assert np.allclose(d[xmin], 5.0) and np.allclose(d[ymid], 3.0)
+
+
+def test_ply_slip_is_the_relative_tangential_displacement_of_stacked_plies():
+    model, nodes, elems = _stack(2, size=6.0, ne=6)
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.3), name="1-0")
+    add_shell_contact(model, nodes[0], elems[1], friction_row(0.3), name="0-1")
+    ff = FormingFields(model)
+    assert len(ff.points["node"]) == len(nodes[0]) + len(nodes[1])
+    x = model.x0.copy()
+    x[nodes[1]] += [0.3, -0.4, 0.0]                 # the top ply slides by 0.5
+    x[nodes[0]] += [0.0, 0.0, -0.1]                 # the bottom one moves away (normal)
+    s = ff.point_data(x)["ply_slip"]
+    assert np.allclose(s[nodes[1]], 0.5) and np.allclose(s[nodes[0]], 0.5)
+    x = model.x0 + [1.0, 2.0, 3.0]                  # rigid translation: no slip
+    assert np.allclose(ff.point_data(x)["ply_slip"], 0.0, atol=1e-12)
+    assert ff.cell_data(x)["wrinkle"].max() < 1e-10
+
+
+def test_remove_elements_and_imperfection():
+    m = plate_mesh((10.0, 10.0), elements=(10, 10))
+    c = m.centres()
+    r = remove_elements(m, (c[:, 0] < 2) & (c[:, 1] < 2))
+    assert r.n_elements == 96 and r.n_nodes == 121 - 4          # the 2 x 2 corner: 4 private nodes
+    assert np.allclose(r.centres(), c[~((c[:, 0] < 2) & (c[:, 1] < 2))])
+    w = add_imperfection(m, 0.01, 4.0, seed=2)
+    assert np.abs(w.x[:, 2]).max() == pytest.approx(0.01)
+    assert np.allclose(w.x[:, :2], m.x[:, :2])                  # along the normal (z) only
+    assert np.allclose(add_imperfection(m, 0.01, 4.0, seed=2).x, w.x)

@@ -1,0 +1,189 @@
+"""The stamping validation decks (decks/validation): short variants in make test (15 mm
+shells, 2 plies), the full decks in make regress.
+
+Independent references: the energy balance; the draw-in of the fibres through the pole,
+which for inextensible fibres is the length of the taut path over the punch, across the
+clearance and over the die's entry radius minus the plan distance it covers (computed here
+from the tool geometry); the position of the formed laminate at the pole (the punch's)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+VAL = ROOT / "decks" / "validation"
+
+
+def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -> Path:
+    """The deck with `plies` plies (the lower ones; sets, contacts and the upper tools moved
+    down to the new top ply) and about h mm shells (n, n - 1, ... a side, as the deck's),
+    written to tmp/name.yaml; extra: dotted key paths set to values."""
+    d = yaml.safe_load((VAL / f"{name}.yaml").read_text())
+    d["include"] = [str((VAL / inc).resolve()) for inc in d["include"]]
+    drop = [f"ply{k}" for k in range(plies + 1, 5)]
+    top = f"ply{plies}"
+    dz = -0.5 * (4 - plies)                            # the top ply sits that much lower
+    for p in drop:
+        del d["parts"][p]
+    n = int(round(300.0 / h))
+    shift = [0, -1, 1, 0][4 - plies:]                  # as the deck's, the top ply even
+    for k in range(1, plies + 1):
+        m = n + shift[k - 1]
+        d["parts"][f"ply{k}"]["mesh"]["plate"]["elements"] = [m, m]
+    for s in d["sets"].values():
+        s["part"] = top if s["part"] in drop + ["ply4"] else s["part"]
+    kept = []
+    for c in d["contacts"]:
+        if c["slave"] == "ply4" and c["master"] in ("punch", "blankholder"):
+            kept.append(dict(c, slave=top))
+        elif c["slave"] not in drop and c["master"] not in drop:
+            kept.append(c)
+    d["contacts"] = kept
+    for tool in ("punch", "blankholder"):
+        surf = next(iter(d["parts"][tool]["rigid"]["surface"].values()))
+        if "clearance" in surf:                        # double sine: a thinner closed tool
+            surf["clearance"] = surf["clearance"] + dz
+        else:                                          # hemisphere: the same end position
+            o = list(surf.get("origin", [0, 0, 0]))
+            surf["origin"] = [o[0], o[1], o[2] + dz]
+            if tool == "punch":
+                uz = d["parts"]["punch"]["rigid"]["motion"]["uz"]
+                uz["scale"] = uz["scale"] - dz
+    for k, v in extra.items():
+        cur = d
+        keys = k.split(".")
+        for key in keys[:-1]:
+            cur = cur[key]
+        cur[keys[-1]] = v
+    p = tmp / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(d, sort_keys=False))
+    return p
+
+
+def _run(deck: Path, out: Path, threads: int = 1) -> Path:
+    res = subprocess.run([sys.executable, "-m", "afpform.cli", "run", str(deck), "--out",
+                          str(out), "--no-progress", "--threads", str(threads)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    return out
+
+
+def _series(f, name):
+    h = f["histories"]
+    n = int(h.attrs.get("nrows", h[name].shape[0]))
+    return np.asarray(h[name][:n])
+
+
+def taut_path_draw_in(R_punch, z_centre, r_fillet, x_fillet, z_fillet, a_off, b_off):
+    """Draw-in of an inextensible fibre in the plane y = 0 at full depth: the taut path from
+    the pole under the punch circle A (centre (0, z_centre), radius a = R + a_off), along the
+    inner tangent to the die's entry circle B (centre (x_fillet, z_fillet), radius
+    b = r_fillet + b_off), over B to its top (x = x_fillet), then flat. Leaving A at the
+    angle tA (from the pole, direction (cos tA, sin tA)), the path turns back by tA over B:
+    length (a + b) tA + s (s the free span); draw-in = length - x_fillet, the plan distance
+    those pieces cover."""
+    from scipy.optimize import brentq
+    a, b = R_punch + a_off, r_fillet + b_off
+    c1, c2 = np.array([0.0, z_centre]), np.array([x_fillet, z_fillet])
+
+    def side(tA):                   # signed distance of B's centre right of the line, minus b
+        p = c1 + a * np.array([np.sin(tA), -np.cos(tA)])
+        t = np.array([np.cos(tA), np.sin(tA)])
+        w = c2 - p
+        return -(t[0] * w[1] - t[1] * w[0]) - b
+    tA = brentq(side, 1e-9, np.pi / 2 + 0.1)        # the wall leans at most a little back
+    p = c1 + a * np.array([np.sin(tA), -np.cos(tA)])
+    s = (c2 - p) @ np.array([np.cos(tA), np.sin(tA)])
+    return (a + b) * tA + s - x_fillet
+
+
+def test_taut_path_with_a_vertical_wall():
+    """Geometry check of the reference: punch A (R 50 about the origin) and entry circle B
+    (r 10 about (60, 20)) share the vertical tangent x = 50: the path is a quarter of A, the
+    20 mm wall and a quarter of B, covering 60 mm in plan."""
+    d = taut_path_draw_in(50.0, 0.0, 10.0, 60.0, 20.0, 0.0, 0.0)
+    assert d == pytest.approx(np.pi * 60.0 / 2 + 20.0 - 60.0, rel=1e-6)
+
+
+def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
+    """15 mm shells, 2 plies: the energy balances; the top ply reaches the punch's pole; the
+    fibres through the pole draw in as inextensible fibres over the tools would (within
+    10 %), far more than across the fibres; the forming fields are in the frames."""
+    import meshio
+    out = _run(short_deck("hemisphere", tmp_path), tmp_path / "hemi")
+    with h5py.File(out / "results.h5", "r") as f:
+        assert f["summary"].attrs["status"] == "completed"
+        assert f["summary"].attrs["energy_error"] < 0.01
+        dx = 0.5 * (_series(f, "nodes/top_xmin/draw_in")[-1].mean()
+                    + _series(f, "nodes/top_xmax/draw_in")[-1].mean())
+        dy = 0.5 * (_series(f, "nodes/top_ymin/draw_in")[-1].mean()
+                    + _series(f, "nodes/top_ymax/draw_in")[-1].mean())
+        last = f["frames"]["file"].asstr()[-1]
+    # top ply of two: 0.115 from the punch; at the fillet 0.115 + 0.23 above the die
+    # full depth: the pole at 1.85 - 65.2 = -63.35, the punch centre at z = 0.15; the top
+    # ply (of two) 0.115 from the punch and 0.115 + 0.23 above the die's entry radius
+    ref = taut_path_draw_in(63.5, 0.15, 10.0, 77.5, -10.0, 0.115, 0.345)
+    assert dx == pytest.approx(ref, rel=0.10), (dx, ref)
+    assert dy < 0.7 * dx
+    m = meshio.read(out / last)
+    for k in ("wrinkle", "shear_angle", "eps2"):
+        assert k in m.cell_data
+    for k in ("draw_in", "ply_slip", "contact_gap"):
+        assert k in m.point_data
+    top = np.unique(m.cells[0].data[m.cell_data["part_id"][0] == 1])
+    pole = top[np.argmin(np.linalg.norm(m.points[top, :2], axis=1))]
+    assert m.points[pole, 2] == pytest.approx(1.85 - 65.2 - 0.115, abs=0.3)
+
+
+def sine_arc(wavelength, amplitude, x):
+    """Arc length of the double sine die's centre section z = A cos kx (+ const) from 0 to x."""
+    from scipy.integrate import quad
+    k = 2 * np.pi / wavelength
+    return quad(lambda t: np.sqrt(1 + (amplitude * k * np.sin(k * t)) ** 2), 0, x, limit=200)[0]
+
+
+def sine_path_position(wavelength, amplitude, s):
+    """Where (x) a point of an inextensible fibre on the centre section ends, s its initial
+    distance from the centre: sine_arc(x) = s."""
+    from scipy.optimize import brentq
+    return brentq(lambda x: sine_arc(wavelength, amplitude, x) - s, 0.0, s) if s > 0 else 0.0
+
+
+def test_double_sine_short_variant_follows_the_tool(tmp_path):
+    """15 mm shells, 2 plies on the Double Sine (the punch's clearance the 2-ply stack): the
+    energy balances; in the punch zone (r < 112) the laminate lies on the die (vertical gap
+    of the bottom ply's nodes 0.115 +- 0.5) and the top ply's nodes on the centre fibre end
+    where an inextensible fibre on the die's centre section would (within 0.6 mm, 4 % of an
+    element); outside, under the 5 kg blankholder, the laminate does not close onto the tool,
+    so the edges draw in more than that fibre (its path is longer), within 50 %."""
+    import meshio
+    out = _run(short_deck("double_sine", tmp_path), tmp_path / "ds")
+    lam, A = 159.59, 12.7
+    with h5py.File(out / "results.h5", "r") as f:
+        assert f["summary"].attrs["status"] == "completed"
+        assert f["summary"].attrs["energy_error"] < 0.01
+        dx = 0.5 * (_series(f, "nodes/top_xmin/draw_in")[-1].mean()
+                    + _series(f, "nodes/top_xmax/draw_in")[-1].mean())
+        last = f["frames"]["file"].asstr()[-1]
+    ref = 150.0 - sine_path_position(lam, A, 150.0)
+    assert ref < dx < 1.5 * ref, (dx, ref)
+    m = meshio.read(out / last)
+    pid, conn = m.cell_data["part_id"][0], m.cells[0].data
+    k = 2 * np.pi / lam
+    bottom = np.unique(conn[pid == 0])
+    x = m.points[bottom]
+    inner = np.hypot(x[:, 0], x[:, 1]) < 100.0
+    gap = x[inner, 2] - A * (np.cos(k * x[inner, 0]) + np.cos(k * x[inner, 1]))
+    assert np.abs(gap - 0.115).max() < 0.5
+    top = np.unique(conn[pid == 1])
+    X = m.points[top] - m.point_data["displacement"][top]
+    line = np.flatnonzero((np.abs(X[:, 1]) < 1.0) & (X[:, 0] > 0) & (X[:, 0] < 106))
+    assert len(line) >= 6
+    for i in line:
+        assert m.points[top[i], 0] == pytest.approx(sine_path_position(lam, A, X[i, 0]),
+                                                    abs=0.6)
