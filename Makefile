@@ -6,7 +6,7 @@ STAMP   := $(VENV)/.installed
 DECK    ?= decks/examples/cantilever_plate.yaml
 OUT     ?= results/example
 
-.PHONY: install run test regress bench lint clean
+.PHONY: install run test regress references bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -26,9 +26,14 @@ test: $(STAMP)
 regress: $(STAMP)
 	$(BIN)/python -m pytest -q -m regress
 
+# rewrite tests/reference/*.h5 (the short variants' histories) after a deliberate change
+references: $(STAMP)
+	AFPFORM_UPDATE_REFERENCES=1 $(BIN)/python -m pytest -q tests/test_characterization.py tests/test_validation.py -k "deck or short"
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_shell.py
 	$(BIN)/python benchmarks/bench_contact.py
+	$(BIN)/python benchmarks/bench_forming.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check afpform tests benchmarks

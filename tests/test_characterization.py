@@ -10,6 +10,7 @@ import pytest
 
 from afpform.post.calibrate import calibrate, load_calibration
 from afpform.post.characterization import experiment_at, measure
+from tests.reference_results import check_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 BENDING_TOL = 0.5      # deg: short variant (coarse mesh, faster ramp) against the elastica
@@ -59,6 +60,9 @@ def test_friction_deck_returns_the_input_mu(tmp_path, mu):
     assert c.scalars["slide_distance"] > 2.0
     assert "mu_mean" in text and (out / "post" / "friction.csv").is_file()
     assert (out / "post" / "friction.png").stat().st_size > 1000
+    if mu == 1.68:
+        check_reference(out, "friction_short", ["contact/*/force", "tool/*/displacement",
+                                                "energy/external"])
 
 
 def test_tensile_deck_follows_the_transverse_curve_then_localises(tmp_path):
@@ -72,6 +76,8 @@ def test_tensile_deck_follows_the_transverse_curve_then_localises(tmp_path):
     assert 0.05 < c.scalars["strain_at_peak"] < 0.09
     assert c.scalars["peak_stress"] == pytest.approx(3.8e-5, rel=0.05)
     assert c.y[-1] < 0.6 * c.scalars["peak_stress"]                 # localised: softened
+    check_reference(out, "tensile_short", ["reaction/*/force", "test/eps2_max",
+                                           "energy/external"])
 
 
 def test_calibrate_recovers_a_known_scalar(tmp_path):
@@ -140,6 +146,34 @@ def test_calibrate_recovers_a_transverse_curve_scaled_by_0_6(tmp_path):
     assert len(res["x"]) > len(x)                         # points added past the peak
 
 
+def test_additive_correction_is_one_newton_step_for_a_uniform_shear():
+    """For a uniformly sheared frame F(d) = gain(d) G(gamma(d)) exactly (virtual work,
+    tau = G tan gamma): the additive correction with damping 1 lands on the target table in
+    one step at the compared points; the points past them take the last increment, the
+    first point and the uncompared ones before the range are kept."""
+    from afpform.post.calibrate import _corrected
+    from afpform.post.characterization import TestCurve
+    L, t = 200.0, 0.956
+    d = np.linspace(0.1, 80.0, 400)
+    cos_a = (np.sqrt(2) * L + d) / (2 * L)
+    theta = np.pi / 2 - 2 * np.arccos(cos_a)
+    gain = L * L * t * np.tan(theta) / (L * np.sqrt(1 - cos_a ** 2))
+    gam = np.array([0.0, 1.0, 3.0, 6.0, 10.0, 15.0, 20.0, 30.0, 40.0])     # table (deg)
+    G_true = 1e-4 * (1.0 + 0.05 * gam)
+    G_start = 0.6 * G_true
+    sim = gain * np.interp(np.degrees(theta), gam, G_start)
+    exp = gain * np.interp(np.degrees(theta), gam, G_true)
+    c = TestCurve("picture_frame", "d", "F", d, sim, exp, {}, np.degrees(theta), gain)
+    gx = np.interp(gam, c.x_local, c.x, left=np.nan, right=np.nan)
+    ok = (gx >= 5.0) & (gx <= 70.0)
+    ok[0] = False
+    new = _corrected(G_start, ok, np.interp(gx, d, sim), np.interp(gx, d, exp), gx, c, 1.0)
+    assert new[ok] == pytest.approx(G_true[ok], rel=1e-4)      # (gain sampled at 400 d)
+    last = np.flatnonzero(ok)[-1]
+    assert new[last + 1:] == pytest.approx(G_start[last + 1:] + (G_true - G_start)[last])
+    assert new[0] == G_start[0] and new[1] == G_start[1]
+
+
 def test_calibrate_rejects_bad_files(tmp_path):
     from afpform.post.calibrate import CalibrationError
     f = tmp_path / "c.yaml"
@@ -183,9 +217,10 @@ def test_bending_deck_chord_angle_is_the_elastica(tmp_path):
     assert ref == pytest.approx(41.5, abs=0.05)
     assert c.scalars["chord_angle"] == pytest.approx(ref, abs=BENDING_TOL)
     assert c.scalars["B_at_41.5deg"] == pytest.approx(4.95e-6, rel=0.01)   # 4.95e-3 N mm^2
+    check_reference(out, "bending_90_short", ["nodes/*/position", "energy/external"])
 
 
-PF_SHORT = ["parts.specimen.mesh.plate.elements=[20, 20]", "control.end_time=500"]
+PF_SHORT = ["parts.specimen.mesh.plate.elements=[10, 10]", "control.end_time=500"]
 
 
 def test_picture_frame_deck_machine_force_against_the_measured_polynomial(tmp_path):

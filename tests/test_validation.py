@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.reference_results import check_reference
+
 ROOT = Path(__file__).resolve().parents[1]
 VAL = ROOT / "decks" / "validation"
 
@@ -113,7 +115,8 @@ def test_taut_path_with_a_vertical_wall():
 def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
     """15 mm shells, 2 plies: the energy balances; the top ply reaches the punch's pole; the
     fibres through the pole draw in as inextensible fibres over the tools would (within
-    10 %), far more than across the fibres; the forming fields are in the frames."""
+    10 %), far more than across the fibres; the forming fields are in the frames; afpform
+    compare on the shipped areas gives the symmetric angles."""
     import meshio
     out = _run(short_deck("hemisphere", tmp_path), tmp_path / "hemi")
     with h5py.File(out / "results.h5", "r") as f:
@@ -138,6 +141,21 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
     top = np.unique(m.cells[0].data[m.cell_data["part_id"][0] == 1])
     pole = top[np.argmin(np.linalg.norm(m.points[top, :2], axis=1))]
     assert m.points[pole, 2] == pytest.approx(1.85 - 65.2 - 0.115, abs=0.3)
+    # the shipped areas (on the top ply, 20 mm squares for 15 mm shells): the model is
+    # mirror symmetric about x = 0 and y = 0, so on those lines the projected fibre stays
+    # along x (0 deg; the drift of the blank along the fibres breaks it a little); at 45 deg
+    # to the fibres it turns the way the kinematic draping does (negative), further out more
+    from afpform.post.compare import compare_results
+    areas = (VAL / "hemisphere_areas.csv").read_text().replace(", 8, ply4", ", 20, ply2")
+    (tmp_path / "areas.csv").write_text(areas)
+    rows = {r.name: r for r in compare_results(out, tmp_path / "areas.csv").rows}
+    for name, r in rows.items():
+        if r.n_elements and (name.endswith("_f0") or name.endswith("_f90")):
+            assert abs(r.mean) < 3.0, (name, r.mean)
+    assert rows["p54_f45"].mean < rows["p36_f45"].mean < 0.0
+    check_reference(out, "hemisphere_short", ["energy/internal", "energy/external",
+                                              "nodes/top_*/draw_in"],
+                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
 
 
 def sine_arc(wavelength, amplitude, x):
@@ -187,3 +205,6 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
     for i in line:
         assert m.points[top[i], 0] == pytest.approx(sine_path_position(lam, A, X[i, 0]),
                                                     abs=0.6)
+    check_reference(out, "double_sine_short", ["energy/internal", "energy/external",
+                                               "nodes/top_*/draw_in"],
+                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})

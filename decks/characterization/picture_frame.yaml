@@ -27,18 +27,15 @@ parts:
   specimen:
     mesh:
       plate: {size: [200, 200], elements: [40, 40], rotation: 45}
-      # the corners at the four hinges cut out, as in a cruciform specimen (material at a
-      # hinge is crushed between two bars: 0.6 transverse strain at 16 mm without the cuts)
-      remove:
-        - {min: [-15, -15, -1], max: [15, 15, 1]}
-        - {min: [126.42, 126.42, -1], max: [156.42, 156.42, 1]}
-        - {min: [-156.42, 126.42, -1], max: [-126.42, 156.42, 1]}
-        - {min: [-15, 267.84, -1], max: [15, 297.84, 1]}
-      # A flat sheet never leaves its plane. With an imperfection of 1 % of the thickness
-      # (imperfection: {amplitude: 0.01, wavelength: 20}) the specimen, whose tied edges are
-      # free to rotate, bulges out of plane as a whole (11 mm at 20 mm head travel, 55 mm at
-      # 80 mm) instead of wrinkling, and carries a fifth of the measured force: the clamps'
-      # rotational restraint is not modelled yet. The deck stays flat (pure in-plane shear).
+      # Tried and left out (docs/characterization.md): cutting the corners at the hinges
+      # (remove: boxes of 30 mm about each hinge) keeps the side-hinge elements from being
+      # crushed (0.6 transverse strain at 16 mm, the step falls from 7.5e-4 to 4.3e-4 ms),
+      # but the shear then localises at the bottom hinge (+-65 deg at 48 mm), the machine
+      # force no longer follows G at the frame's shear angle and the point-wise calibration
+      # diverges; an imperfection (imperfection: {amplitude: 0.01, wavelength: 20}) makes
+      # the sheet, whose tied edges are free to rotate, bulge out of plane as a whole (55 mm
+      # at 80 mm) and carry a fifth of the measured force: the clamps' rotational restraint
+      # is not modelled yet. The deck stays flat and whole (pure in-plane shear).
     section: {material: t800_3900_2, thickness: 0.956, fibre_angle: 0}   # along the plate x: the bottom-right bar
   bar_br:
     rigid: {surface: {rectangle: {size: 2, h: 2, origin: [0, 0, -10]}}, centre: [0, 0, 0],
