@@ -7,6 +7,7 @@ instead of compare: AFPFORM_UPDATE_REFERENCES=1). A missing reference fails the 
 
 from __future__ import annotations
 
+import fnmatch
 import os
 from pathlib import Path
 
@@ -29,7 +30,19 @@ def check_reference(out, name: str, series: list[str], tolerances: dict | None =
         with h5py.File(new, "r") as src, h5py.File(ref, "w") as dst:
             for k, v in src.attrs.items():
                 dst.attrs[k] = v
-            src.copy("histories", dst)
+            h = src["histories"]
+            g = dst.create_group("histories")
+            for k, v in h.attrs.items():
+                g.attrs[k] = v
+            n = int(h.attrs.get("nrows", h["time"].shape[0]))
+            names = []
+            h.visititems(lambda name, obj: names.append(name)
+                         if isinstance(obj, h5py.Dataset) else None)
+            for name in names:           # only time and the compared series, compressed
+                if name == "time" or any(fnmatch.fnmatchcase(name, p) for p in series):
+                    ds = g.create_dataset(name, data=h[name][:n], compression="gzip")
+                    for k, v in h[name].attrs.items():
+                        ds.attrs[k] = v
         return
     if not ref.exists():
         pytest.fail(f"no reference histories {ref}: run make references")
