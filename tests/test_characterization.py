@@ -180,6 +180,12 @@ def test_calibrate_rejects_bad_files(tmp_path):
     f.write_text(f"deck: {CHAR / 'tensile.yaml'}\nparameter: {{path: a.b}}\nfoo: 1\n")
     with pytest.raises(CalibrationError, match=r"c.yaml:3:1: unknown key 'foo'"):
         load_calibration(f)
+    f.write_text(f"deck: {CHAR / 'tensile.yaml'}\nparameter: {{table: a.b}}\nrange: [5, 2]\n")
+    with pytest.raises(CalibrationError, match=r"c.yaml:3:1: range must be \[xmin, xmax\]"):
+        load_calibration(f)
+    f.write_text(f"deck: {CHAR / 'tensile.yaml'}\nparameter: {{table: a, curve: b}}\n")
+    with pytest.raises(CalibrationError, match="exactly one of 'path'"):
+        load_calibration(f)
     f.write_text("deck: nowhere.yaml\nparameter: {path: a}\n")
     with pytest.raises(CalibrationError, match="deck not found"):
         load_calibration(f)

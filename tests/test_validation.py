@@ -208,3 +208,42 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
     check_reference(out, "double_sine_short", ["energy/internal", "energy/external",
                                                "nodes/top_*/draw_in"],
                     {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
+
+
+@pytest.mark.regress
+def test_full_hemisphere_deck(tmp_path):
+    """The shipped deck (2 mm shells, 4 plies; make regress, about 40 min on 2 threads): the
+    same checks as the short variant against the taut-path draw-in of the top ply (over a
+    stack of four plies at the entry radius), and its stored reference histories."""
+    out = _run(VAL / "hemisphere.yaml", tmp_path / "hemi", threads=2)
+    with h5py.File(out / "results.h5", "r") as f:
+        assert f["summary"].attrs["status"] == "completed"
+        assert f["summary"].attrs["energy_error"] < 0.01
+        dx = 0.5 * (_series(f, "nodes/top_xmin/draw_in")[-1].mean()
+                    + _series(f, "nodes/top_xmax/draw_in")[-1].mean())
+    ref = taut_path_draw_in(63.5, 0.15, 10.0, 77.5, -10.0, 0.115, 0.115 + 3 * 0.23)
+    assert dx == pytest.approx(ref, rel=0.10), (dx, ref)
+    check_reference(out, "hemisphere_full", ["energy/internal", "energy/external",
+                                             "nodes/top_*/draw_in"],
+                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
+
+
+@pytest.mark.regress
+def test_full_double_sine_deck(tmp_path):
+    """The shipped Double Sine deck (make regress): energy balance, the centre fibre of the
+    top ply on the die's centre section in the punch zone (within 0.6 mm)."""
+    import meshio
+    out = _run(VAL / "double_sine.yaml", tmp_path / "ds", threads=2)
+    with h5py.File(out / "results.h5", "r") as f:
+        assert f["summary"].attrs["status"] == "completed"
+        assert f["summary"].attrs["energy_error"] < 0.01
+        last = f["frames"]["file"].asstr()[-1]
+    m = meshio.read(out / last)
+    pid, conn = m.cell_data["part_id"][0], m.cells[0].data
+    top = np.unique(conn[pid == 3])
+    X = m.points[top] - m.point_data["displacement"][top]
+    line = np.flatnonzero((np.abs(X[:, 1]) < 0.5) & (X[:, 0] > 0) & (X[:, 0] < 106))
+    assert len(line) >= 20
+    for i in line:
+        assert m.points[top[i], 0] == pytest.approx(
+            sine_path_position(159.59, 12.7, X[i, 0]), abs=0.6)
