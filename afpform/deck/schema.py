@@ -41,7 +41,7 @@ QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
 DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
 NODE_FIELDS = ["displacement", "velocity", "position", "force", "draw_in"]
 ELEMENT_FIELDS = ["stress", "strain", "thickness", "moment", "stress_fibre", "shear_angle", "eps1", "eps2"]
-MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud"]
+MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud", "neo_hookean"]
 VISCOSITY_MODELS = {  # model -> keys it needs (not null)
     "none": [],
     "constant": ["eta"],
@@ -486,16 +486,34 @@ def _material() -> dict:
         },
         required=["type", "density", "E1", "E2", "nu12", "G12"],
     )
+    nh = obj(
+        "Incompressible neo-Hookean thin film (bladders, bagging film): sigma = mu (b - J^-2 "
+        "I), t = t0 / J; give mu or E = 3 mu.",
+        {
+            "type": enum(MATERIAL_TYPES, "Material model."),
+            "density": copy.deepcopy(density),
+            "mu": quantity("stress", "Shear modulus (> 0); null: E / 3.", nullable=True,
+                           exclusiveMinimum=0),
+            "E": quantity("stress", "Small-strain Young's modulus 3 mu (> 0), if mu is not "
+                          "given.", nullable=True, exclusiveMinimum=0),
+            "bending_factor": quantity("dimensionless", "Multiplies the bending and "
+                                       "transverse shear moduli (> 0).", default=1,
+                                       exclusiveMinimum=0),
+        },
+        required=["type", "density"],
+    )
+    nh["oneOf"] = [{"required": ["mu"]}, {"required": ["E"]}]
     # The outer mapping lists every key of every type (editors complete them all); the
     # `then` branch of the material's type allows only that type's keys.
     afp = _afp_ud()
-    union = {k: _annotation_only(v) for t in (elastic, ortho, afp)
+    union = {k: _annotation_only(v) for t in (elastic, ortho, afp, nh)
              for k, v in t["properties"].items()}
     return {
         "description": "A material: `type: elastic` (density, E, nu), `type: orthotropic` "
-                       "(density, E1, E2, nu12, G12, G13, G23) or `type: afp_ud` (density, "
+                       "(density, E1, E2, nu12, G12, G13, G23), `type: afp_ud` (density, "
                        "kinematics, coupled, rupture_strain, transverse_shear_factor, fibre, "
-                       "transverse, shear, bending, separation).",
+                       "transverse, shear, bending, separation) or `type: neo_hookean` "
+                       "(density, mu or E, bending_factor).",
         "type": "object",
         "required": ["type"],
         "properties": union,
@@ -507,6 +525,8 @@ def _material() -> dict:
              "then": ortho},
             {"if": {"properties": {"type": {"const": "afp_ud"}}, "required": ["type"]},
              "then": afp},
+            {"if": {"properties": {"type": {"const": "neo_hookean"}}, "required": ["type"]},
+             "then": nh},
         ],
     }
 

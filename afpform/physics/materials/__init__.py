@@ -30,11 +30,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..jit import kernel
-from . import afp_ud, elastic
+from . import afp_ud, elastic, neo_hookean
 from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, KINEM, LAW0, NPROP, RHO, RUPT, TEXP  # noqa: F401
 
 LAW_SVK = 0
 LAW_AFP = 1
+LAW_NH = 2
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,8 @@ LAWS: dict[str, Law] = {
                        "orthotropic linear elastic in the fibre frame (St. Venant-Kirchhoff)"),
     "afp_ud": Law("afp_ud", LAW_AFP, afp_ud.pack, afp_ud.NHIST,
                   "AFP ply: fibre phase, transverse and shear curves, decoupled bending"),
+    "neo_hookean": Law("neo_hookean", LAW_NH, neo_hookean.pack, 0,
+                       "incompressible neo-Hookean film (bladders): membrane law, tiny bending"),
 }
 
 
@@ -112,4 +115,6 @@ def membrane_resultant(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0,
         return elastic.svk_membrane(props, F11, F12, F21, F22, ca, sa, t0)
     if law == LAW_AFP:
         return afp_ud.afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt)
+    if law == LAW_NH:
+        return neo_hookean.nh_membrane(props, F11, F12, F21, F22, t0)
     return 0.0, 0.0, 0.0, t0, 1.0
