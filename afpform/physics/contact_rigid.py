@@ -42,6 +42,7 @@ cp_force (np,3); cp_acc (np,NACC): sum f_n, sum friction (3), dissipation, momen
 """
 
 import numpy as np
+from numba import prange
 
 from .curves import curve_slope, curve_value
 from .jit import kernel
@@ -54,7 +55,12 @@ HASH_P1, HASH_P2, HASH_P3 = 73856093, 19349663, 83492791
 NFRIC = 16
 # per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal
 AUX_GAP, AUX_SLIP, AUX_P0, AUX_N = 0, 1, 2, 3
-NAUX = 6
+# per-step scratch of the parallel force loops (written per entry, summed serially after):
+# force on the slave (3), its friction part (3), the moment arm (rigid) or the barycentric
+# weights on the master facet (shell) (3), the master facet (shell, -1: none), dissipation,
+# speed, released cohesive energy (shell), 1 where the entry carries a force
+AUX_G, AUX_T, AUX_O, AUX_F, AUX_D, AUX_V, AUX_C, AUX_ON = 6, 9, 12, 15, 16, 17, 18, 19
+NAUX = 20
 # per-pair accumulators: sum f_n, sum friction force (3), dissipation, moment (3)
 ACC_FN, ACC_FT, ACC_DISS, ACC_M = 0, 1, 4, 5
 NACC = 8
@@ -374,14 +380,17 @@ def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
     return ax + abx * v + acx * w, ay + aby * v + acy * w, az + abz * v + acz * w
 
 
-@kernel
+@kernel(parallel=True)
 def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
                    rig_x, rig_tri, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
                    ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force, cp_acc):
     """Normal and friction forces of all slave nodes; returns (friction and damping
     dissipation of the step, largest slave speed relative to a tool). cp_force (np,3)
     receives the force on each pair's tool, cp_acc (np,NACC) the pair sums (dissipation
-    accumulates over the run). init: first evaluation (records ignored penetrations)."""
+    accumulates over the run). init: first evaluation (records ignored penetrations).
+    The entries run in parallel, each writing only its own rows (results in the AUX_G..
+    scratch columns of ct_aux); the forces are then added to fext and the pair sums in one
+    serial pass (no races)."""
     for p in range(cp_force.shape[0]):
         cp_force[p, 0] = 0.0
         cp_force[p, 1] = 0.0
@@ -390,16 +399,15 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
         for d in range(3):
             cp_acc[p, ACC_FT + d] = 0.0
             cp_acc[p, ACC_M + d] = 0.0
-    diss = 0.0
-    vmax = 0.0
-    for s in range(cs_node.shape[0]):
+    for s in prange(cs_node.shape[0]):
         n = cs_node[s]
         h = cs_half[s]
         pr = cs_pair[s]
         tk0 = cp_tool[pr]
         sp = np.sqrt((v[n, 0] - tool_v[tk0, 0]) ** 2 + (v[n, 1] - tool_v[tk0, 1]) ** 2
                      + (v[n, 2] - tool_v[tk0, 2]) ** 2)
-        vmax = max(vmax, sp)
+        ct_aux[s, AUX_V] = sp
+        ct_aux[s, AUX_ON] = 0.0
         best = -1
         bd = 0.0
         br = 1e300
@@ -495,23 +503,45 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
         vtz = rvz - vn * bnz
         fx, fy, fz, dd = friction_update(cp_fric[pr], fn, cs_area[s], k, mass[n], ct_ft, s,
                                          cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx, cy, coff)
-        diss += dn + dd
         ct_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
-        gx = fn * bnx + fx
-        gy = fn * bny + fy
-        gz = fn * bnz + fz
+        ct_aux[s, AUX_G] = fn * bnx + fx
+        ct_aux[s, AUX_G + 1] = fn * bny + fy
+        ct_aux[s, AUX_G + 2] = fn * bnz + fz
+        ct_aux[s, AUX_T] = fx
+        ct_aux[s, AUX_T + 1] = fy
+        ct_aux[s, AUX_T + 2] = fz
+        ct_aux[s, AUX_O] = ox
+        ct_aux[s, AUX_O + 1] = oy
+        ct_aux[s, AUX_O + 2] = oz
+        ct_aux[s, AUX_D] = dn + dd
+        ct_aux[s, AUX_ON] = 1.0
+    diss = 0.0
+    vmax = 0.0
+    for s in range(cs_node.shape[0]):
+        vmax = max(vmax, ct_aux[s, AUX_V])
+        if ct_aux[s, AUX_ON] == 0.0:
+            continue
+        n = cs_node[s]
+        pr = cs_pair[s]
+        gx = ct_aux[s, AUX_G]
+        gy = ct_aux[s, AUX_G + 1]
+        gz = ct_aux[s, AUX_G + 2]
         fext[n, 0] += gx
         fext[n, 1] += gy
         fext[n, 2] += gz
         cp_force[pr, 0] -= gx
         cp_force[pr, 1] -= gy
         cp_force[pr, 2] -= gz
-        cp_acc[pr, ACC_FN] += fn
-        cp_acc[pr, ACC_FT] += fx
-        cp_acc[pr, ACC_FT + 1] += fy
-        cp_acc[pr, ACC_FT + 2] += fz
-        cp_acc[pr, ACC_DISS] += dn + dd
+        cp_acc[pr, ACC_FN] += ct_fn[s]
+        cp_acc[pr, ACC_FT] += ct_aux[s, AUX_T]
+        cp_acc[pr, ACC_FT + 1] += ct_aux[s, AUX_T + 1]
+        cp_acc[pr, ACC_FT + 2] += ct_aux[s, AUX_T + 2]
+        cp_acc[pr, ACC_DISS] += ct_aux[s, AUX_D]
+        diss += ct_aux[s, AUX_D]
         # moment of the force on the tool (-g at q) about its reference point c + u
+        ox = ct_aux[s, AUX_O]
+        oy = ct_aux[s, AUX_O + 1]
+        oz = ct_aux[s, AUX_O + 2]
         cp_acc[pr, ACC_M] -= oy * gz - oz * gy
         cp_acc[pr, ACC_M + 1] -= oz * gx - ox * gz
         cp_acc[pr, ACC_M + 2] -= ox * gy - oy * gx

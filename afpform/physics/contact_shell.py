@@ -33,15 +33,24 @@ st_ncand (ns,); sp_acc (np,NACC) pair sums as cp_acc (no moment).
 """
 
 import numpy as np
+from numba import prange
 
 from .contact_rigid import (
     ACC_DISS,
     ACC_FN,
     ACC_FT,
+    AUX_C,
+    AUX_D,
+    AUX_F,
+    AUX_G,
     AUX_GAP,
     AUX_N,
+    AUX_O,
+    AUX_ON,
     AUX_P0,
     AUX_SLIP,
+    AUX_T,
+    AUX_V,
     FR_ALPHA,
     FR_IGNORE,
     FR_PREF,
@@ -72,25 +81,27 @@ def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_cou
                                         cell_h, margin, grid_start, grid_facets, T, st_cand, s)
 
 
-@kernel
+@kernel(parallel=True)
 def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
                          sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
                          st_aux, dt, depth, init, cx, cy, coff, fext, sp_acc):
     """Contact forces between shells, added to fext on slaves and masters.
 
     Returns (friction + damping dissipation, cohesive energy released, largest speed).
+    The entries run in parallel, each writing only its own rows (the force, its master
+    facet and weights in the AUX_G.. scratch columns of st_aux); the forces are then added to
+    fext (slave and the facet's three nodes) and the pair sums in one serial pass.
     """
     for p in range(sp_acc.shape[0]):
         sp_acc[p, ACC_FN] = 0.0
         sp_acc[p, ACC_FT] = 0.0
         sp_acc[p, ACC_FT + 1] = 0.0
         sp_acc[p, ACC_FT + 2] = 0.0
-    diss = 0.0
-    coh = 0.0
-    vmax = 0.0
-    for s in range(sh_node.shape[0]):
+    for s in prange(sh_node.shape[0]):
         n = sh_node[s]
-        vmax = max(vmax, np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2))
+        st_aux[s, AUX_V] = np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2)
+        st_aux[s, AUX_ON] = 0.0
+        st_aux[s, AUX_C] = 0.0
         pr = sh_pair[s]
         selfc = sp_fric[pr, FR_SELF] > 0.0
         best = -1
@@ -201,7 +212,7 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
                 lim = sigma * sh_area[s]
                 if -fn > lim:
                     # the bond breaks: its spring energy is the cohesive energy released
-                    coh += 0.5 * k * gap * gap
+                    st_aux[s, AUX_C] = 0.5 * k * gap * gap
                     st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
                     fn = 0.0
             else:
@@ -214,17 +225,47 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
         vtz = rvz - vn * nz
         fx, fy, fz, dd = friction_update(sp_fric[pr], fn, sh_area[s], k, mass[n], st_ft, s, sh_fib,
                                          nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff)
-        diss += dn + dd
         if fn > 0.0:
             st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
+        st_aux[s, AUX_G] = fn * nx + fx
+        st_aux[s, AUX_G + 1] = fn * ny + fy
+        st_aux[s, AUX_G + 2] = fn * nz + fz
+        st_aux[s, AUX_T] = fx
+        st_aux[s, AUX_T + 1] = fy
+        st_aux[s, AUX_T + 2] = fz
+        st_aux[s, AUX_O] = wa
+        st_aux[s, AUX_O + 1] = wb
+        st_aux[s, AUX_O + 2] = wc
+        st_aux[s, AUX_F] = f
+        st_aux[s, AUX_D] = dn + dd
+        st_aux[s, AUX_ON] = 1.0
+    diss = 0.0
+    coh = 0.0
+    vmax = 0.0
+    for s in range(sh_node.shape[0]):
+        vmax = max(vmax, st_aux[s, AUX_V])
+        coh += st_aux[s, AUX_C]
+        if st_aux[s, AUX_ON] == 0.0:
+            continue
+        n = sh_node[s]
+        pr = sh_pair[s]
+        f = int(st_aux[s, AUX_F])
+        a = sh_tri[f, 0]
+        b = sh_tri[f, 1]
+        c = sh_tri[f, 2]
+        wa = st_aux[s, AUX_O]
+        wb = st_aux[s, AUX_O + 1]
+        wc = st_aux[s, AUX_O + 2]
+        fn = st_fn[s]
+        diss += st_aux[s, AUX_D]
         sp_acc[pr, ACC_FN] += fn
-        sp_acc[pr, ACC_FT] += fx
-        sp_acc[pr, ACC_FT + 1] += fy
-        sp_acc[pr, ACC_FT + 2] += fz
-        sp_acc[pr, ACC_DISS] += dn + dd
-        gx = fn * nx + fx
-        gy = fn * ny + fy
-        gz = fn * nz + fz
+        sp_acc[pr, ACC_FT] += st_aux[s, AUX_T]
+        sp_acc[pr, ACC_FT + 1] += st_aux[s, AUX_T + 1]
+        sp_acc[pr, ACC_FT + 2] += st_aux[s, AUX_T + 2]
+        sp_acc[pr, ACC_DISS] += st_aux[s, AUX_D]
+        gx = st_aux[s, AUX_G]
+        gy = st_aux[s, AUX_G + 1]
+        gz = st_aux[s, AUX_G + 2]
         fext[n, 0] += gx
         fext[n, 1] += gy
         fext[n, 2] += gz
