@@ -476,8 +476,12 @@ def test_run_example_frames(example_run):
         pid = cell_array(m, "part_id")
         assert pid.shape == (N_SHELLS,)
         assert pid.dtype.kind == "i" and np.all(pid == 0)
-        for arr in list(m.point_data.values()) + [cell_array(m, n) for n in m.cell_data]:
-            assert np.isfinite(arr).all()
+        # NaN only where a field is undefined (documented): draw_in off the free boundary
+        for name, arr in list(m.point_data.items()) + [(n, cell_array(m, n)) for n in m.cell_data]:
+            if name == "draw_in":
+                arr = arr[np.isfinite(arr)]
+                assert len(arr) > 0, name
+            assert np.isfinite(arr).all(), name
         if k == 0:
             assert np.all(m.point_data["displacement"] == 0.0)
             np.testing.assert_allclose(cell_array(m, "thickness"), 1.0)

@@ -418,7 +418,7 @@ def test_viscosity_in_other_unit_systems(tmp_path):
     ("      bilinear: {G: 1.5e-5, G_lock: 1.5e-4, gamma_lock: 30}\n",
      "      curve: trans\n      poisson: 0.5\n", "poisson must be < 0.5, found 0.5"),
     ("    type: afp_ud\n", "    type: afp-ud\n",
-     "expected one of elastic, orthotropic, afp_ud, found string 'afp-ud' (did you mean "
+     "expected one of elastic, orthotropic, afp_ud, neo_hookean, found string 'afp-ud' (did you mean "
      "'afp_ud'?)"),
     ("    density: 1.193e-6\n", "    density: 1.193e-6\n    E: 20\n",
      "unknown key 'E'; allowed keys: type, density, kinematics, coupled, rupture_strain"),

@@ -114,3 +114,10 @@ def test_remove_elements_and_imperfection():
     assert np.abs(w.x[:, 2]).max() == pytest.approx(0.01)
     assert np.allclose(w.x[:, :2], m.x[:, :2])                  # along the normal (z) only
     assert np.allclose(add_imperfection(m, 0.01, 4.0, seed=2).x, w.x)
+
+
+def test_remove_everything_is_an_error():
+    from afpform.model.mesh import MeshError
+    m = plate_mesh((10.0, 10.0), elements=(2, 2))
+    with pytest.raises(MeshError, match="takes away all 4 elements"):
+        remove_elements(m, np.ones(4, bool))

@@ -141,12 +141,12 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
     top = np.unique(m.cells[0].data[m.cell_data["part_id"][0] == 1])
     pole = top[np.argmin(np.linalg.norm(m.points[top, :2], axis=1))]
     assert m.points[pole, 2] == pytest.approx(1.85 - 65.2 - 0.115, abs=0.3)
-    # the shipped areas (on the top ply, 20 mm squares for 15 mm shells): the model is
+    # the shipped areas (on the top ply, 40 mm squares for 15 mm shells): the model is
     # mirror symmetric about x = 0 and y = 0, so on those lines the projected fibre stays
     # along x (0 deg; the drift of the blank along the fibres breaks it a little); at 45 deg
     # to the fibres it turns the way the kinematic draping does (negative), further out more
     from afpform.post.compare import compare_results
-    areas = (VAL / "hemisphere_areas.csv").read_text().replace(", 8, ply4", ", 20, ply2")
+    areas = (VAL / "hemisphere_areas.csv").read_text().replace(", 8, ply4", ", 40, ply2")
     (tmp_path / "areas.csv").write_text(areas)
     rows = {r.name: r for r in compare_results(out, tmp_path / "areas.csv").rows}
     for name, r in rows.items():

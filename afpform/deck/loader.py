@@ -1024,6 +1024,12 @@ def _check(data: dict, ld: _Loader) -> None:
         at = ("parts", pname)
         _require_name(ld, materials, part["section"]["material"],
                       at + ("section", "material"), "material", "materials")
+        for k, box in enumerate(part["mesh"].get("remove") or []):
+            for i in range(3):
+                if box["min"][i] > box["max"][i]:
+                    raise ld.error(at + ("mesh", "remove", k, "max", i),
+                                   f"box max[{i}] = {_num(box['max'][i])} is below min[{i}] = "
+                                   f"{_num(box['min'][i])}")
         if part.get("damping") is not None:
             curve_ref(part["damping"], at + ("damping",))
 
@@ -1196,7 +1202,8 @@ def _complete(data: dict, ld: _Loader) -> None:
     out.setdefault("name", stem)
     out["histories"].setdefault("every", end / 200)
     out["frames"].setdefault("every", end / 20)
-    for kind, fields in (("nodes", _schema.NODE_FIELDS), ("elements", _schema.ELEMENT_FIELDS)):
+    for kind, fields in (("nodes", _schema.NODE_DEFAULT_FIELDS),
+                         ("elements", _schema.ELEMENT_FIELDS)):
         for h in out["histories"][kind]:
             h.setdefault("fields", list(fields))
     for d in data["loads"]["damping"]:

@@ -40,6 +40,7 @@ QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
 
 DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
 NODE_FIELDS = ["displacement", "velocity", "position", "force", "draw_in"]
+NODE_DEFAULT_FIELDS = NODE_FIELDS[:4]        # draw_in only when asked for
 ELEMENT_FIELDS = ["stress", "strain", "thickness", "moment", "stress_fibre", "shear_angle", "eps1", "eps2"]
 MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud", "neo_hookean"]
 VISCOSITY_MODELS = {  # model -> keys it needs (not null)
@@ -1102,12 +1103,12 @@ def _control() -> dict:
 
 
 def _output() -> dict:
-    def hist(kind: str, fields: list) -> dict:
+    def hist(kind: str, fields: list, default: list | None = None) -> dict:
         return array(
             f"{kind.capitalize()} histories.",
             obj(f"History of the {kind} of a set.",
                 {"set": name_ref(f"{kind[:-1]} set", f"Name of a {kind[:-1]} set."),
-                 "fields": array(f"Recorded fields (default: all of {', '.join(fields)}).",
+                 "fields": array(f"Recorded fields (default: {', '.join(default or fields)}).",
                                  enum(fields, "a field"), minItems=1, uniqueItems=True)},
                 required=["set"]),
             default=[],
@@ -1125,7 +1126,7 @@ def _output() -> dict:
                 "Time histories of nodes and elements.",
                 {"every": quantity("time", "Sampling interval (> 0). Default end_time/200.",
                                    exclusiveMinimum=0),
-                 "nodes": hist("nodes", NODE_FIELDS),
+                 "nodes": hist("nodes", NODE_FIELDS, NODE_DEFAULT_FIELDS),
                  "elements": hist("elements", ELEMENT_FIELDS)}),
             "frames": obj(
                 "Full-field frames (VTK).",

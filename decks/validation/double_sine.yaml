@@ -22,7 +22,8 @@ title: Double Sine stamping, 4 plies 0/0/0/0 (brief validation)
 include: [../materials/t800-3900-2.yaml]
 materials:
   t800_3900_2:
-    fibre: {E1: "2.5 GPa"}           # numerical choice, see hemisphere.yaml
+    fibre: {E1: "2.5 GPa", compression_modulus: "0.25 GPa"}  # see the header of
+    transverse: {compression_modulus: "0.1 GPa"}                # hemisphere.yaml
 curves:
   # punch stroke as a fraction of the travel (the scale on uz) over the forming time T
   # (x_scale = T = control.end_time): the speed rises as (1 - cos) over the first T/8, stays

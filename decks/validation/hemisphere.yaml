@@ -31,7 +31,15 @@
 #   fibre strains stay below 1e-3 (checked in the runs: eps1 in the frames), and the
 #   natural step of a 2 mm shell grows to 1.09e-3 ms without added mass;
 # - a smooth stroke (curve 'stroke') over T = 120 ms, 0.62 mm/ms at the peak;
-# - no mass scaling (the run log reports the added mass: none).
+# - no mass scaling (the run log reports the added mass: none);
+# - in-plane compression moduli: fibre 0.25 GPa (0.1 E1; the card's default is 0.01 E1) and
+#   transverse 0.1 GPa (the card: the transverse curve's initial slope, 1 MPa). With the
+#   card's values the flange, compressed around the hoop under the light blankholder, is
+#   crushed in plane instead of wrinkling: on 5 mm shells an element near the die entry
+#   reached eps1 = -3.8, a shear angle of 88 deg and 223 mm "thickness" at 76 % of the stroke
+#   and the step collapsed. A compacted laminate cannot shorten in plane; it wrinkles.
+#   (A fibre compression modulus equal to E1 went unstable at 14 ms on 10 mm shells: without
+#   the bimodular law's 1.3 step factor the nominal step is too long; left for later.)
 # The acceptance (kinetic below 5 % of internal energy through the forming, fibre angles
 # within 1 deg at half the speed) is measured in docs/validation.md.
 #
@@ -42,7 +50,8 @@ title: Hemisphere stamping, 4 plies 0/0/0/0 (brief validation)
 include: [../materials/t800-3900-2.yaml]
 materials:
   t800_3900_2:
-    fibre: {E1: "2.5 GPa"}           # numerical choice, see the header
+    fibre: {E1: "2.5 GPa", compression_modulus: "0.25 GPa"}  # see the header of
+    transverse: {compression_modulus: "0.1 GPa"}                # hemisphere.yaml
 curves:
   # punch stroke as a fraction of the travel (the scale on uz) over the forming time T
   # (x_scale = T = control.end_time): the speed rises as (1 - cos) over the first T/8, stays

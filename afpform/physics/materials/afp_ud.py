@@ -71,7 +71,7 @@ H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX = range
 # law slots
 (P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
  P_GAMLOCK, P_COUPLED, P_NU, P_G0, P_VMODEL, P_ETA, P_N, P_LAMBDA, P_ETAINF, P_GV, P_SEPMODE,
- P_SEPSTRAIN, P_BIMOD) = range(12, 38)
+ P_SEPSTRAIN, P_BIMOD, P_E2T) = range(12, 39)
 VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}
 SEP = {"none": 0, "zero_transverse": 1, "erode": 2}
 
@@ -95,6 +95,7 @@ def reference_table_to_G(cos_phi, g_cos_phi):
 
 
 E1_BAND = 1e-4     # strain band of the fibre's tension/compression transition
+E2_BAND = 1e-3     # strain band of the transverse tension/compression transition
 
 
 def pack(card: dict, ctx) -> np.ndarray:
@@ -121,6 +122,7 @@ def pack(card: dict, ctx) -> np.ndarray:
     slope0 = (y2[1] - y2[0]) / (x2[1] - x2[0]) if len(x2) > 1 and x2[0] <= 0.0 else (
         y2[0] / x2[0] if x2[0] > 0 else 0.0)
     row[P_E2C] = float(tr.get("compression_modulus") or slope0)
+    row[P_E2T] = slope0
     row[P_E2PEAK] = float(x2[int(np.argmax(y2))])
     # shear
     gscale = float(sh.get("scale", 1.0))
@@ -265,7 +267,14 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         else:
             s2 = curve_value(cx, cy, coff, c2, e2)
     else:
-        s2 = props[P_E2C] * e2
+        s2 = props[P_E2T] * e2                    # the curve's initial slope continued
+    if e2 < 8.0 * E2_BAND:
+        # a compression modulus above the curve's initial slope (a compacted laminate)
+        # joins the tension curve smoothly over |e2| ~ E2_BAND (as the fibre kink: a sharp
+        # one feeds energy into plies whose matrix strain chatters about zero); with the
+        # default compression modulus (that slope) nothing changes
+        wgt = 0.5 * (1.0 + np.tanh(e2 / E2_BAND))
+        s2 = wgt * s2 + (1.0 - wgt) * props[P_E2C] * e2
     # shear: elastic part from the total angle, Maxwell viscous part from its rate
     tau = _shear_modulus(props, cx, cy, coff, gam) * np.tan(gam)
     tv = h[H_TAUV]
