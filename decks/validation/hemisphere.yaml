@@ -28,7 +28,7 @@
 # must stay small against the little energy this soft laminate stores (0.3 J at full depth);
 # mass scaling gives no way out (KE/IE ~ (v dt)^2 at a fixed number of steps T/dt). Chosen:
 # - fibre modulus E1 = 2.5 GPa instead of the card's 20 GPa (itself a numerical choice):
-#   fibre strains stay below 1e-3 (checked in the runs: eps1 in the frames), and the
+#   fibre strains stay below 0.6 % (5 mm run: eps1 in the frames), and the
 #   natural step of a 2 mm shell grows to 1.09e-3 ms without added mass;
 # - a smooth stroke (curve 'stroke') over T = 120 ms, 0.62 mm/ms at the peak;
 # - no mass scaling (the run log reports the added mass: none);
