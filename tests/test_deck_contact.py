@@ -154,7 +154,7 @@ FILLED = {
                             "origin": [0.0, 0.0, 0.0]},
     "double_sine": {"wavelength": 159.59, "amplitude": 12.7, "size": [300.0, 300.0], "h": 5.0,
                     "origin": [0.0, 0.0, 0.0], "form": "sum", "peak_at_origin": False,
-                    "normal": "up"},
+                    "normal": "up", "clearance": 0.0, "radius": None},
     "double_sine_die": {"wavelength": 159.59, "amplitude": 12.7, "size": [300.0, 300.0],
                         "h": 5.0, "origin": [0.0, 0.0, 0.0], "form": "sum",
                         "peak_at_origin": False, "clearance": 0.0},

@@ -591,3 +591,24 @@ def test_offset_plane_and_sphere():
     err = np.abs(np.linalg.norm(so.x - [0, 0, -R], axis=1) - (R + 3.0))
     assert err.max() < 1e-3 * h                                 # O(h²) off the exact offset
     assert rel_err(so.areas().sum(), 2 * math.pi * (R + 3.0) ** 2) < 0.01
+
+
+def test_double_sine_clearance_and_radius():
+    """clearance: every node lies that far from the nominal surface along its exact normal
+    (on the side away from the contact side); radius: only cells within the disc."""
+    from afpform.model.tools import double_sine, double_sine_height
+    lam, A, c = 159.59, 12.7, 1.75
+    m = double_sine(lam, A, 320, 4, normal="down", peak_at_origin=True, clearance=c,
+                    radius=112)
+    cen = m.x[m.conn].mean(axis=1)
+    assert np.hypot(cen[:, 0], cen[:, 1]).max() <= 112 + 4
+    # back along the normal of the nominal surface: x - c n(q) must be on it for some q
+    nom = double_sine(lam, A, 320, 4, normal="down", peak_at_origin=True)
+    assert m.n_elements < nom.n_elements
+    from scipy.optimize import minimize
+    for p in m.x[::97]:
+        def dist(q):
+            z, zx, zy = double_sine_height(q[0], q[1], lam, A, "sum", True)
+            return (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (z - p[2]) ** 2
+        r = minimize(dist, p[:2], method="Nelder-Mead", options={"xatol": 1e-9, "fatol": 1e-14})
+        assert np.sqrt(r.fun) == pytest.approx(c, rel=1e-4)
