@@ -607,8 +607,8 @@ def test_double_sine_clearance_and_radius():
     assert m.n_elements < nom.n_elements
     from scipy.optimize import minimize
     for p in m.x[::97]:
-        def dist(q):
-            z, zx, zy = double_sine_height(q[0], q[1], lam, A, "sum", True)
+        def dist(q, p=p):
+            z, _, _ = double_sine_height(q[0], q[1], lam, A, "sum", True)
             return (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (z - p[2]) ** 2
         r = minimize(dist, p[:2], method="Nelder-Mead", options={"xatol": 1e-9, "fatol": 1e-14})
         assert np.sqrt(r.fun) == pytest.approx(c, rel=1e-4)
