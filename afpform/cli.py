@@ -127,8 +127,9 @@ def _register_tools():
     from .drape.command import drape
     from .post.calibrate import calibrate_command
     from .post.compare import compare
+    from .post.cross_section import section
     from .post.history_diff import diff
-    for cmd in (calibrate_command, compare, diff, drape, sweep):
+    for cmd in (calibrate_command, compare, diff, drape, section, sweep):
         main.add_command(cmd)
 
 

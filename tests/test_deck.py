@@ -58,7 +58,7 @@ _EXPECT = re.compile(r"^# expect: (?:(?P<file>[^\s:]+):)?(?P<line>\d+):(?P<col>\
 def test_bad_deck_corpus_is_large_enough():
     assert len(BAD_DECKS) >= 32
     names = [p.name for p in BAD_DECKS]
-    assert all(re.match(r"^\d\d_[a-z0-9_]+\.yaml$", n) for n in names), names
+    assert all(re.match(r"^\d{2,3}_[a-z0-9_]+\.yaml$", n) for n in names), names
 
 
 @pytest.mark.parametrize("path", BAD_DECKS, ids=[p.stem for p in BAD_DECKS])

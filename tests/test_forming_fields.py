@@ -121,3 +121,131 @@ def test_remove_everything_is_an_error():
     m = plate_mesh((10.0, 10.0), elements=(2, 2))
     with pytest.raises(MeshError, match="takes away all 4 elements"):
         remove_elements(m, np.ones(4, bool))
+
+
+DELAM_DECK = """afpform: 1
+materials:
+  ud: {type: elastic, density: 1.5e-6, E: 10.0, nu: 0.3}
+curves:
+  lift: {x: [0, 1, 2], y: [0, 1, 1]}
+parts:
+  bottom:
+    mesh: {plate: {size: [30, 30], elements: [6, 6]}}
+    section: {material: ud, thickness: 0.23}
+  top:
+    mesh: {plate: {size: [30, 30], elements: [6, 6], origin: [0, 0, 0.3]}}
+    section: {material: ud, thickness: 0.23}
+sets:
+  base: {part: bottom, select: {all: true}}
+  top_all: {part: top, select: {all: true}}
+  top_left: {part: top, select: {box: {min: [-1, -1, -1], max: [14, 31, 1]}}}
+  top_right: {part: top, select: {box: {min: [14, -1, -1], max: [31, 31, 1]}}}
+boundary:
+  - {set: base, fix: all}
+  - {set: top_all, fix: [ux, uy, rx, ry, rz]}
+  - {set: top_left, fix: [uz]}
+  - {set: top_right, prescribe: {dof: uz, type: displacement, curve: lift, scale: 0.4}}
+contacts:
+  - {slave: top, master: bottom, friction: 0.2}
+control: {end_time: 2}
+output:
+  frames: {every: 2}
+  histories: {every: 0.5}
+  progress: false
+"""
+
+
+def test_delamination_is_the_opening_between_plies(tmp_path):
+    """Top ply lifted by 0.4 mm on one side: the opening is the mid-surface distance minus
+    the two half thicknesses, 0.07 mm where it rests and 0.47 mm where it is lifted."""
+    import h5py
+    import meshio
+
+    from afpform.deck import load_deck
+    from afpform.solver.run import run_deck
+    p = tmp_path / "delam.yaml"
+    p.write_text(DELAM_DECK)
+    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
+    assert res.status == "completed"
+    with h5py.File(tmp_path / "out" / "results.h5") as f:
+        gmax = f["histories/contact/top-bottom/gap_max"][:]
+        gmax_b = f["histories/contact/bottom-top/gap_max"][:]
+        last = f["frames/file"][-1].decode()
+    assert gmax[0] == pytest.approx(0.07, abs=1e-9)
+    assert gmax[-1] == pytest.approx(0.47, abs=1e-6)
+    assert gmax_b[-1] == pytest.approx(0.47, abs=1e-6)
+    m = meshio.read(tmp_path / "out" / last)
+    d = m.point_data["delamination"]
+    x0 = m.points - m.point_data["displacement"]
+    top = x0[:, 2] > 0.1
+    right = top & (x0[:, 0] > 14)
+    assert np.allclose(d[right], 0.47, atol=1e-6)
+    assert np.allclose(d[top & (x0[:, 0] < 14)], 0.07, atol=1e-6)
+    # the cross-section through that frame: the top ply's faces where it rests and is lifted
+    import csv
+
+    from click.testing import CliRunner
+
+    from afpform.cli import main
+    r = CliRunner().invoke(main, ["section", str(tmp_path / "out"), "--point", "0,15,0",
+                                  "--normal", "0,1,0", "--out", str(tmp_path / "cut")])
+    assert r.exit_code == 0, r.output
+    assert "6 lines through 2 plies (bottom, top)" in r.output
+    rows = list(csv.DictReader(open(tmp_path / "cut" / "section.csv")))
+    bot = [row for row in rows if row["ply"] == "top" and row["surface"] == "bottom"]
+    z = {round(float(row["x"]), 6): float(row["z"]) for row in bot}
+    assert z[0.0] == pytest.approx(0.3 - 0.115) and z[30.0] == pytest.approx(0.7 - 0.115)
+    assert (tmp_path / "cut" / "section.vtu").exists()
+    bad = CliRunner().invoke(main, ["section", str(tmp_path / "out"), "--point", "0,15",
+                                    "--normal", "0,1,0"])
+    assert bad.exit_code == 2 and "three finite numbers" in bad.output
+
+
+TOW_DECK = """afpform: 1
+materials:
+  ud: {type: elastic, density: 1.5e-6, E: 10.0, nu: 0.3}
+parts:
+  p0:
+    mesh: {plate: {size: [30, 30], elements: [6, 6]}}
+    section: {material: ud, thickness: 0.2}
+  p45:
+    mesh: {plate: {size: [30, 30], elements: [6, 6], origin: [0, 0, 0.3], mesh_angle: 45}}
+    section: {material: ud, thickness: 0.2, fibre_reference: mesh}
+control: {end_time: 1}
+output:
+  frames: {tow_rotation: {p45: p0}}
+"""
+
+
+def test_tow_angle_of_a_45_ply_over_a_0_ply(tmp_path):
+    """+45 ply over a 0 ply: tow angle 45 deg; turn the 45 ply by 3 deg about z (and the 0 ply
+    by -1 deg) and the angle is 49 deg, its change 4 deg; a 0 ply has no field (NaN)."""
+    from afpform.deck import load_deck
+    from afpform.model.build import build_model
+    from afpform.model.model import init_state
+    from afpform.solver import fields
+    from afpform.solver.forming_fields import FormingFields
+    p = tmp_path / "tow.yaml"
+    p.write_text(TOW_DECK)
+    deck = load_deck(p)
+    model = build_model(deck)
+    forming = FormingFields(model, None, None, deck.data["output"]["frames"]["tow_rotation"])
+    state = init_state(model)
+    _, cell = fields.frame_fields(model, state, forming)
+    top = model.epart == 1
+    assert np.allclose(cell["tow_angle"][top], 45.0) and np.all(np.isnan(cell["tow_angle"][~top]))
+    assert np.allclose(cell["tow_rotation"][top], 0.0, atol=1e-9)
+
+    def turn(x, deg):
+        c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+        xc = x - [15.0, 15.0, 0.0]
+        return np.stack([c * xc[:, 0] - s * xc[:, 1], s * xc[:, 0] + c * xc[:, 1], xc[:, 2]],
+                        1) + [15.0, 15.0, 0.0]
+    x = model.x0.copy()
+    on_top = model.node_part == 1
+    x[on_top] = turn(x[on_top], 3.0)
+    x[~on_top] = turn(x[~on_top], -1.0)
+    state.x[:] = x
+    _, cell = fields.frame_fields(model, state, forming)
+    assert np.allclose(cell["tow_angle"][top], 49.0, atol=1e-9)
+    assert np.allclose(cell["tow_rotation"][top], 4.0, atol=1e-9)

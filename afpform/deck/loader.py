@@ -26,8 +26,8 @@ from .yaml_marks import Mark, MarkMap, describe_value, make_excerpt, parse_yaml
 
 __all__ = ["Deck", "load_deck"]
 
-SECTIONS = ("curves", "materials", "parts", "sets", "boundary", "loads", "contacts", "control",
-            "output")
+SECTIONS = ("curves", "materials", "parts", "sets", "boundary", "loads", "contacts",
+            "fluid_cells", "control", "output")
 
 
 def _display(p: Path) -> str:
@@ -1045,7 +1045,8 @@ def _check(data: dict, ld: _Loader) -> None:
                                "part)", at="key")
         if "edge" in sel and "plate" not in parts[s["part"]]["mesh"]:
             raise ld.error(at + ("select", "edge"), f"the 'edge' selector needs a part with a "
-                           f"generated plate mesh, but part '{s['part']}' has a mesh file "
+                           f"generated plate mesh, but part '{s['part']}' has a "
+                           f"{'sphere' if 'sphere' in parts[s['part']]['mesh'] else 'file'} mesh "
                            "(use box, plane or ids)", at="key")
         if "box" in sel:
             lo, hi = sel["box"]["min"], sel["box"]["max"]
@@ -1088,6 +1089,25 @@ def _check(data: dict, ld: _Loader) -> None:
         for j, pn in enumerate(d.get("parts") or ()):
             require_part(pn, at + ("parts", j), "deformable", "a damped part")
 
+    for cname, cell in (data.get("fluid_cells") or {}).items():
+        at = ("fluid_cells", cname)
+        for j, face in enumerate(cell["boundary"]):
+            if "part" in face:
+                _require_name(ld, parts, face["part"], at + ("boundary", j, "part"), "part",
+                              "parts")
+            else:
+                _require_set(ld, sets, face["set"], at + ("boundary", j, "set"), "elements",
+                             "a fluid cell boundary")
+        if cell.get("pressure") is not None:
+            curve_ref(cell["pressure"], at + ("pressure",))
+        gas = cell.get("gas") or {}
+        if gas.get("inflow") is not None:
+            curve_ref(gas["inflow"], at + ("gas", "inflow"))
+        if not any("part" in f and f["part"] not in rigid or "set" in f
+                   for f in cell["boundary"]):
+            raise ld.error(at + ("boundary",), f"fluid cell '{cname}' has no deformable "
+                           "boundary (give at least one deformable part or element set)")
+
     pairs: dict = {}
     for i, c in enumerate(data["contacts"]):
         at = ("contacts", i)
@@ -1127,6 +1147,12 @@ def _check(data: dict, ld: _Loader) -> None:
             if test.get(key) is None:
                 raise ld.error(("test",), f"a {test['type']} test needs '{key}' (needed: "
                                f"{', '.join(need)})", at="key")
+    for ply, ref in (data["output"]["frames"].get("tow_rotation") or {}).items():
+        at = ("output", "frames", "tow_rotation", ply)
+        require_part(ply, at, "deformable", "a tow_rotation ply")
+        require_part(ref, at, "deformable", "a tow_rotation reference")
+        if ref == ply:
+            raise ld.error(at, f"ply '{ply}' cannot be its own tow_rotation reference")
     hist = data["output"]["histories"]
     for kind in ("nodes", "elements"):
         for i, h in enumerate(hist[kind]):

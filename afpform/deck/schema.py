@@ -570,6 +570,14 @@ def _part() -> dict:
         },
         required=["path"],
     )
+    sphere = obj(
+        "A generated closed sphere of 6 x divisions^2 quads (a cube projected on the sphere), "
+        "normals outward (balloons, closed bladders).",
+        {"radius": quantity("length", "Sphere radius (> 0).", exclusiveMinimum=0),
+         "divisions": integer("Elements along each edge of the cube (>= 1).", minimum=1),
+         "centre": vector("length", 3, "Centre [x, y, z].", default=[0, 0, 0])},
+        required=["radius", "divisions"],
+    )
     box = obj("An axis-aligned box.",
               {"min": vector("length", 3, "Lower corner [x, y, z]."),
                "max": vector("length", 3, "Upper corner [x, y, z] (>= min).")},
@@ -586,13 +594,13 @@ def _part() -> dict:
          "seed": integer("Random seed (>= 0); the same seed gives the same field.", minimum=0,
                          default=0)},
         required=["amplitude", "wavelength"], nullable=True)
-    mesh = obj("The part's mesh: exactly one of plate or file.",
-               {"plate": plate, "file": mesh_file,
+    mesh = obj("The part's mesh: exactly one of plate, sphere or file.",
+               {"plate": plate, "sphere": sphere, "file": mesh_file,
                 "remove": array("Elements whose centres lie in any of these boxes are removed "
                                 "(cut-outs, e.g. the corners of a picture-frame specimen); "
                                 "nodes left without an element go too.", box, default=[]),
                 "imperfection": imperfection},
-               exactly_one=["plate", "file"])
+               exactly_one=["plate", "sphere", "file"])
     section = obj(
         "Shell section.",
         {
@@ -600,6 +608,13 @@ def _part() -> dict:
             "thickness": quantity("length", "Shell thickness (> 0).", exclusiveMinimum=0),
             "fibre_angle": quantity("angle", "Direction 1 measured from the part's x axis, "
                                     "projected on each element.", default=0),
+            "fibre_reference": enum(["axis", "mesh"], "What fibre_angle is measured from: "
+                                    "axis, the part's x axis projected on each element (one "
+                                    "mesh for all plies with per-ply angles); mesh, the mesh's "
+                                    "own fibre direction of each element (the grid lines of a "
+                                    "plate with mesh_angle; cell data fibre1 of a file, as "
+                                    "afpform drape writes; else each element's first edge), "
+                                    "for a ply meshed along its own fibres.", default="axis"),
             "shear_factor": quantity("dimensionless", "Transverse shear correction factor (> 0).",
                                      default=5 / 6, exclusiveMinimum=0),
         },
@@ -1136,7 +1151,21 @@ def _output() -> dict:
                                             "up to this length as wrinkles, longer ones as "
                                             "the part's shape (> 0); null: 10 x the median "
                                             "element edge.", nullable=True,
-                                            exclusiveMinimum=0)}),
+                                            exclusiveMinimum=0),
+                 "delamination_depth": quantity("length", "How far the opening between "
+                                                "neighbour plies (frame field delamination, "
+                                                "history contact/<a>-<b>/gap_max) is "
+                                                "searched (> 0); null: 10 x the largest "
+                                                "pair of half thicknesses, at least the "
+                                                "contact depth.", nullable=True,
+                                                exclusiveMinimum=0),
+                 "tow_rotation": {
+                     "description": "Plies whose fibre angle relative to a reference ply is "
+                                    "written to the frames (cell fields tow_angle and "
+                                    "tow_rotation, deg): {ply: reference ply}, e.g. each +-45 "
+                                    "ply and the 0 ply next to it.",
+                     "type": "object", "additionalProperties": name_ref("part", "a part name"),
+                     "default": {}, "x-expected": "a mapping {ply: reference ply}"}}),
             "progress": {"description": "Progress display on a terminal.", "type": "boolean",
                          "default": True},
         },
@@ -1191,6 +1220,63 @@ def _test() -> dict:
         required=["type"])
 
 
+def _fluid_cell() -> dict:
+    face = obj(
+        "One piece of the cell's boundary: a deformable part, an element set or a rigid tool. "
+        "Normals must point out of the gas (flip turns them).",
+        {"part": name_ref("part", "All elements of a deformable part, or the surface of a "
+                          "rigid part (a wall)."),
+         "set": name_ref("element set", "An element set."),
+         "flip": {"description": "Turn this piece's normals (default false; a cell of shells "
+                                 "only is oriented automatically).", "type": "boolean",
+                  "default": False, "x-expected": "true or false"}},
+        exactly_one=["part", "set"],
+    )
+    pressure = obj(
+        "Prescribed gauge pressure p(t) = value x curve(t) (the plain pressure ramp).",
+        {"value": quantity("stress", "Gauge pressure."),
+         "curve": name_ref("curve", "Optional multiplier curve of time; null: constant.",
+                           nullable=True)},
+        required=["value"],
+    )
+    inflow = obj(
+        "Gas mass inflow rate mdot(t) = rate x curve(t); null: none (a sealed cell).",
+        {"rate": quantity("mass_rate", "Mass inflow rate (>= 0 where the curve is 1)."),
+         "curve": name_ref("curve", "Optional multiplier curve of time; null: constant.",
+                           nullable=True)},
+        required=["rate"], nullable=True,
+    )
+    gas = obj(
+        "An ideal gas: the pressure follows from its mass, the volume and the law.",
+        {"law": enum(["isothermal", "adiabatic"], "isothermal: p V = m R T at the fixed "
+                     "temperature; adiabatic: no heat exchange, the inflow brings the enthalpy "
+                     "c_p T per unit mass.", default="isothermal"),
+         "gas_constant": quantity("gas_constant", "Specific gas constant R (air 287 J/(kg*K)).",
+                                  default="287.05 J/(kg*K)", exclusiveMinimum=0),
+         "temperature": quantity("temperature", "Gas temperature (isothermal) or inflow and "
+                                 "initial temperature (adiabatic); bare numbers are kelvin.",
+                                 default="293.15 K", exclusiveMinimum=0),
+         "gamma": number("Ratio of specific heats c_p / c_v (> 1; air 1.4).", default=1.4,
+                         exclusiveMinimum=1),
+         "initial_pressure": quantity("stress", "Initial absolute pressure (> 0); null: the "
+                                      "ambient pressure.", nullable=True, exclusiveMinimum=0),
+         "inflow": inflow},
+    )
+    return obj(
+        "A closed gas volume (bladder, airbag): the pressure acts on its shells as a follower "
+        "load p dV/dx; histories fluid/<name>/pressure, volume, mass, temperature, work.",
+        {"boundary": array("The closed surface of the cell (shells and rigid walls).", face,
+                           minItems=1),
+         "pressure": pressure,
+         "gas": gas,
+         "ambient_pressure": quantity("stress", "Pressure outside the cell (> 0); the load is "
+                                      "the gauge pressure p - ambient.", default="101.325 kPa",
+                                      exclusiveMinimum=0)},
+        required=["boundary"],
+        exactly_one=["pressure", "gas"],
+    )
+
+
 def build_schema() -> dict:
     """The deck schema (a new dict on every call)."""
     body = obj(
@@ -1214,6 +1300,8 @@ def build_schema() -> dict:
             "boundary": _boundary(),
             "loads": _loads(),
             "contacts": _contacts(),
+            "fluid_cells": named_map("Named fluid cells (closed gas volumes).", _fluid_cell(),
+                                     "fluid cell", default={}),
             "control": _control(),
             "output": _output(),
             "test": _test(),

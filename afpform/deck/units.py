@@ -35,6 +35,11 @@ DIMENSIONS: dict[str, tuple[int, int, int]] = {
     "acceleration": (1, -2, 0),
     "rate": (0, -1, 0),
     "viscosity": (-1, -1, 1),   # stress * time
+    "volume": (3, 0, 0),
+    "mass_rate": (0, -1, 1),
+    # per kelvin: energy / (mass * temperature); temperature itself is always kelvin
+    "gas_constant": (2, -2, 0),
+    "temperature": (0, 0, 0),
     "angle": (0, 0, 0),
     "rotation": (0, 0, 0),
     "dimensionless": (0, 0, 0),
@@ -54,6 +59,10 @@ EXAMPLES = {
     "acceleration": "m/s^2",
     "rate": "1/s, 1/ms",
     "viscosity": "Pa*s, MPa*s",
+    "volume": "mm^3, l, m^3",
+    "mass_rate": "kg/s, g/ms",
+    "gas_constant": "J/(kg*K)",
+    "temperature": "K, degC",
     "angle": "deg, rad",
     "rotation": "rad, deg",
     "dimensionless": "%",
@@ -62,6 +71,8 @@ EXAMPLES = {
 _SI_PREFIXES = {-9: "n", -6: "u", -3: "m", 0: "", 3: "k", 6: "M", 9: "G", 12: "T"}
 
 _BARE_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+
+_NUMBER_AND_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.+)$")
 
 _registry = None
 
@@ -129,6 +140,12 @@ class UnitSystem:
             return self.time
         if dim == "mass":
             return self.mass
+        if dim == "temperature":
+            return "K"
+        if dim == "gas_constant":
+            energy = self._named(self.si_factor("energy"), "J")
+            return (f"{energy}/({self.mass}*K)" if energy
+                    else self._compound(*DIMENSIONS[dim]) + "/K")
         f = self.si_factor(dim)
         if dim in ("force", "stress", "energy"):
             sym = {"force": "N", "stress": "Pa", "energy": "J"}[dim]
@@ -172,12 +189,18 @@ class UnitSystem:
                             f"(e.g. {EXAMPLES[dim]})")
         ureg = get_registry()
         try:
-            q = ureg.Quantity(s.replace("²", "^2").replace("³", "^3"))
+            m = _NUMBER_AND_UNIT.match(s) if dim == "temperature" else None
+            if m:     # offset units (degC) need the number and the unit apart
+                q = ureg.Quantity(float(m.group(1)), m.group(2).strip())
+            else:
+                q = ureg.Quantity(s.replace("²", "^2").replace("³", "^3"))
         except Exception as exc:  # pint raises several kinds (undefined unit, syntax, ...)
             raise UnitError(f"cannot understand the units of '{text}': {_pint_reason(exc)}; "
                             f"expected units of {dim} (e.g. {EXAMPLES[dim]})") from None
         if not hasattr(q, "dimensionality"):  # parsed to a plain number
             q = ureg.Quantity(float(q))
+        if dim in ("temperature", "gas_constant"):
+            return self._convert_thermal(text, q, dim)
         want = DIMENSIONS[dim]
         got = _exponents(q.dimensionality)
         if (got is None or got != want) and dim == "dimensionless":
@@ -197,6 +220,20 @@ class UnitSystem:
         if dim in ("rotation", "dimensionless"):
             return si
         return si / self.si_factor(dim)
+
+
+    def _convert_thermal(self, text: str, q, dim: str) -> float:
+        """Temperature (to kelvin, offset units such as degC allowed) or a gas constant
+        (energy per mass and kelvin, to the deck's energy / mass per kelvin)."""
+        want = "kelvin" if dim == "temperature" else "joule / kilogram / kelvin"
+        try:
+            si = float(q.to(want).magnitude)
+        except Exception:
+            raise UnitError(f"expected units of {dim} (e.g. {EXAMPLES[dim]}), found '{text}' "
+                            f"which is {_describe_dims(q.dimensionality)}") from None
+        if not math.isfinite(si):
+            raise UnitError(f"'{text}' is not a finite value")
+        return si if dim == "temperature" else si / self.si_factor(dim)
 
 
 def _pint_reason(exc: Exception) -> str:
@@ -226,6 +263,6 @@ def _describe_dims(dimensionality) -> str:
         return "dimensionless"
     if exps is not None:
         for name, e in DIMENSIONS.items():
-            if e == exps and name not in ("moment",):  # energy and moment share exponents
+            if e == exps and name not in ("moment", "gas_constant", "temperature"):
                 return f"a {name}" if name != "energy" else "an energy (or moment)"
     return f"of dimension {dimensionality}"

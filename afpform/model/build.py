@@ -128,7 +128,14 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
 
 # ----------------------------------------------------------------------------- deck -> model
 def _mesh_for_part(deck, name, spec):
-    from .mesh import MeshError, add_imperfection, plate_mesh, read_mesh, remove_elements
+    from .mesh import (
+        MeshError,
+        add_imperfection,
+        plate_mesh,
+        read_mesh,
+        remove_elements,
+        sphere_mesh,
+    )
     kp = ("parts", name, "mesh")
     try:
         if "plate" in spec:
@@ -137,7 +144,12 @@ def _mesh_for_part(deck, name, spec):
                               elements=tuple(p["elements"]) if p.get("elements") else None,
                               element_size=p.get("element_size"),
                               origin=tuple(p.get("origin", (0, 0, 0))),
-                              rotation_deg=float(p.get("rotation", 0.0)))
+                              rotation_deg=float(p.get("rotation", 0.0)),
+                              mesh_angle_deg=float(p.get("mesh_angle", 0.0)))
+        elif "sphere" in spec:
+            sp = spec["sphere"]
+            mesh = sphere_mesh(float(sp["radius"]), int(sp["divisions"]),
+                               tuple(sp.get("centre", (0, 0, 0))))
         else:
             f = spec["file"]
             mesh = read_mesh(f["path"], scale=float(f.get("scale", 1.0)),
@@ -160,6 +172,18 @@ def _mesh_for_part(deck, name, spec):
         mesh = add_imperfection(mesh, float(imp["amplitude"]), float(imp["wavelength"]),
                                 int(imp.get("seed") or 0))
     return mesh
+
+
+def _mesh_fibres(mesh, beta: float) -> np.ndarray:
+    """(e,3) fibre directions from the mesh's own (Mesh.fibre, else each element's first
+    edge), turned by beta (rad) about each element's normal and put into its plane."""
+    from .mesh import element_normals
+    n = element_normals(mesh.x, mesh.conn)
+    a = (mesh.fibre if mesh.fibre is not None
+         else mesh.x[mesh.conn[:, 1]] - mesh.x[mesh.conn[:, 0]])
+    a = a - np.einsum("ij,ij->i", a, n)[:, None] * n
+    a /= np.linalg.norm(a, axis=1)[:, None]
+    return np.cos(beta) * a + np.sin(beta) * np.cross(n, a)
 
 
 SURFACE_ARGS = {"angle": "angle_deg", "length_angle": "length_angle_deg"}
@@ -443,9 +467,19 @@ def build_model(deck) -> Model:
         thick.append(np.full(ne, float(sec["thickness"])))
         shear.append(np.full(ne, float(sec.get("shear_factor", 5.0 / 6.0))))
         beta = np.radians(float(sec.get("fibre_angle", 0.0)))
-        ax, ay = ((mesh.plate.axis_x, mesh.plate.axis_y) if mesh.plate is not None
-                  else (np.array([1.0, 0, 0]), np.array([0, 1.0, 0])))
-        fibres.append(np.tile(np.cos(beta) * np.asarray(ax) + np.sin(beta) * np.asarray(ay), (ne, 1)))
+        if sec.get("fibre_reference", "axis") == "mesh":
+            fibres.append(_mesh_fibres(mesh, beta))
+        else:
+            ax, ay = ((mesh.plate.axis_x, mesh.plate.axis_y) if mesh.plate is not None
+                      else (np.array([1.0, 0, 0]), np.array([0, 1.0, 0])))
+            a = np.cos(beta) * np.asarray(ax) + np.sin(beta) * np.asarray(ay)
+            fib = np.tile(a, (ne, 1))
+            # where a curved mesh (a sphere) stands normal to the axis, take the axis 90 deg on
+            from .mesh import element_normals
+            nrm = element_normals(mesh.x, mesh.conn)
+            normal_to = np.linalg.norm(np.cross(nrm, a), axis=1) < 1e-3
+            fib[normal_to] = -np.sin(beta) * np.asarray(ax) + np.cos(beta) * np.asarray(ay)
+            fibres.append(fib)
         nparts.append(np.full(mesh.x.shape[0], p))
         hg = spec.get("hourglass") or {}
         phg.append([HG_TYPES[hg.get("type", "stiffness")], hg.get("membrane", 0.05),
@@ -579,6 +613,9 @@ def build_model(deck) -> Model:
     if remove:
         from .penetrations import remove_initial_penetrations
         remove_initial_penetrations(model, d["contacts"], rigid, reassemble)
+    from .fluid_cells import fluid_cell_arrays
+    for key, value in fluid_cell_arrays(deck, model, curve_id).items():
+        setattr(model, key, value)
     return model
 
 

@@ -137,6 +137,9 @@ class Mesh:
     plate: PlateInfo | None = None
     original_node_ids: np.ndarray | None = field(default=None)
     original_cell_ids: np.ndarray | None = field(default=None)
+    # (e,3) the mesh's own fibre direction of each element, where it has one: the grid lines
+    # of a plate with mesh_angle, cell data fibre1 (or fibre) of a file (afpform drape)
+    fibre: np.ndarray | None = field(default=None)
 
     def __post_init__(self):
         _check_array(self.x, "Mesh.x", "the node coordinates", np.float64, 3)
@@ -262,7 +265,7 @@ def _count_from_size(length: float, h: float) -> int:
 
 def plate_mesh(size: tuple[float, float], elements: tuple[int, int] | None = None,
                element_size: float | None = None, origin=(0.0, 0.0, 0.0),
-               rotation_deg: float = 0.0) -> Mesh:
+               rotation_deg: float = 0.0, mesh_angle_deg: float = 0.0) -> Mesh:
     """A flat lx × ly rectangle of nx × ny quads.
 
     Give exactly one of ``elements=(nx, ny)`` or ``element_size=h`` (then
@@ -272,6 +275,9 @@ def plate_mesh(size: tuple[float, float], elements: tuple[int, int] | None = Non
     counter-clockwise seen from +z. The plate's first corner is at ``origin``
     and the whole plate is rotated in its plane by ``rotation_deg`` about the z
     axis through ``origin``. The plate's own frame is kept in ``Mesh.plate``.
+    ``mesh_angle_deg`` not a multiple of 180 gives grid lines at that angle to the plate's
+    x side, clipped to the rectangle (``rotated_grid_in_rectangle``; the numbering rule above
+    is then void): each element's first edge runs along the rotated lines.
     """
     try:
         lx, ly = (float(s) for s in size)
@@ -307,19 +313,158 @@ def plate_mesh(size: tuple[float, float], elements: tuple[int, int] | None = Non
         raise MeshError(f"plate rotation must be a finite angle, got {rotation_deg!r}")
     o = _vec3(origin, "plate origin")
 
-    u = np.linspace(0.0, lx, nx + 1)
-    v = np.linspace(0.0, ly, ny + 1)
-    uu, vv = np.meshgrid(u, v)                    # (ny+1, nx+1), x fastest when raveled
-    local = np.stack([uu.ravel(), vv.ravel(), np.zeros(uu.size)], axis=1)
     R = _rotation_z(rot)
+    ma = float(mesh_angle_deg)
+    if not math.isfinite(ma):
+        raise MeshError(f"plate mesh_angle must be a finite angle, got {mesh_angle_deg!r}")
+    if ma % 90.0 == 0.0 and (ma // 90.0) % 2 == 0:
+        u = np.linspace(0.0, lx, nx + 1)
+        v = np.linspace(0.0, ly, ny + 1)
+        uu, vv = np.meshgrid(u, v)                    # (ny+1, nx+1), x fastest when raveled
+        local = np.stack([uu.ravel(), vv.ravel(), np.zeros(uu.size)], axis=1)
+        i, j = np.meshgrid(np.arange(nx, dtype=np.int64), np.arange(ny, dtype=np.int64))
+        n00 = (j * (nx + 1) + i).ravel()
+        conn = np.stack([n00, n00 + 1, n00 + nx + 2, n00 + nx + 1], axis=1)
+        if (ma // 180.0) % 2:                         # 180 deg: the same lines, edges reversed
+            conn = conn[:, [2, 3, 0, 1]]
+    else:
+        xy, conn = rotated_grid_in_rectangle(lx, ly, nx, ny, ma)
+        local = np.column_stack([xy, np.zeros(len(xy))])
     x = np.ascontiguousarray(local @ R.T + o)
-
-    i, j = np.meshgrid(np.arange(nx, dtype=np.int64), np.arange(ny, dtype=np.int64))
-    n00 = (j * (nx + 1) + i).ravel()
-    conn = np.ascontiguousarray(np.stack([n00, n00 + 1, n00 + nx + 2, n00 + nx + 1], axis=1))
+    conn = np.ascontiguousarray(conn, dtype=np.int64)
+    line = R @ np.array([math.cos(math.radians(ma)), math.sin(math.radians(ma)), 0.0])
+    fibre = np.ascontiguousarray(np.tile(line, (len(conn), 1)))
     info = PlateInfo(origin=o, axis_x=R[:, 0].copy(), axis_y=R[:, 1].copy(),
                      size=(lx, ly), elements=(nx, ny))
-    return Mesh(x=x, conn=conn, plate=info)
+    return Mesh(x=x, conn=conn, plate=info, fibre=fibre)
+
+
+def _clip_polygon(poly: list, lx: float, ly: float) -> list:
+    """Sutherland-Hodgman clip of a polygon [(u, v), ...] to the box [0, lx] x [0, ly]."""
+    for axis, bound, keep_below in ((0, 0.0, False), (0, lx, True), (1, 0.0, False),
+                                    (1, ly, True)):
+        out = []
+        n = len(poly)
+        for k in range(n):
+            p, q = poly[k], poly[(k + 1) % n]
+            pin = p[axis] <= bound if keep_below else p[axis] >= bound
+            qin = q[axis] <= bound if keep_below else q[axis] >= bound
+            if pin:
+                out.append(p)
+            if pin != qin:
+                t = (bound - p[axis]) / (q[axis] - p[axis])
+                out.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])))
+        poly = out
+        if not poly:
+            break
+    return poly
+
+
+def rotated_grid_in_rectangle(lx: float, ly: float, nx: int, ny: int, angle_deg: float):
+    """Quads (and a few triangles at the border) of a grid whose lines run at angle_deg to
+    the rectangle's x side, clipped to [0, lx] x [0, ly]: a flat ply meshed along its own
+    fibres. Grid spacing lx/nx along the lines and ly/ny across them, centred on the
+    rectangle. Grid nodes within 0.35 of a spacing of the border are first moved onto it, so
+    that no cut piece is thinner than that; cut pieces of more than four corners are split
+    into quads (and one triangle). Returns (local points (k,2), conn (e,4))."""
+    a = math.radians(angle_deg)
+    e1 = np.array([math.cos(a), math.sin(a)])
+    e2 = np.array([-math.sin(a), math.cos(a)])
+    hu, hv = lx / nx, ly / ny
+    h = min(hu, hv)
+    c = np.array([0.5 * lx, 0.5 * ly])
+    corners = np.array([[0, 0], [lx, 0], [lx, ly], [0, ly]], float) - c
+    ur = np.abs(corners @ e1).max()
+    vr = np.abs(corners @ e2).max()
+    iu = np.arange(-math.ceil(ur / hu) - 1, math.ceil(ur / hu) + 2)
+    iv = np.arange(-math.ceil(vr / hv) - 1, math.ceil(vr / hv) + 2)
+    U, V = np.meshgrid(iu * hu, iv * hv, indexing="ij")
+    G = c + U[..., None] * e1 + V[..., None] * e2            # (nu, nv, 2) grid nodes
+    snap = 0.35 * h
+    for axis, bound in ((0, 0.0), (0, lx), (1, 0.0), (1, ly)):
+        near = np.abs(G[..., axis] - bound) < snap
+        G[..., axis] = np.where(near, bound, G[..., axis])
+    pts: dict = {}
+    conn = []
+    tol = 1e-9 * max(lx, ly)
+
+    def node(p):
+        key = (round(p[0] / tol), round(p[1] / tol))
+        return pts.setdefault(key, (len(pts), p))[0]
+
+    for i in range(len(iu) - 1):
+        for j in range(len(iv) - 1):
+            quad = [tuple(G[i, j]), tuple(G[i + 1, j]), tuple(G[i + 1, j + 1]), tuple(G[i, j + 1])]
+            poly = _clip_polygon(quad, lx, ly)
+            clean = []
+            for p in poly:          # drop repeated corners (snapped nodes, cuts at a node)
+                if not clean or math.dist(p, clean[-1]) > 1e-6 * h:
+                    clean.append(p)
+            if len(clean) > 1 and math.dist(clean[0], clean[-1]) <= 1e-6 * h:
+                clean.pop()
+            if len(clean) < 3:
+                continue
+            xy = np.array(clean)
+            area = 0.5 * np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+            if abs(area) < 1e-3 * h * h:
+                continue
+            if area < 0:
+                clean = clean[::-1]
+            # start at the corner whose next edge runs most along +e1 (the grid line)
+            d = np.roll(np.array(clean), -1, axis=0) - np.array(clean)
+            k0 = int(np.argmax(d @ e1 / np.linalg.norm(d, axis=1)))
+            ids = [node(p) for p in clean[k0:] + clean[:k0]]
+            k = 1
+            while k + 2 < len(ids):              # fan of quads from the first corner
+                conn.append([ids[0], ids[k], ids[k + 1], ids[k + 2]])
+                k += 2
+            if k + 1 < len(ids):
+                conn.append([ids[0], ids[k], ids[k + 1], ids[k + 1]])
+    order = sorted(pts.values())
+    xy = np.array([p for _, p in order], float)
+    return xy, np.array(conn, np.int64)
+
+
+def sphere_mesh(radius: float, divisions: int, centre=(0.0, 0.0, 0.0)) -> Mesh:
+    """A closed sphere of 6 divisions^2 quads (a cube projected on the sphere with equal
+    angles along each cube edge), normals pointing outward (closed bladders, balloons)."""
+    r = float(radius)
+    n = int(divisions)
+    if not (math.isfinite(r) and r > 0):
+        raise MeshError(f"sphere radius must be a positive length, got {radius!r}")
+    if n < 1:
+        raise MeshError(f"sphere divisions must be an integer >= 1, got {divisions!r}")
+    t = np.tan(np.linspace(-0.25 * np.pi, 0.25 * np.pi, n + 1))
+    uu, vv = np.meshgrid(t, t)
+    pts, cells = [], []
+    for axis in range(3):
+        for side in (-1.0, 1.0):
+            p = np.empty((uu.size, 3))
+            p[:, axis] = side
+            p[:, (axis + 1) % 3] = uu.ravel()
+            p[:, (axis + 2) % 3] = vv.ravel()
+            i, j = np.meshgrid(np.arange(n), np.arange(n))
+            n00 = (j * (n + 1) + i).ravel()
+            q = np.stack([n00, n00 + 1, n00 + n + 2, n00 + n + 1], axis=1)
+            cells.append(q + sum(len(a) for a in pts))
+            pts.append(p)
+    x = np.concatenate(pts)
+    x /= np.linalg.norm(x, axis=1)[:, None]
+    conn = np.concatenate(cells)
+    # merge the nodes the faces share (cube edges and corners)
+    _, first, inverse = np.unique(np.round(x, 9), axis=0, return_index=True,
+                                  return_inverse=True)
+    order = np.argsort(first)
+    renum = np.empty_like(order)
+    renum[order] = np.arange(len(order))
+    x = x[first[order]]
+    conn = renum[inverse.reshape(-1)[conn]]
+    # outward normals: the mean of a face's nodes is its direction from the centre
+    d = np.cross(x[conn[:, 2]] - x[conn[:, 0]], x[conn[:, 3]] - x[conn[:, 1]])
+    inward = np.einsum("ij,ij->i", d, x[conn].mean(axis=1)) < 0
+    conn[inward] = conn[inward][:, ::-1]
+    return Mesh(x=np.ascontiguousarray(r * x + _vec3(centre, "sphere centre")),
+                conn=np.ascontiguousarray(conn, dtype=np.int64))
 
 
 def remove_elements(mesh: Mesh, remove: np.ndarray) -> Mesh:
@@ -338,7 +483,8 @@ def remove_elements(mesh: Mesh, remove: np.ndarray) -> Mesh:
     cids = mesh.original_cell_ids
     return Mesh(x=np.ascontiguousarray(mesh.x[used]), conn=np.ascontiguousarray(new_id[conn]),
                 plate=mesh.plate, original_node_ids=None if ids is None else ids[used],
-                original_cell_ids=None if cids is None else cids[keep])
+                original_cell_ids=None if cids is None else cids[keep],
+                fibre=None if mesh.fibre is None else np.ascontiguousarray(mesh.fibre[keep]))
 
 
 def add_imperfection(mesh: Mesh, amplitude: float, wavelength: float, seed: int = 0,
@@ -371,7 +517,7 @@ def add_imperfection(mesh: Mesh, amplitude: float, wavelength: float, seed: int 
     w *= amplitude / max(float(np.abs(w).max()), 1e-300)
     return Mesh(x=np.ascontiguousarray(x + w[:, None] * nn), conn=conn, plate=mesh.plate,
                 original_node_ids=mesh.original_node_ids,
-                original_cell_ids=mesh.original_cell_ids)
+                original_cell_ids=mesh.original_cell_ids, fibre=mesh.fibre)
 
 
 # --------------------------------------------------------------------------- file import
@@ -516,8 +662,10 @@ def read_mesh(path: str | Path, scale: float = 1.0, translate=(0.0, 0.0, 0.0),
 
     blocks, ids, types = [], [], {}
     volume, unsupported = [], []
+    fib_name = next((k for k in ("fibre1", "fibre") if k in m.cell_data), None)
+    fibres = []
     offset = 0
-    for block in m.cells:
+    for ib, block in enumerate(m.cells):
         data = np.asarray(block.data)
         count = len(data)
         ct = block.type
@@ -529,6 +677,9 @@ def read_mesh(path: str | Path, scale: float = 1.0, translate=(0.0, 0.0, 0.0),
                                 f"{data.shape[1] if data.ndim == 2 else '?'} nodes")
             blocks.append(_to_degenerate_quads(data.astype(np.int64), corners))
             ids.append(np.arange(offset + 1, offset + count + 1, dtype=np.int64))
+            if fib_name is not None:
+                fd = np.asarray(m.cell_data[fib_name][ib], float)
+                fibres.append(fd if fd.shape == (count, 3) else None)
         elif corners is None and not ct.startswith(_IGNORED_PREFIXES):
             (volume if ct.startswith(_VOLUME_PREFIXES) else unsupported).append(ct)
         offset += count
@@ -577,5 +728,14 @@ def read_mesh(path: str | Path, scale: float = 1.0, translate=(0.0, 0.0, 0.0),
     if zero.size:
         raise MeshError(f"mesh file {str(path)!r}: {zero.size} cell(s) have zero area, "
                         f"e.g. cell {int(cell_ids[zero[0]])}")
-    return Mesh(x=x, conn=conn, original_node_ids=node_ids, original_cell_ids=cell_ids)
+    fibre = None
+    if fibres and all(f is not None for f in fibres):
+        fibre = np.concatenate(fibres)
+        norm = np.linalg.norm(fibre, axis=1)
+        if not np.all(np.isfinite(norm) & (norm > 0)):
+            raise MeshError(f"mesh file {str(path)!r}: cell data '{fib_name}' has zero or "
+                            "non-finite directions")
+        fibre = np.ascontiguousarray(fibre / norm[:, None])
+    return Mesh(x=x, conn=conn, original_node_ids=node_ids, original_cell_ids=cell_ids,
+                fibre=fibre)
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..physics.contact_rigid import NFRIC
+from ..physics.fluid_cell import NFP, NFS
 from ..physics.shell_bt import NREF
 
 
@@ -112,6 +113,18 @@ class Model:
     shell_cell: float = 1.0
     shell_depth: float = 1.0
     shell_pair_names: list = field(default_factory=list)
+    # fluid cells (physics.fluid_cell); empty = none
+    fc_elem: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    fc_esign: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    fc_ecell: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    fc_tri: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    fc_tsign: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    fc_tcell: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    fc_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    fc_ncell: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    fc_par: np.ndarray = field(default_factory=lambda: np.zeros((0, NFP)))
+    fc_st0: np.ndarray = field(default_factory=lambda: np.zeros((0, NFS)))   # initial gas state
+    fluid_names: list = field(default_factory=list)
 
     @property
     def n_nodes(self) -> int:
@@ -135,6 +148,10 @@ class Model:
         dt = self.control.get("dt_scale", 0.9) * float(np.min(self.dt_elem0)) if self.n_elems else 0.0
         lines.append(f"constraints {len(self.bc_node)} DOFs, point loads {len(self.pl_node)}, "
                      f"pressure elements {len(self.pr_elem)}, gravity {self.grav.tolist()}")
+        for c, name in enumerate(self.fluid_names):
+            lines.append(f"  fluid cell {name}: {int(np.sum(self.fc_ecell == c))} shells, "
+                         f"{int(np.sum(self.fc_tcell == c))} wall triangles, "
+                         f"initial volume {self.fc_st0[c, 0]:.6g}")
         lines.append(f"initial stable time step {dt:.6g} (element {int(np.argmin(self.dt_elem0))})")
         return "\n".join(lines)
 
@@ -195,6 +212,10 @@ class State:
     sgrid_start: np.ndarray
     sgrid_facets: np.ndarray
     sfacet_hash: np.ndarray
+    fc_st: np.ndarray
+    fc_vol: np.ndarray
+    fc_vsh: np.ndarray
+    fc_g: np.ndarray
 
 
 def init_state(model: Model) -> State:
@@ -235,7 +256,9 @@ def init_state(model: Model) -> State:
         sgrid_count=np.zeros(_pow2(2 * len(model.sh_tri)), np.int64),
         sgrid_start=np.zeros(_pow2(2 * len(model.sh_tri)) + 1, np.int64),
         sgrid_facets=np.zeros(len(model.sh_tri), np.int64),
-        sfacet_hash=np.zeros(len(model.sh_tri), np.int64))
+        sfacet_hash=np.zeros(len(model.sh_tri), np.int64),
+        fc_st=model.fc_st0.copy(), fc_vol=z(len(model.fc_par)), fc_vsh=z(len(model.fc_par)),
+        fc_g=z((n if len(model.fc_par) else 0, 3)))
 
 
 def _aux(ns: int, naux: int) -> np.ndarray:
@@ -272,7 +295,9 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.sh_node, m.sh_half, m.sh_area, m.sh_pair, m.sh_tri, m.sh_fhalf, m.sh_fpair, m.sp_fric,
             m.shell_margin, m.shell_cell, m.shell_depth, s.st_ft, s.st_fn, s.st_side, s.st_bond,
             s.st_aux, s.sp_acc, s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start,
-            s.sgrid_facets, s.sfacet_hash)
+            s.sgrid_facets, s.sfacet_hash,
+            m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
+            m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g)
 
 
 assert NREF == 16

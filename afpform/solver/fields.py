@@ -165,5 +165,5 @@ def frame_fields(model, state, forming=None):
             "part_id": model.epart.astype(np.int32), **forming_fields(model, state)}
     if forming is not None:
         point.update(forming.point_data(state.x))
-        cell.update(forming.cell_data(state.x))
+        cell.update(forming.cell_data(state.x, cell["fibre1"]))
     return point, cell

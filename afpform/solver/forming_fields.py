@@ -1,4 +1,4 @@
-"""Forming results of a laminate: wrinkle indicator, draw-in and ply-to-ply slip.
+"""Forming results of a laminate: wrinkle indicator, draw-in, ply-to-ply slip, delamination.
 
 All three are written into every frame of a model with shells (the last two only where
 they exist) and are plain numpy on the state; the one search (the initial material point
@@ -22,13 +22,27 @@ of every ply node on its neighbour ply) runs once per model in a numba kernel.
   (its initial closest point on the other ply, fixed in that ply's material):
   |P (u_node - sum_i w_i u_i)|, P the projector off the current normal of that triangle;
   largest over the node's neighbour plies; NaN for nodes in no ply-ply pair.
+- ``delamination`` (n,) [length]: the opening between a ply node and its neighbour plies at
+  the current positions, distance to the nearest triangle of the other ply minus both half
+  thicknesses (0 in contact), largest over the node's pairs; NaN beyond the search depth.
+  The largest per pair is the history ``contact/<a>-<b>/gap_max``.
+- ``tow_angle``, ``tow_rotation`` (e,) [deg]: for the plies listed in
+  output.frames.tow_rotation, the fibre angle relative to a reference ply at the same place
+  now, and its change since the start (TowAngles).
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import prange
 
-from ..physics.contact_rigid import _closest_on_triangle, gather_candidates, hash_facets
+from ..physics.contact_rigid import (
+    _cell,
+    _closest_on_triangle,
+    _hash,
+    gather_candidates,
+    hash_facets,
+)
 from ..physics.jit import kernel
 
 WRINKLE_RINGS = 3
@@ -126,6 +140,128 @@ def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, g
                 best_p[s, 2] = pz
 
 
+@kernel(parallel=True)
+def _nearest_gaps(x, nodes, half, ngroup, fgroup, fhalf, tri, cell_h, margin, grid_start,
+                  grid_facets, gap):
+    """gap (k,): distance of each node to the nearest facet of its group, minus the node's
+    and that facet's half thickness (inf: no facet within margin). Scans the 27 grid cells
+    around the node directly (no candidate lists: a wide margin finds many facets)."""
+    T = grid_start.shape[0] - 1
+    for s in prange(nodes.shape[0]):
+        n = nodes[s]
+        i0 = _cell(x[n, 0], cell_h)
+        j0 = _cell(x[n, 1], cell_h)
+        k0 = _cell(x[n, 2], cell_h)
+        best = 1e300
+        bh = 0.0
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                for dk in range(-1, 2):
+                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
+                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
+                        f = grid_facets[q]
+                        if fgroup[f] != ngroup[s]:
+                            continue
+                        a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+                        px, py, pz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0],
+                                                          x[a, 1], x[a, 2], x[b, 0], x[b, 1],
+                                                          x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+                        d = (px - x[n, 0]) ** 2 + (py - x[n, 1]) ** 2 + (pz - x[n, 2]) ** 2
+                        if d < best:
+                            best = d
+                            bh = fhalf[f]
+        d = np.sqrt(best)
+        gap[s] = d - half[s] - bh if d <= margin else np.inf
+
+
+@kernel(parallel=True)
+def _nearest_facets(p, x, tri, cell_h, grid_start, grid_facets, best_f):
+    """best_f (k,): the facet of tri nearest to each point p (k,3) among the 27 grid cells
+    around it (-1: none there)."""
+    T = grid_start.shape[0] - 1
+    for s in prange(p.shape[0]):
+        i0 = _cell(p[s, 0], cell_h)
+        j0 = _cell(p[s, 1], cell_h)
+        k0 = _cell(p[s, 2], cell_h)
+        best = 1e300
+        best_f[s] = -1
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                for dk in range(-1, 2):
+                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
+                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
+                        f = grid_facets[q]
+                        a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+                        px, py, pz = _closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0],
+                                                          x[a, 1], x[a, 2], x[b, 0], x[b, 1],
+                                                          x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+                        d = (px - p[s, 0]) ** 2 + (py - p[s, 1]) ** 2 + (pz - p[s, 2]) ** 2
+                        if d < best:
+                            best = d
+                            best_f[s] = f
+
+
+class TowAngles:
+    """Fibre angle of each element of a ply relative to a reference ply at the same place
+    (the element of the reference ply under its centre now: the nearest of its triangles),
+    signed about the element normal, folded into (-90, 90] deg: ``tow_angle``; and its
+    change since the start, ``tow_rotation`` (deg). pairs: {ply: reference ply}."""
+
+    def __init__(self, model, pairs: dict | None):
+        self.model = model
+        self.pairs = []
+        for ply, ref in (pairs or {}).items():
+            e = np.flatnonzero(model.epart == model.part_names.index(ply))
+            r = np.flatnonzero(model.epart == model.part_names.index(ref))
+            c = model.conn[r]
+            tri_ = c[:, 3] == c[:, 2]
+            tri = np.ascontiguousarray(np.concatenate([c[:, [0, 1, 2]], c[~tri_][:, [0, 2, 3]]]))
+            owner = np.concatenate([r, r[~tri_]])
+            edges = np.linalg.norm(model.x0[c] - np.roll(model.x0[c], -1, axis=1), axis=2)
+            nf = len(tri)
+            T = 1 << max(6, int(np.ceil(np.log2(2 * nf))))
+            self.pairs.append(dict(elems=e, tri=tri, owner=owner, cell=2.0 * float(edges.max()),
+                                   fh=np.zeros(nf, np.int64), gc=np.zeros(T, np.int64),
+                                   gs=np.zeros(T + 1, np.int64), gf=np.zeros(nf, np.int64),
+                                   best=np.zeros(len(e), np.int64)))
+        self.initial = None
+
+    def _angles(self, x, fibre) -> np.ndarray:
+        m = self.model
+        out = np.full(m.n_elems, np.nan)
+        if not self.pairs:
+            return out
+        n_e, _ = element_normals_now(x, m.conn)
+        centre = x[m.conn].mean(axis=1)
+        for pr in self.pairs:
+            hash_facets(x, pr["tri"], pr["cell"], pr["fh"], pr["gc"], pr["gs"], pr["gf"])
+            e = pr["elems"]
+            _nearest_facets(np.ascontiguousarray(centre[e]), x, pr["tri"], pr["cell"], pr["gs"],
+                            pr["gf"], pr["best"])
+            ok = pr["best"] >= 0
+            a = fibre[e[ok]]
+            b = fibre[pr["owner"][pr["best"][ok]]]
+            nrm = n_e[e[ok]]
+            b = b - np.einsum("ij,ij->i", b, nrm)[:, None] * nrm
+            ang = np.degrees(np.arctan2(np.einsum("ij,ij->i", np.cross(b, a), nrm),
+                                        np.einsum("ij,ij->i", a, b)))
+            out[e[ok]] = (ang + 90.0) % 180.0 - 90.0      # a fibre has no sign
+            out[e[ok][out[e[ok]] == -90.0]] = 90.0
+        return out
+
+    def cell_data(self, x, fibre) -> dict:
+        """{'tow_angle', 'tow_rotation'} (e,) [deg], NaN outside the listed plies."""
+        if not self.pairs:
+            return {}
+        if self.initial is None:
+            f0 = self.model.fibre0
+            n0, _ = element_normals_now(self.model.x0, self.model.conn)
+            f0 = f0 - np.einsum("ij,ij->i", f0, n0)[:, None] * n0
+            self.initial = self._angles(self.model.x0, f0 / np.linalg.norm(f0, axis=1)[:, None])
+        now = self._angles(x, fibre)
+        return {"tow_angle": now, "tow_rotation": (now - self.initial + 90.0) % 180.0 - 90.0}
+
+
 def _barycentric(p, a, b, c):
     """Barycentric weights (k,3) of points p (k,3) in triangles abc (each (k,3))."""
     v0, v1, v2 = b - a, c - a, p - a
@@ -201,12 +337,66 @@ def draw_in(model, x, bnd) -> np.ndarray:
     return out
 
 
-class FormingFields:
-    """The three forming results of one model (the searches done once, at construction)."""
+class DelaminationSearch:
+    """Openings between neighbour plies at the current positions: for every node of a
+    ply-ply pass (self contact left out) the distance to the nearest triangle of the other
+    ply minus both half thicknesses, searched within ``depth``."""
 
-    def __init__(self, model, wrinkle_length: float | None = None):
+    def __init__(self, model, depth: float | None = None):
+        from ..physics.contact_rigid import FR_SELF
+        self.model = model
+        use = (model.sp_fric[model.sh_pair, FR_SELF] <= 0.0) if len(model.sh_node) else []
+        self.nodes = np.ascontiguousarray(model.sh_node[use]) if len(model.sh_node) else \
+            np.zeros(0, np.int64)
+        if not len(self.nodes):
+            return
+        self.half = np.ascontiguousarray(model.sh_half[use])
+        self.group = np.ascontiguousarray(model.sh_pair[use])
+        hmax = float(model.sh_half.max() + model.sh_fhalf.max())
+        self.depth = float(depth) if depth is not None else max(float(model.shell_depth),
+                                                                 10.0 * hmax)
+        edges = np.linalg.norm(model.x0[model.sh_tri] - np.roll(model.x0[model.sh_tri], -1,
+                                                                 axis=1), axis=2)
+        self.cell = max(float(edges.max()), 2.0 * self.depth)
+        nf = len(model.sh_tri)
+        T = 1 << max(6, int(np.ceil(np.log2(2 * nf))))
+        self.fh = np.zeros(nf, np.int64)
+        self.gc = np.zeros(T, np.int64)
+        self.gs = np.zeros(T + 1, np.int64)
+        self.gf = np.zeros(nf, np.int64)
+        self.gap = np.zeros(len(self.nodes))
+
+    def __call__(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(opening per node (n,), largest opening per shell pair (npairs,)): the node's
+        largest positive opening over its pairs (0 in contact); NaN where nothing was found
+        within the depth (and for nodes and pairs without ply-ply contact)."""
+        m = self.model
+        node = np.full(m.n_nodes, np.nan)
+        pair = np.full(len(m.shell_pair_names), np.nan)
+        if not len(self.nodes):
+            return node, pair
+        tri = m.sh_tri
+        hash_facets(x, tri, self.cell, self.fh, self.gc, self.gs, self.gf)
+        _nearest_gaps(x, self.nodes, self.half, self.group, m.sh_fpair, m.sh_fhalf, tri,
+                      self.cell, self.depth, self.gs, self.gf, self.gap)
+        ok = np.isfinite(self.gap)
+        if ok.any():
+            node[np.unique(self.nodes[ok])] = 0.0
+            np.maximum.at(node, self.nodes[ok], np.maximum(self.gap[ok], 0.0))
+            pair[np.unique(self.group[ok])] = -np.inf
+            np.maximum.at(pair, self.group[ok], self.gap[ok])
+        return node, pair
+
+
+class FormingFields:
+    """The forming results of one model (the fixed searches done once, at construction)."""
+
+    def __init__(self, model, wrinkle_length: float | None = None,
+                 delamination_depth: float | None = None, tow_rotation: dict | None = None):
         """wrinkle_length: the longest wave counted as a wrinkle (length; None: 10 x the
-        median element edge)."""
+        median element edge); delamination_depth: how far the opening between plies is
+        searched (length; None: 10 x the largest pair of half thicknesses, at least the
+        contact depth); tow_rotation: {ply: reference ply} for TowAngles."""
         self.model = model
         x0, c = model.x0, model.conn
         h = float(np.median(np.linalg.norm(x0[c[:, 1]] - x0[c[:, 0]], axis=1)))
@@ -214,12 +404,19 @@ class FormingFields:
         self.rings = rings_for(self.wrinkle_length, h)
         self.boundary = boundary_normals(model.x0, model.conn)
         self.points = ply_slip_points(model)
+        self.delamination = DelaminationSearch(model, delamination_depth)
+        self.tows = TowAngles(model, tow_rotation)
 
     def point_data(self, x) -> dict:
         out = {"draw_in": draw_in(self.model, x, self.boundary)}
         if len(self.points["node"]):
             out["ply_slip"] = ply_slip(self.model, x, self.points)
+            out["delamination"] = self.delamination(x)[0]
         return out
 
-    def cell_data(self, x) -> dict:
-        return {"wrinkle": wrinkle_indicator(x, self.model.conn, self.rings)}
+    def cell_data(self, x, fibre=None) -> dict:
+        """fibre (e,3): the current fibre directions (for the tow angles)."""
+        out = {"wrinkle": wrinkle_indicator(x, self.model.conn, self.rings)}
+        if fibre is not None:
+            out.update(self.tows.cell_data(x, fibre))
+        return out

@@ -18,6 +18,7 @@ from numba import prange
 from ..physics.contact_rigid import apply_ties, contact_forces, place_tools, search, tool_motion
 from ..physics.contact_shell import shell_contact_forces, shell_search
 from ..physics.curves import curve_value
+from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.shell_bt import shell_forces
@@ -152,6 +153,22 @@ def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, fre
 
 
 @kernel
+def position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, rig_free,
+                   tool_free_u, tool_free_v, cx, cy, coff, t, tool_u, tool_v, tool_th, tool_w,
+                   rig_x, place):
+    """Tool motion at t (prescribed axes from their curves, free axes from the integrated
+    state); place: also move the tool vertices rig_x there."""
+    tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, tool_u, tool_v, tool_th, tool_w)
+    for k in range(rig_free.shape[0]):
+        for d in range(3):
+            if rig_free[k, d] != 0.0:
+                tool_u[k, d] = tool_free_u[k, d]
+                tool_v[k, d] = tool_free_v[k, d]
+    if place:
+        place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, tool_th, rig_x)
+
+
+@kernel
 def node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib):
     """Current fibre direction (3D, unit) at each slave node: mean over its elements."""
     for s in range(cs_node.shape[0]):
@@ -208,7 +225,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             grid_facets, facet_hash,
             sh_node, sh_half, sh_area, sh_pair, sh_tri, sh_fhalf, sh_fpair, sp_fric, shell_margin,
             shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_aux, sp_acc, st_cand,
-            st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash):
+            st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
+            fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
+            fc_st, fc_vol, fc_vsh, fc_g):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
@@ -237,6 +256,12 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 if dte[e] < dmin:
                     dmin = dte[e]
                     emin = e
+            # a gas stiffens the shells: 1/dt^2 = 1/dt_elem^2 + omega_gas^2/4 (the sum of
+            # the stiffnesses bounds the highest frequency)
+            for c in range(fc_par.shape[0]):
+                if fc_st[c, FS_OMEGA2] > 0.0:
+                    dmin = min(dmin, 1.0 / np.sqrt(1.0 / (dmin * dmin)
+                                                   + 0.25 * fc_st[c, FS_OMEGA2]))
             dt = dt_scale * dmin
             if sc[SC_DT0] == 0.0:
                 sc[SC_DT0] = dt
@@ -261,15 +286,12 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext)
         apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext)
         if rig_x0.shape[0] > 0:
-            tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, tool_u, tool_v, tool_th,
-                        tool_w)
-            for k in range(rig_free.shape[0]):       # free axes: the integrated state
-                for d in range(3):
-                    if rig_free[k, d] != 0.0:
-                        tool_u[k, d] = tool_free_u[k, d]
-                        tool_v[k, d] = tool_free_v[k, d]
+            position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, rig_free,
+                           tool_free_u, tool_free_v, cx, cy, coff, t, tool_u, tool_v, tool_th,
+                           tool_w, rig_x, cs_node.shape[0] > 0 or fc_tri.shape[0] > 0)
+        if fc_par.shape[0] > 0:
+            apply_cell_pressure(conn, x, fc_elem, fc_esign, fc_ecell, fc_st, fext)
         if cs_node.shape[0] > 0:
-            place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, tool_th, rig_x)
             if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
                 search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, contact_cell,
                        2.0 * contact_margin,
@@ -317,6 +339,14 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         dwi, dwe, dwd, ke, nnan, gross = update_positions_and_work(mass, mphys, inertia, grav, gs, qnode,
                                                             dt, dt_prev, v, w, vold, wold, fint,
                                                             fext, x, rot)
+        if fc_par.shape[0] > 0:
+            if fc_tri.shape[0] > 0:       # walls where they are at t + dt
+                position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
+                               rig_free, tool_free_u, tool_free_v, cx, cy, coff, t + dt, tool_u,
+                               tool_v, tool_th, tool_w, rig_x, True)
+            update_cells(conn, x, mass, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri,
+                         fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par, fc_st, fc_vol, fc_vsh,
+                         fc_g, cx, cy, coff, t + dt, dt)
         sc[SC_WGROSS] += gross
         sc[SC_WINT] += dwi
         sc[SC_WEXT] += dwe

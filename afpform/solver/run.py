@@ -118,8 +118,10 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     hist = HistoryWriter(out / "results.h5", meta)
     frames = FrameWriter(out, name, model.conn)
     from .forming_fields import FormingFields
-    forming = FormingFields(model, output["frames"].get("wrinkle_length"))
-    series = _define_series(hist, model, deck)
+    forming = FormingFields(model, output["frames"].get("wrinkle_length"),
+                            output["frames"].get("delamination_depth"),
+                            output["frames"].get("tow_rotation"))
+    series = _define_series(hist, model, deck, forming)
     h_times = output_times(end, float(output["histories"]["every"]))
     f_times = output_times(end, float(output["frames"]["every"]))
     targets = _merge_times(h_times, f_times, 1e-9 * end)
@@ -209,7 +211,7 @@ def _check_fixed_step(model: Model, integ: Integrator) -> list[str]:
     return out
 
 
-def _define_series(hist, model: Model, deck) -> list:
+def _define_series(hist, model: Model, deck, forming=None) -> list:
     """Register all history series; returns [(name, getter)]."""
     units = deck.units
     eu, fu = units.get("energy", ""), units.get("force", "")
@@ -238,10 +240,24 @@ def _define_series(hist, model: Model, deck) -> list:
                         "moment of that force about the tool's reference point")
         series.append((f"contact/{pname}/moment",
                        lambda i, k=k: i.state.cp_acc[k, ACC_M:ACC_M + 3].copy()))
+    gap_cache: dict = {}
+
+    def gap_max(i):
+        """The pairs' largest openings, once per step."""
+        if gap_cache.get("step") != i.steps:
+            gap_cache.update(step=i.steps, value=forming.delamination(i.state.x)[1])
+        return gap_cache["value"]
+
     for k, pname in enumerate(model.shell_pair_names):
         hist.add_series(f"contact/{pname}/normal", 1, fu,
                         description="total normal contact force (negative: tack in tension)")
         series.append((f"contact/{pname}/normal", lambda i, k=k: float(i.state.sp_acc[k, ACC_FN])))
+        hist.add_series(f"contact/{pname}/gap_max", 1, units.get("length", ""),
+                        description="largest opening of the pair's slave nodes to the other ply "
+                                    "(delamination; NaN: none within output.frames."
+                                    "delamination_depth)")
+        series.append((f"contact/{pname}/gap_max",
+                       lambda i, k=k: float(gap_max(i)[k])))
     for names, acc in ((model.pair_names, "cp_acc"), (model.shell_pair_names, "sp_acc")):
         for k, pname in enumerate(names):
             if acc == "cp_acc":
@@ -267,6 +283,23 @@ def _define_series(hist, model: Model, deck) -> list:
         hist.add_series(f"tool/{tname}/rotation", 1, "rad",
                         description="rotation angle about the tool's axis")
         series.append((f"tool/{tname}/rotation", lambda i, k=k: float(i.state.tool_th[k])))
+    from ..physics.fluid_cell import FP_R, FS_M, FS_P, FS_PABS, FS_V, FS_W
+    for c, cname in enumerate(model.fluid_names):
+        gas = model.fc_par[c, 0] != 0
+        for key, dim, slot, text in (
+                ("pressure", "stress", FS_P, "gauge pressure p - ambient (the load)"),
+                ("volume", "volume", FS_V, "enclosed volume"),
+                ("work", "energy", FS_W, "work of the gauge pressure on the boundary, int p dV"),
+                *((("mass", "mass", FS_M, "gas mass"),) if gas else ())):
+            hist.add_series(f"fluid/{cname}/{key}", 1, units.get(dim, ""), description=text)
+            series.append((f"fluid/{cname}/{key}",
+                           lambda i, c=c, slot=slot: float(i.state.fc_st[c, slot])))
+        if gas:
+            hist.add_series(f"fluid/{cname}/temperature", 1, "K",
+                            description="gas temperature p V / (m R)")
+            series.append((f"fluid/{cname}/temperature", lambda i, c=c: float(
+                i.state.fc_st[c, FS_PABS] * i.state.fc_st[c, FS_V]
+                / (i.state.fc_st[c, FS_M] * i.model.fc_par[c, FP_R]))))
     if model.shell_pair_names:
         hist.add_series("energy/cohesive", 1, eu, description="tack energy released")
         series.append(("energy/cohesive", lambda i: i.energies()["cohesive"]))

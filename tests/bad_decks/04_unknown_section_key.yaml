@@ -1,4 +1,4 @@
-# expect: 10:7 unknown key 'thicknes' (did you mean 'thickness'?); allowed keys: material, thickness, fibre_angle, shear_factor
+# expect: 10:7 unknown key 'thicknes' (did you mean 'thickness'?); allowed keys: material, thickness, fibre_angle, fibre_reference, shear_factor
 afpform: 1
 materials:
   steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}

@@ -1,4 +1,4 @@
-# expect: 9:7 give exactly one of plate, file in mesh, found both 'plate' and 'file'
+# expect: 9:7 give exactly one of plate, sphere, file in mesh, found both 'plate' and 'file'
 afpform: 1
 materials:
   steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
