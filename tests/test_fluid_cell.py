@@ -368,3 +368,48 @@ def test_inward_normals_with_a_wall_and_a_flat_gas_cell_are_errors(tmp_path):
     gas = text.replace("""pressure: {value: "5.85 kPa", curve: ramp}""", "gas: {}")
     with pytest.raises(DeckError, match="a gas needs a volume > 0"):
         _build(tmp_path, gas)
+
+
+def test_open_bladder_fed_from_a_reservoir_through_a_regulator(tmp_path):
+    """The clamped square membrane as an open gas cell: 1 l of air (the reservoir) plus the
+    volume the membrane sweeps, filled until the regulator closes at 5.85 kPa. It settles
+    at that pressure with the bulge of the prescribed-pressure run (the FvK reference), and
+    p V = m R T holds with V = 1 l + the bulge."""
+    text = (FIX / "square_membrane.yaml").read_text()
+    text = text.replace("""    boundary: [{part: film}, {part: wall}]
+    pressure: {value: "5.85 kPa", curve: ramp}""", """    boundary: [{part: film}]
+    initial_volume: 1 l
+    gas: {inflow: {rate: "10 g/s", max_pressure: "5.85 kPa"}}""")
+    text = text.replace("control: {end_time: 40}", "control: {end_time: 60}")
+    p = tmp_path / "open.yaml"
+    p.write_text(text)
+    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
+    assert res.status == "completed"
+    w, V, pg, m = _history(res, "nodes/centre/displacement", "fluid/air/volume",
+                           "fluid/air/pressure", "fluid/air/mass")
+    assert V[0] == pytest.approx(1e6, rel=1e-12)
+    assert pg[-1] == pytest.approx(5.85e-6, rel=0.01)        # the regulator's overshoot
+    a, E, h = 100.0, 3.0, 0.1
+    w_ref, vol_ref = fvk_square_membrane(pg[-1] * a / (E * h), 0.3)
+    assert w[-1, 0, 2] / (a * w_ref) == pytest.approx(1.0, abs=0.03)
+    assert (V[-1] - V[0]) / (a ** 3 * vol_ref) == pytest.approx(1.0, abs=0.03)
+    assert (pg[-1] + 1.01325e-4) * V[-1] == pytest.approx(m[-1] * 287.05 * 293.15, rel=1e-12)
+
+
+def test_open_cell_needs_a_held_edge_and_closed_cells_no_initial_volume(tmp_path):
+    text = (FIX / "square_membrane.yaml").read_text()
+    opened = text.replace("""    boundary: [{part: film}, {part: wall}]
+    pressure: {value: "5.85 kPa", curve: ramp}""", """    boundary: [{part: film}]
+    initial_volume: 1 l
+    gas: {}""")
+    loose = opened.replace("  - {set: top, fix: translations}\n", "")
+    with pytest.raises(DeckError, match=r"free edge of fluid cell 'air' must be held .* 39 of "
+                                        r"its 160 edge nodes are not"):
+        _build(tmp_path, loose)
+    walls = opened.replace("boundary: [{part: film}]", "boundary: [{part: film}, {part: wall}]")
+    with pytest.raises(DeckError, match="has rigid walls: its volume is computed"):
+        _build(tmp_path, walls)
+    closed = BALLOON.replace("      law: isothermal", "      law: isothermal\n").replace(
+        "    gas:\n", "    initial_volume: 1 l\n    gas:\n")
+    with pytest.raises(DeckError, match="is closed: its volume is computed"):
+        _build(tmp_path, closed)

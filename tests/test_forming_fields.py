@@ -130,7 +130,7 @@ curves:
   lift: {x: [0, 1, 2], y: [0, 1, 1]}
 parts:
   bottom:
-    mesh: {plate: {size: [30, 30], elements: [6, 6]}}
+    mesh: {plate: {size: [24, 30], elements: [4, 6]}}
     section: {material: ud, thickness: 0.23}
   top:
     mesh: {plate: {size: [30, 30], elements: [6, 6], origin: [0, 0, 0.3]}}
@@ -157,7 +157,8 @@ output:
 
 def test_delamination_is_the_opening_between_plies(tmp_path):
     """Top ply lifted by 0.4 mm on one side: the opening is the mid-surface distance minus
-    the two half thicknesses, 0.07 mm where it rests and 0.47 mm where it is lifted."""
+    the two half thicknesses, 0.07 mm where it rests and 0.47 mm where it is lifted; where the
+    top ply reaches beyond the bottom one (x > 24) there is no opening (NaN)."""
     import h5py
     import meshio
 
@@ -178,8 +179,9 @@ def test_delamination_is_the_opening_between_plies(tmp_path):
     d = m.point_data["delamination"]
     x0 = m.points - m.point_data["displacement"]
     top = x0[:, 2] > 0.1
-    right = top & (x0[:, 0] > 14)
+    right = top & (x0[:, 0] > 14) & (x0[:, 0] < 24.5)
     assert np.allclose(d[right], 0.47, atol=1e-6)
+    assert np.all(np.isnan(d[top & (x0[:, 0] > 24.5)]))
     assert np.allclose(d[top & (x0[:, 0] < 14)], 0.07, atol=1e-6)
     # the cross-section through that frame: the top ply's faces where it rests and is lifted
     import csv

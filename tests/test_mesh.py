@@ -704,3 +704,17 @@ def test_empty_selections_explain_bounding_box_and_nearest():
         nodes_in_box(m.x, [1, 0, 0], [0, 1, 1])
     with pytest.raises(SelectionError, match="zero vector"):
         nodes_on_plane(m.x, [0, 0, 0], [0, 0, 0], 0.1)
+
+
+def test_boundary_selector_finds_the_free_edge():
+    from afpform.model.selectors import SelectionError, boundary_elements, boundary_nodes
+    m = plate_mesh((4.0, 3.0), elements=(4, 3))
+    nodes = boundary_nodes(m.conn)
+    x = m.x[nodes]
+    on_edge = (np.isclose(x[:, 0], 0) | np.isclose(x[:, 0], 4) | np.isclose(x[:, 1], 0)
+               | np.isclose(x[:, 1], 3))
+    assert len(nodes) == 2 * (5 + 4) - 4 and on_edge.all()
+    assert len(boundary_elements(m.conn)) == 12 - 2          # all but the two inner ones
+    from afpform.model.mesh import sphere_mesh
+    with pytest.raises(SelectionError, match="no free boundary"):
+        boundary_nodes(sphere_mesh(1.0, 2).conn)

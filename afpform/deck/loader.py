@@ -699,6 +699,74 @@ def _fill_defaults(value, schema: dict, path: tuple, skip: tuple = ("curves",)) 
                 _fill_defaults(v, sub, path + (i,), skip)
 
 
+def _expand_laminates(data: dict, ld) -> None:
+    """Turn each laminate into its plies (parts <name>_01 ... bottom to top, one plate each,
+    stacked along the plate normal) and the contacts between neighbour plies. Runs after
+    validation and unit conversion; the plies' marks are the laminate's, so errors on them
+    point into the laminate."""
+    lams = data.pop("laminates", None) or {}
+    if not lams:
+        return
+    part_schema = _schema.deck_schema()["properties"]["parts"]["additionalProperties"]
+    data.setdefault("parts", {})
+    data.setdefault("contacts", [])
+    for lname, lam in lams.items():
+        at = ("laminates", lname)
+        angles = list(lam["plies"]) * int(lam.get("repeat", 1))
+        if lam.get("symmetric"):
+            angles = angles + angles[::-1]
+        n = len(angles)
+        width = max(2, len(str(n)))
+        t = float(lam["thickness"])
+        dz = float(lam.get("spacing") or t)
+        plate = dict(lam["plate"])
+        o = list(plate.get("origin", [0.0, 0.0, 0.0]))
+        names = [f"{lname}_{k + 1:0{width}d}" for k in range(n)]
+        for k, (name, ang) in enumerate(zip(names, angles, strict=True)):
+            if name in data["parts"]:
+                raise ld.error(at, f"laminate '{lname}' makes a ply '{name}', but a part of "
+                               "that name exists", at="key")
+            p = dict(plate, origin=[o[0], o[1], o[2] + k * dz])
+            along = lam.get("mesh_along_fibres", False)
+            if along:
+                p["mesh_angle"] = float(ang)
+            mesh = {"plate": p}
+            for key in ("remove", "imperfection"):
+                if lam.get(key):
+                    mesh[key] = lam[key]
+            part = {"mesh": mesh,
+                    "section": {"material": lam["material"], "thickness": t,
+                                "fibre_angle": 0.0 if along else float(ang),
+                                "fibre_reference": "mesh" if along else "axis",
+                                "shear_factor": lam.get("shear_factor", 5 / 6)}}
+            for key in ("hourglass", "damping"):
+                if lam.get(key) is not None:
+                    part[key] = lam[key]
+            _fill_defaults(part, part_schema, ("parts", name))
+            data["parts"][name] = part
+            _alias_marks(ld, at, ("parts", name), {("mesh", "plate"): ("plate",),
+                                                     ("section", "material"): ("material",),
+                                                     ("section", "thickness"): ("thickness",),
+                                                     ("section", "fibre_angle"): ("plies",)})
+        c = lam.get("contact")
+        if c is not None:
+            for k in range(n - 1):
+                data["contacts"].append({**c, "slave": names[k + 1], "master": names[k]})
+
+
+def _alias_marks(ld, src: tuple, dst: tuple, mapping: dict) -> None:
+    """Give the generated key path dst (and the sub-paths in mapping: dst sub-path -> src
+    sub-path) the marks of src, so that errors on them point into the source."""
+    marks = ld.marks
+    pairs = [((), ())] + list(mapping.items())
+    for d_sub, s_sub in pairs:
+        s_full, d_full = src + s_sub, dst + d_sub
+        n = len(s_full)
+        for table in (marks.key, marks.value):
+            for k, m in [(k, m) for k, m in table.items() if k[:n] == s_full]:
+                table.setdefault(d_full + k[n:], m)
+
+
 def _copy(v):
     if isinstance(v, dict):
         return {k: _copy(x) for k, x in v.items()}
@@ -1000,9 +1068,13 @@ def _check(data: dict, ld: _Loader) -> None:
 
     rigid = {n for n, p in parts.items() if "rigid" in p}
     deformable = [n for n in parts if n not in rigid]
+    if not parts:
+        raise ld.error(("parts",), "parts needs at least one part (a deformable part with mesh "
+                       "and section, or a laminate under laminates)", at="key")
     if not deformable:
         raise ld.error(("parts",), "parts needs at least one deformable part (with mesh and "
-                       f"section), found only rigid parts: {', '.join(parts)}", at="key")
+                       f"section, or a laminate), found only rigid parts: {', '.join(parts)}",
+                       at="key")
 
     def require_part(name, at: tuple, want: str, use: str):
         """want: 'deformable' or 'rigid'; use: what needs it (for the message)."""
@@ -1280,6 +1352,7 @@ def load_deck(path: str | Path, overrides: Sequence[str] = ()) -> Deck:
     _convert(data, sch, (), ld)
     for s in SECTIONS:  # schema fills most; make sure every section is there
         data.setdefault(s, [] if s in ("boundary", "contacts") else {})
+    _expand_laminates(data, ld)
     _complete(data, ld)
     _normalise_curves(data, ld)
     _normalise_afp_materials(data, ld)

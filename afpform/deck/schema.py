@@ -532,8 +532,8 @@ def _material() -> dict:
     }
 
 
-def _part() -> dict:
-    plate = obj(
+def _plate() -> dict:
+    return obj(
         "A generated flat rectangular plate of quads. Give exactly one of elements or "
         "element_size.",
         {
@@ -559,6 +559,10 @@ def _part() -> dict:
         required=["size"],
         exactly_one=["elements", "element_size"],
     )
+
+
+def _part() -> dict:
+    plate = _plate()
     mesh_file = obj(
         "A mesh read from a file (any format meshio reads; shell cells: triangles and quads).",
         {
@@ -876,7 +880,7 @@ def _rigid() -> dict:
                required=["surface"])
 
 
-def _contacts() -> dict:
+def _contact_item() -> dict:
     friction_map = obj(
         "Orthotropic friction with a static/dynamic ratio decaying with the slip rate.",
         {"along": number("Friction coefficient along the fibres of the slave (>= 0).",
@@ -914,7 +918,7 @@ def _contacts() -> dict:
         "x-expected": "a friction coefficient (a number >= 0) or a mapping {along, across, "
                       "static_ratio, decay}",
     }
-    item = obj(
+    return obj(
         "Penalty contact of the slave part's nodes against the master's rigid surface.",
         {"slave": name_ref("deformable part", "A deformable part (its nodes touch the "
                            "master)."),
@@ -943,6 +947,10 @@ def _contacts() -> dict:
                     "description": "Released tack bonds form again on a new touch."}},
         required=["slave", "master"],
     )
+
+
+def _contacts() -> dict:
+    item = _contact_item()
     return array("Contacts of deformable (slave) parts with rigid or deformable (master) parts.", item,
                  default=[])
 
@@ -962,7 +970,8 @@ def _contact_control() -> dict:
 
 def _set() -> dict:
     select = obj(
-        "How the set's members are selected: exactly one of box, plane, edge, ids, all.",
+        "How the set's members are selected: exactly one of box, plane, edge, ids, all, "
+        "boundary.",
         {
             "box": obj("Nodes inside the box (elements: whose centre is inside).",
                        {"min": vector("length", 3, "Lower corner [x, y, z]."),
@@ -983,8 +992,12 @@ def _set() -> dict:
                          "(part required).", integer("a 1-based number", minimum=1), minItems=1),
             "all": {"description": "Every node (or element) of the part, or of the model.",
                     "const": True, "x-expected": "true"},
+            "boundary": {"description": "The nodes on the free boundary of the part (or of "
+                                        "every part): edges used by one element only "
+                                        "(elements: those with such a node).",
+                         "const": True, "x-expected": "true"},
         },
-        exactly_one=["box", "plane", "edge", "ids", "all"],
+        exactly_one=["box", "plane", "edge", "ids", "all", "boundary"],
     )
     return obj(
         "A named set of nodes or elements.",
@@ -1220,6 +1233,40 @@ def _test() -> dict:
         required=["type"])
 
 
+def _laminate() -> dict:
+    item = _contact_item()
+    contact = obj("Contact between neighbour plies (as a contacts entry without slave and "
+                  "master); null: none.",
+                  {k: v for k, v in item["properties"].items() if k not in ("slave", "master")},
+                  nullable=True)
+    return obj(
+        "A flat stack of plies: parts <name>_01 (bottom) to <name>_NN, one plate each, stacked "
+        "along +z by the spacing, with contacts between neighbours.",
+        {"plate": _plate(),
+         "material": name_ref("material", "Material of every ply."),
+         "thickness": quantity("length", "Ply thickness (> 0).", exclusiveMinimum=0),
+         "spacing": quantity("length", "Distance between the mid-surfaces of neighbour plies "
+                             "(> 0); null: the thickness (touching plies).", nullable=True,
+                             exclusiveMinimum=0),
+         "plies": array("Fibre angles of the plies from the bottom (deg).",
+                        quantity("angle", "a fibre angle"), minItems=1),
+         "repeat": integer("The plies list repeated this many times (>= 1).", default=1,
+                           minimum=1),
+         "symmetric": {"description": "Mirror the (repeated) sequence: [0, 45] becomes "
+                                      "[0, 45, 45, 0].", "type": "boolean", "default": False,
+                       "x-expected": "true or false"},
+         "mesh_along_fibres": {"description": "Mesh each ply along its own fibres (plate "
+                                              "mesh_angle = the fibre angle, fibre_reference: "
+                                              "mesh); false: one mesh for all plies, per-ply "
+                                              "fibre angles.", "type": "boolean",
+                               "default": False, "x-expected": "true or false"},
+         "shear_factor": quantity("dimensionless", "Transverse shear correction factor (> 0).",
+                                  default=5 / 6, exclusiveMinimum=0),
+         "contact": contact},
+        required=["plate", "material", "thickness", "plies"],
+    )
+
+
 def _fluid_cell() -> dict:
     face = obj(
         "One piece of the cell's boundary: a deformable part, an element set or a rigid tool. "
@@ -1243,7 +1290,10 @@ def _fluid_cell() -> dict:
         "Gas mass inflow rate mdot(t) = rate x curve(t); null: none (a sealed cell).",
         {"rate": quantity("mass_rate", "Mass inflow rate (>= 0 where the curve is 1)."),
          "curve": name_ref("curve", "Optional multiplier curve of time; null: constant.",
-                           nullable=True)},
+                           nullable=True),
+         "max_pressure": quantity("stress", "Regulator: no inflow while the gauge pressure is "
+                                  "at or above this (> 0); null: none.", nullable=True,
+                                  exclusiveMinimum=0)},
         required=["rate"], nullable=True,
     )
     gas = obj(
@@ -1269,6 +1319,12 @@ def _fluid_cell() -> dict:
                            minItems=1),
          "pressure": pressure,
          "gas": gas,
+         "initial_volume": quantity("volume", "For an open cell of shells (no walls) whose "
+                                    "free edge is held (fixed translations): the gas volume "
+                                    "at the start, e.g. bladder plus reservoir (> 0); the cell "
+                                    "then holds it plus the volume its shells sweep. null: "
+                                    "the cell must be closed.", nullable=True,
+                                    exclusiveMinimum=0),
          "ambient_pressure": quantity("stress", "Pressure outside the cell (> 0); the load is "
                                       "the gauge pressure p - ambient.", default="101.325 kPa",
                                       exclusiveMinimum=0)},
@@ -1295,7 +1351,10 @@ def build_schema() -> dict:
             "curves": named_map("Named curves (tabulated functions of time or of another "
                                 "variable).", _curve(), "curve", default={}),
             "materials": named_map("Named materials.", _material(), "material", default={}),
-            "parts": named_map("Named parts (at least one).", _part(), "part", minProperties=1),
+            "parts": named_map("Named parts (at least one, counting laminate plies).", _part(),
+                               "part", default={}),
+            "laminates": named_map("Named flat ply stacks, expanded into parts and contacts.",
+                                   _laminate(), "laminate", default={}),
             "sets": named_map("Named node and element sets.", _set(), "set", default={}),
             "boundary": _boundary(),
             "loads": _loads(),
@@ -1306,7 +1365,7 @@ def build_schema() -> dict:
             "output": _output(),
             "test": _test(),
         },
-        required=["afpform", "parts", "control"],
+        required=["afpform", "control"],
     )
     head = {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": SCHEMA_ID,
             "title": "afpform deck"}

@@ -374,6 +374,8 @@ def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
         elif "edge" in s:
             idx = (sel.plate_edge_nodes(mesh, s["edge"]) if kind == "nodes"
                    else sel.plate_edge_elements(mesh, s["edge"]))
+        elif "boundary" in s:
+            idx = sel.boundary_nodes(conn) if kind == "nodes" else sel.boundary_elements(conn)
         elif "ids" in s:
             orig = mesh.original_node_ids if kind == "nodes" else mesh.original_cell_ids
             if orig is None:

@@ -18,11 +18,13 @@ from ..physics.fluid_cell import (
     FP_GAMMA,
     FP_MODE,
     FP_PAMB,
+    FP_PMAX,
     FP_R,
     FP_RATE,
     FP_RCURVE,
     FP_T,
     FP_VALUE,
+    FP_VOFF,
     FS_M,
     FS_MDOT,
     FS_P,
@@ -51,8 +53,9 @@ def _directed_edges(conn: np.ndarray, sign: np.ndarray) -> np.ndarray:
     return np.concatenate(edges)
 
 
-def _orientation(deck, at, name, conn, sign, has_walls, x):
-    """Check the shells' orientation and closure; returns the corrected signs (may flip all)."""
+def _orientation(deck, at, name, conn, sign, has_walls, x, model=None, open_ok=False):
+    """Check the shells' orientation and closure (an open cell needs its free edge held:
+    open_ok and model given); returns the signs."""
     ed = _directed_edges(conn, sign)
     uniq, count = np.unique(ed, axis=0, return_counts=True)
     if np.any(count > 1):
@@ -65,11 +68,31 @@ def _orientation(deck, at, name, conn, sign, has_walls, x):
         und = np.sort(ed, axis=1)
         u2, c2 = np.unique(und, axis=0, return_counts=True)
         open_ = u2[c2 == 1]
-        if len(open_):
+        if len(open_) and not open_ok:
             raise deck.error(at + ("boundary",), f"fluid cell '{name}' is not closed: "
                              f"{len(open_)} shell edges belong to one face only (e.g. at "
                              f"{np.round(x[open_[0, 0]], 6).tolist()}); close it with more "
-                             "shells or with a rigid wall")
+                             "shells or with a rigid wall, or give initial_volume and hold "
+                             "its free edge")
+        if open_ok and not len(open_):
+            raise deck.error(at + ("initial_volume",), f"fluid cell '{name}' is closed: its "
+                             "volume is computed (initial_volume is for open cells)")
+        if open_ok:
+            from ..physics.loads import BC_FIXED
+            held = np.zeros((model.n_nodes, 3), bool)
+            fix = (model.bc_type == BC_FIXED) & (model.bc_dof < 3)
+            held[model.bc_node[fix], model.bc_dof[fix]] = True
+            edge = np.unique(open_)
+            loose = edge[~held[edge].all(axis=1)]
+            if len(loose):
+                raise deck.error(at + ("initial_volume",), f"the free edge of fluid cell "
+                                 f"'{name}' must be held (fixed ux, uy, uz) so that the "
+                                 f"volume it sweeps is exact: {len(loose)} of its "
+                                 f"{len(edge)} edge nodes are not, e.g. at "
+                                 f"{np.round(x[loose[0]], 6).tolist()}")
+    elif open_ok:
+        raise deck.error(at + ("initial_volume",), f"fluid cell '{name}' has rigid walls: its "
+                         "volume is computed (initial_volume is for open cells of shells)")
     return sign
 
 
@@ -109,7 +132,8 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
         ce = np.concatenate(ce).astype(np.int64)
         if len(np.unique(ce)) != len(ce):
             raise deck.error(at + ("boundary",), f"fluid cell '{name}' names some shells twice")
-        cs = _orientation(deck, at, name, model.conn[ce], np.concatenate(cs), walls, model.x0)
+        cs = _orientation(deck, at, name, model.conn[ce], np.concatenate(cs), walls, model.x0,
+                          model, spec.get("initial_volume") is not None)
         elem.append(ce)
         esign.append(cs)
         ecell.append(np.full(len(ce), c))
@@ -127,6 +151,7 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
             inflow = g.get("inflow")
             par[c, FP_RATE] = float(inflow["rate"]) if inflow else 0.0
             par[c, FP_RCURVE] = curve_id(inflow.get("curve")) if inflow else -1
+            par[c, FP_PMAX] = float(inflow.get("max_pressure") or 0.0) if inflow else 0.0
 
     def cat(lst, dtype):
         return np.ascontiguousarray(np.concatenate(lst).astype(dtype)) if lst else np.zeros(0, dtype)
@@ -139,9 +164,11 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
                fc_tsign=cat(tsign, float), fc_tcell=cat(tcell, np.int64), fc_par=par,
                fluid_names=names)
     vol, vsh = initial_volumes(model, out)
-    for c in range(len(names)):
+    for c, spec in enumerate(cells.values()):
         only_shells = not np.any(out["fc_tcell"] == c)
-        if only_shells and vol[c] < 0:          # a closed bag with inward normals: turn it
+        if spec.get("initial_volume") is not None:     # open: the reservoir plus the sweep
+            par[c, FP_VOFF] = float(spec["initial_volume"]) - vol[c]
+        elif only_shells and vol[c] < 0:          # a closed bag with inward normals: turn it
             out["fc_esign"][out["fc_ecell"] == c] *= -1.0
     vol, vsh = initial_volumes(model, out)
     st = np.zeros((len(names), NFS))
@@ -178,4 +205,4 @@ def initial_volumes(model, arrays: dict) -> tuple[np.ndarray, np.ndarray]:
     cell_volumes(model.conn, model.x0, model.rig_tri, model.rig_x0, arrays["fc_elem"],
                  arrays["fc_esign"], arrays["fc_ecell"], arrays["fc_tri"], arrays["fc_tsign"],
                  arrays["fc_tcell"], vol, vsh)
-    return vol, vsh
+    return vol + arrays["fc_par"][:, FP_VOFF], vsh

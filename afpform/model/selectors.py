@@ -20,6 +20,8 @@ __all__ = [
     "SelectionError",
     "all_elements",
     "all_nodes",
+    "boundary_elements",
+    "boundary_nodes",
     "by_ids",
     "elements_in_box",
     "elements_on_plane",
@@ -199,6 +201,29 @@ def plate_edge_elements(mesh: Mesh, which: str, *, allow_empty: bool = False) ->
 
 
 # --------------------------------------------------------------------------- ids
+
+def _free_edges(conn) -> np.ndarray:
+    """(k,2) edges (sorted node pairs) used by one element only."""
+    c = np.asarray(conn, dtype=np.int64)
+    e = np.concatenate([c[:, [0, 1]], c[:, [1, 2]], c[:, [2, 3]], c[:, [3, 0]]])
+    e = np.sort(e[e[:, 0] != e[:, 1]], axis=1)
+    u, cnt = np.unique(e, axis=0, return_counts=True)
+    return u[cnt == 1]
+
+
+def boundary_nodes(conn, *, allow_empty: bool = False) -> np.ndarray:
+    """Nodes on the free boundary of the mesh (edges used by one element only)."""
+    out = np.unique(_free_edges(conn))
+    if not len(out) and not allow_empty:
+        raise SelectionError("the mesh has no free boundary (it is closed)")
+    return out.astype(np.int64)
+
+
+def boundary_elements(conn, *, allow_empty: bool = False) -> np.ndarray:
+    """Elements with a node on the free boundary."""
+    nodes = boundary_nodes(conn, allow_empty=allow_empty)
+    return _result(np.isin(np.asarray(conn), nodes).any(axis=1))
+
 
 def by_ids(ids_1based, original_ids, *, what: str = "node") -> np.ndarray:
     """0-based indices of the entities numbered ids_1based in original_ids (1-based numbers).

@@ -20,7 +20,10 @@ Pressure (gauge, p - p_ambient, in the deck's stress unit) comes from one of:
   adiabatic    p_abs = (gamma - 1) U / V,  dU = mdot c_p T_in dt - p_abs dV
                (U the gas's internal energy, c_p = gamma R / (gamma - 1); with no inflow
                this is p V^gamma = const); the update is trapezoidal in p and exact in U
-with the gas mass m(t) = m0 + int mdot dt, mdot = rate * curve(t).
+with the gas mass m(t) = m0 + int mdot dt, mdot = rate * curve(t), cut while the gauge
+pressure is at or above max_pressure (a regulator). An open cell (its free edge held) has
+the volume initial_volume + the volume its shells sweep (FP_VOFF = initial_volume - the
+flux volume at the start): a bladder fed from a reservoir.
 
 Time levels: the state in fc_st always belongs to the current positions; the loop updates
 it at the end of each step (update_cells, x^{n+1}, t^{n+1}) and the next step loads the
@@ -39,8 +42,9 @@ from .curves import curve_value
 from .jit import kernel
 
 MODE_PRESCRIBED, MODE_ISOTHERMAL, MODE_ADIABATIC = 0, 1, 2
-(FP_MODE, FP_VALUE, FP_CURVE, FP_PAMB, FP_R, FP_T, FP_GAMMA, FP_RATE, FP_RCURVE) = range(9)
-NFP = 9
+(FP_MODE, FP_VALUE, FP_CURVE, FP_PAMB, FP_R, FP_T, FP_GAMMA, FP_RATE, FP_RCURVE, FP_VOFF,
+ FP_PMAX) = range(11)
+NFP = 11
 (FS_V, FS_P, FS_M, FS_U, FS_W, FS_MDOT, FS_PABS, FS_VSHELL, FS_OMEGA2) = range(9)
 NFS = 9
 
@@ -97,6 +101,8 @@ def gas_pressure(fc_par, fc_st, vol, vshell, cx, cy, coff, t, dt):
             fc_st[c, FS_PABS] = p + fc_par[c, FP_PAMB]
         else:
             mdot = fc_par[c, FP_RATE] * curve_value(cx, cy, coff, int(fc_par[c, FP_RCURVE]), t)
+            if fc_par[c, FP_PMAX] > 0.0 and p_old >= fc_par[c, FP_PMAX]:
+                mdot = 0.0                     # the regulator closes
             dm = 0.5 * (fc_st[c, FS_MDOT] + mdot) * dt
             fc_st[c, FS_MDOT] = mdot
             fc_st[c, FS_M] += dm
@@ -208,6 +214,8 @@ def update_cells(conn, x, mass, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_
     its frequency. The next step loads the shells with the pressure stored here."""
     cell_volumes(conn, x, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign,
                  fc_tcell, fc_vol, fc_vsh)
+    for c in range(fc_vol.shape[0]):
+        fc_vol[c] += fc_par[c, FP_VOFF]
     gas_pressure(fc_par, fc_st, fc_vol, fc_vsh, cx, cy, coff, t, dt)
     gas_frequencies(conn, x, mass, fc_elem, fc_esign, fc_ecell, fc_node, fc_ncell, fc_par,
                     fc_st, fc_g)

@@ -24,7 +24,8 @@ of every ply node on its neighbour ply) runs once per model in a numba kernel.
   largest over the node's neighbour plies; NaN for nodes in no ply-ply pair.
 - ``delamination`` (n,) [length]: the opening between a ply node and its neighbour plies at
   the current positions, distance to the nearest triangle of the other ply minus both half
-  thicknesses (0 in contact), largest over the node's pairs; NaN beyond the search depth.
+  thicknesses (0 in contact), largest over the node's pairs; NaN beyond the search depth,
+  and beside the other ply's edge (where the nearest point is on that edge).
   The largest per pair is the history ``contact/<a>-<b>/gap_max``.
 - ``tow_angle``, ``tow_rotation`` (e,) [deg]: for the plies listed in
   output.frames.tow_rotation, the fibre angle relative to a reference ply at the same place
@@ -141,56 +142,27 @@ def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, g
 
 
 @kernel(parallel=True)
-def _nearest_gaps(x, nodes, half, ngroup, fgroup, fhalf, tri, cell_h, margin, grid_start,
-                  grid_facets, gap):
-    """gap (k,): distance of each node to the nearest facet of its group, minus the node's
-    and that facet's half thickness (inf: no facet within margin). Scans the 27 grid cells
-    around the node directly (no candidate lists: a wide margin finds many facets)."""
-    T = grid_start.shape[0] - 1
-    for s in prange(nodes.shape[0]):
-        n = nodes[s]
-        i0 = _cell(x[n, 0], cell_h)
-        j0 = _cell(x[n, 1], cell_h)
-        k0 = _cell(x[n, 2], cell_h)
-        best = 1e300
-        bh = 0.0
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                for dk in range(-1, 2):
-                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
-                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
-                        f = grid_facets[q]
-                        if fgroup[f] != ngroup[s]:
-                            continue
-                        a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
-                        px, py, pz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0],
-                                                          x[a, 1], x[a, 2], x[b, 0], x[b, 1],
-                                                          x[b, 2], x[c, 0], x[c, 1], x[c, 2])
-                        d = (px - x[n, 0]) ** 2 + (py - x[n, 1]) ** 2 + (pz - x[n, 2]) ** 2
-                        if d < best:
-                            best = d
-                            bh = fhalf[f]
-        d = np.sqrt(best)
-        gap[s] = d - half[s] - bh if d <= margin else np.inf
-
-
-@kernel(parallel=True)
-def _nearest_facets(p, x, tri, cell_h, grid_start, grid_facets, best_f):
-    """best_f (k,): the facet of tri nearest to each point p (k,3) among the 27 grid cells
-    around it (-1: none there)."""
+def _nearest_facets(p, pgroup, x, tri, fgroup, cell_h, grid_start, grid_facets, best_f,
+                    best_d):
+    """best_f (k,), best_d (k,): the facet of tri nearest to each point p (k,3) among the
+    27 grid cells around it, and its distance; only facets with fgroup[f] == pgroup[s]
+    (pgroup[s] < 0: any). best_f = -1, best_d = inf: none there."""
     T = grid_start.shape[0] - 1
     for s in prange(p.shape[0]):
         i0 = _cell(p[s, 0], cell_h)
         j0 = _cell(p[s, 1], cell_h)
         k0 = _cell(p[s, 2], cell_h)
-        best = 1e300
+        best = np.inf
         best_f[s] = -1
+        g = pgroup[s]
         for di in range(-1, 2):
             for dj in range(-1, 2):
                 for dk in range(-1, 2):
                     hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
                     for q in range(grid_start[hsh], grid_start[hsh + 1]):
                         f = grid_facets[q]
+                        if g >= 0 and fgroup[f] != g:
+                            continue
                         a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
                         px, py, pz = _closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0],
                                                           x[a, 1], x[a, 2], x[b, 0], x[b, 1],
@@ -199,6 +171,7 @@ def _nearest_facets(p, x, tri, cell_h, grid_start, grid_facets, best_f):
                         if d < best:
                             best = d
                             best_f[s] = f
+        best_d[s] = np.sqrt(best)
 
 
 class TowAngles:
@@ -223,7 +196,8 @@ class TowAngles:
             self.pairs.append(dict(elems=e, tri=tri, owner=owner, cell=2.0 * float(edges.max()),
                                    fh=np.zeros(nf, np.int64), gc=np.zeros(T, np.int64),
                                    gs=np.zeros(T + 1, np.int64), gf=np.zeros(nf, np.int64),
-                                   best=np.zeros(len(e), np.int64)))
+                                   best=np.zeros(len(e), np.int64), dist=np.zeros(len(e)),
+                                   any=np.full(max(len(e), nf), -1, np.int64)))
         self.initial = None
 
     def _angles(self, x, fibre) -> np.ndarray:
@@ -236,8 +210,8 @@ class TowAngles:
         for pr in self.pairs:
             hash_facets(x, pr["tri"], pr["cell"], pr["fh"], pr["gc"], pr["gs"], pr["gf"])
             e = pr["elems"]
-            _nearest_facets(np.ascontiguousarray(centre[e]), x, pr["tri"], pr["cell"], pr["gs"],
-                            pr["gf"], pr["best"])
+            _nearest_facets(np.ascontiguousarray(centre[e]), pr["any"], x, pr["tri"], pr["any"],
+                            pr["cell"], pr["gs"], pr["gf"], pr["best"], pr["dist"])
             ok = pr["best"] >= 0
             a = fibre[e[ok]]
             b = fibre[pr["owner"][pr["best"][ok]]]
@@ -365,6 +339,7 @@ class DelaminationSearch:
         self.gs = np.zeros(T + 1, np.int64)
         self.gf = np.zeros(nf, np.int64)
         self.gap = np.zeros(len(self.nodes))
+        self.best = np.zeros(len(self.nodes), np.int64)
 
     def __call__(self, x) -> tuple[np.ndarray, np.ndarray]:
         """(opening per node (n,), largest opening per shell pair (npairs,)): the node's
@@ -377,8 +352,21 @@ class DelaminationSearch:
             return node, pair
         tri = m.sh_tri
         hash_facets(x, tri, self.cell, self.fh, self.gc, self.gs, self.gf)
-        _nearest_gaps(x, self.nodes, self.half, self.group, m.sh_fpair, m.sh_fhalf, tri,
-                      self.cell, self.depth, self.gs, self.gf, self.gap)
+        _nearest_facets(np.ascontiguousarray(x[self.nodes]), self.group, x, tri, m.sh_fpair,
+                        self.cell, self.gs, self.gf, self.best, self.gap)
+        # the opening: distance minus both half thicknesses, within the depth, and only where
+        # the nearest point lies across the other ply (the distance to its triangle's plane
+        # is nearly the whole distance); beside a ply's edge (plies slid past each other)
+        # the nearest point is on the edge and the distance is no opening
+        far = ~(self.gap <= self.depth)
+        f = np.maximum(self.best, 0)
+        t = tri[f]
+        nrm = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
+        nrm /= np.maximum(np.linalg.norm(nrm, axis=1), 1e-300)[:, None]
+        dn = np.abs(np.einsum("ij,ij->i", x[self.nodes] - x[t[:, 0]], nrm))
+        beside = self.gap > 1.05 * dn + 1e-9 * self.depth
+        self.gap -= self.half + m.sh_fhalf[f]
+        self.gap[far | beside] = np.inf
         ok = np.isfinite(self.gap)
         if ok.any():
             node[np.unique(self.nodes[ok])] = 0.0

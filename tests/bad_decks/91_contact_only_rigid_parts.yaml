@@ -1,4 +1,4 @@
-# expect: 7:1 parts needs at least one deformable part (with mesh and section), found only rigid parts: punch
+# expect: 7:1 parts needs at least one deformable part (with mesh and section, or a laminate), found only rigid parts: punch
 afpform: 1
 curves:
   down: {x: [0, 10], y: [0, -1]}
