@@ -40,6 +40,7 @@ import numpy as np
 
 from .curves import curve_value
 from .jit import kernel
+from .loads import area_vector
 
 MODE_PRESCRIBED, MODE_ISOTHERMAL, MODE_ADIABATIC = 0, 1, 2
 (FP_MODE, FP_VALUE, FP_CURVE, FP_PAMB, FP_R, FP_T, FP_GAMMA, FP_RATE, FP_RCURVE, FP_VOFF,
@@ -52,15 +53,7 @@ NFS = 9
 @kernel
 def face_flux(x, i1, i2, i3, i4):
     """c . S of one face (3 V contributed), S = (d13 x d24)/2, c the mean of its nodes."""
-    ax = x[i3, 0] - x[i1, 0]
-    ay = x[i3, 1] - x[i1, 1]
-    az = x[i3, 2] - x[i1, 2]
-    bx = x[i4, 0] - x[i2, 0]
-    by = x[i4, 1] - x[i2, 1]
-    bz = x[i4, 2] - x[i2, 2]
-    sx = 0.5 * (ay * bz - az * by)
-    sy = 0.5 * (az * bx - ax * bz)
-    sz = 0.5 * (ax * by - ay * bx)
+    sx, sy, sz = area_vector(x, i1, i2, i3, i4)
     cx = 0.25 * (x[i1, 0] + x[i2, 0] + x[i3, 0] + x[i4, 0])
     cy = 0.25 * (x[i1, 1] + x[i2, 1] + x[i3, 1] + x[i4, 1])
     cz = 0.25 * (x[i1, 2] + x[i2, 2] + x[i3, 2] + x[i4, 2])

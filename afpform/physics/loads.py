@@ -19,6 +19,18 @@ BC_FIXED, BC_VELOCITY, BC_DISPLACEMENT = 0, 1, 2
 
 
 @kernel
+def area_vector(x, i1, i2, i3, i4):
+    """(d13 x d24) / 2 = A n of the face i1..i4 (a triangle repeats i3): (sx, sy, sz)."""
+    ax = x[i3, 0] - x[i1, 0]
+    ay = x[i3, 1] - x[i1, 1]
+    az = x[i3, 2] - x[i1, 2]
+    bx = x[i4, 0] - x[i2, 0]
+    by = x[i4, 1] - x[i2, 1]
+    bz = x[i4, 2] - x[i2, 2]
+    return 0.5 * (ay * bz - az * by), 0.5 * (az * bx - ax * bz), 0.5 * (ax * by - ay * bx)
+
+
+@kernel
 def apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext):
     """Follower pressure p * A * n on each element, lumped to its nodes, added to fext (n,6)."""
     for k in range(pr_elem.shape[0]):
@@ -28,16 +40,7 @@ def apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext):
         i2 = conn[e, 1]
         i3 = conn[e, 2]
         i4 = conn[e, 3]
-        ax = x[i3, 0] - x[i1, 0]
-        ay = x[i3, 1] - x[i1, 1]
-        az = x[i3, 2] - x[i1, 2]
-        bx = x[i4, 0] - x[i2, 0]
-        by = x[i4, 1] - x[i2, 1]
-        bz = x[i4, 2] - x[i2, 2]
-        # (d13 x d24)/2 = A n
-        nx = 0.5 * (ay * bz - az * by)
-        ny = 0.5 * (az * bx - ax * bz)
-        nz = 0.5 * (ax * by - ay * bx)
+        nx, ny, nz = area_vector(x, i1, i2, i3, i4)
         if i4 == i3:
             w = p / 3.0
             for i in (i1, i2, i3):
