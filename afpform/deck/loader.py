@@ -701,7 +701,8 @@ def _fill_defaults(value, schema: dict, path: tuple, skip: tuple = ("curves",)) 
 
 def _expand_laminates(data: dict, ld) -> None:
     """Turn each laminate into its plies (parts <name>_01 ... bottom to top, one plate each,
-    stacked along the plate normal) and the contacts between neighbour plies. Runs after
+    raised along z by the spacing) and the contacts between neighbour plies (hourglass and
+    damping take the part defaults). Runs after
     validation and unit conversion; the plies' marks are the laminate's, so errors on them
     point into the laminate."""
     lams = data.pop("laminates", None) or {}
@@ -730,18 +731,11 @@ def _expand_laminates(data: dict, ld) -> None:
             along = lam.get("mesh_along_fibres", False)
             if along:
                 p["mesh_angle"] = float(ang)
-            mesh = {"plate": p}
-            for key in ("remove", "imperfection"):
-                if lam.get(key):
-                    mesh[key] = lam[key]
-            part = {"mesh": mesh,
+            part = {"mesh": {"plate": p},
                     "section": {"material": lam["material"], "thickness": t,
                                 "fibre_angle": 0.0 if along else float(ang),
                                 "fibre_reference": "mesh" if along else "axis",
                                 "shear_factor": lam.get("shear_factor", 5 / 6)}}
-            for key in ("hourglass", "damping"):
-                if lam.get(key) is not None:
-                    part[key] = lam[key]
             _fill_defaults(part, part_schema, ("parts", name))
             data["parts"][name] = part
             _alias_marks(ld, at, ("parts", name), {("mesh", "plate"): ("plate",),
