@@ -127,17 +127,11 @@ def face_load(conn, x, e, p, f):
     i2 = conn[e, 1]
     i3 = conn[e, 2]
     i4 = conn[e, 3]
-    if i4 == i3:
-        ux = x[i2, 0] - x[i1, 0]
-        uy = x[i2, 1] - x[i1, 1]
-        uz = x[i2, 2] - x[i1, 2]
-        wx = x[i3, 0] - x[i1, 0]
-        wy = x[i3, 1] - x[i1, 1]
-        wz = x[i3, 2] - x[i1, 2]
-        s = p / 6.0                       # S/3 with S = (u x w)/2
-        fx = s * (uy * wz - uz * wy)
-        fy = s * (uz * wx - ux * wz)
-        fz = s * (ux * wy - uy * wx)
+    if i4 == i3:                          # a triangle: S / 3 on each corner
+        sx, sy, sz = area_vector(x, i1, i2, i3, i3)
+        fx = p * sx / 3.0
+        fy = p * sy / 3.0
+        fz = p * sz / 3.0
         for i in (i1, i2, i3):
             f[i, 0] += fx
             f[i, 1] += fy
