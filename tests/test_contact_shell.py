@@ -15,12 +15,14 @@ CARD = {"type": "elastic", "density": 1.193e-6, "E": 20.0, "nu": 0.3}   # E as t
 T = 0.23
 
 
-def _stack(n_plies, size=6.0, ne=6, gap=0.0, curves=()):
-    """n plies of size x size (ne x ne shells) stacked along z, mid-surfaces T + gap apart."""
+def _stack(n_plies, size=6.0, ne=6, gap=0.0, curves=(), beside=None):
+    """n plies of size x size (ne x ne shells) stacked along z, mid-surfaces T + gap apart;
+    beside=g puts them side by side in one plane instead, their edges g apart along x."""
     xs, conns, part = [], [], []
     off = 0
     for k in range(n_plies):
-        m = plate_mesh((size, size), elements=(ne, ne), origin=(0.0, 0.0, k * (T + gap)))
+        origin = (0.0, 0.0, k * (T + gap)) if beside is None else (k * (size + beside), 0.0, 0.0)
+        m = plate_mesh((size, size), elements=(ne, ne), origin=origin)
         xs.append(m.x)
         conns.append(m.conn + off)
         part.append(np.full(len(m.conn), k))
@@ -77,6 +79,35 @@ def test_stack_of_four_plies_pressed_at_1_MPa_does_not_interpenetrate():
     # every interface carries the pressure; the gap closes by at most 5 % of a ply thickness
     assert worst > 0.95 * T, worst
     assert it.reactions()["base"][2] == pytest.approx(p * 36.0, rel=0.02)
+
+
+def test_a_ply_edge_is_rounded_a_node_beside_it_is_pushed_in_plane_never_through_the_ply():
+    """Two plies side by side in one plane, their edges 2T apart, the second sliding toward
+    the first at 0.5 mm/ms. The contact surface is each ply's offset surface rounded round its
+    edge (radius T): nothing touches until the edges are T apart, then the edges bounce apart in
+    plane. With the facet normal there (a node level with the facet: a penetration of the whole
+    thickness) the edge nodes were launched out of plane at about T sqrt(alpha) / dt."""
+    model, nodes, elems = _stack(2, beside=2.0 * T)
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.0), name="b-a")
+    add_shell_contact(model, nodes[0], elems[1], friction_row(0.0), name="a-b")
+    it = Integrator(model)
+    it.state.v[nodes[1], 0] = -0.5
+    it.advance(0.2)                                      # 0.1 mm of travel: out of reach
+    assert np.abs(it.state.v[nodes[0]]).max() == 0.0
+    closest = np.inf
+    for tt in np.linspace(0.21, 3.0, 280):
+        it.advance(tt)
+        x = it.state.x
+        closest = min(closest, x[nodes[1], 0].min() - x[nodes[0], 0].max())
+        assert np.abs(x[:, 2]).max() < 1e-9              # nothing leaves the plane
+    v = it.state.v
+    m = model.mass
+    assert 0.5 * T < closest < T                         # they touched, the edges held
+    # after the bounce the first ply carries most of the momentum and the two separate;
+    # momentum along x is conserved
+    assert v[nodes[0], 0].mean() < -0.25
+    assert v[nodes[1], 0].mean() > v[nodes[0], 0].mean()
+    assert (m * v[:, 0]).sum() == pytest.approx(-0.5 * m[nodes[1]].sum(), rel=1e-6)
 
 
 def test_tack_needs_the_separation_stress_times_the_bonded_area():

@@ -73,3 +73,42 @@ def test_laminate_errors_point_into_the_laminate(tmp_path):
         _load(tmp_path, clash)
     with pytest.raises(DeckError, match="parts needs at least one part"):
         _load(tmp_path, MAT + "control: {end_time: 1}\n")
+
+
+PLY_CONTACTS = MAT + """parts:
+  tool: {rigid: {surface: {rectangle: {size: [60, 60], h: 10}}}}
+  cover:
+    mesh: {plate: {size: [50, 50], element_size: 10, origin: [-5, -5, 1.0]}}
+    section: {material: ud, thickness: 0.1}
+laminates:
+  lam:
+    plate: {size: [40, 40], element_size: 10, origin: [0, 0, 0.1]}
+    material: ud
+    thickness: 0.2
+    plies: [0, 90, 0]
+    contact: {friction: 0.5, tack: 1.0e-2 MPa, two_way: false}
+    ply_contacts:
+      - {master: tool, friction: 0.22}
+      - {master: cover, friction: 1.63}
+control: {end_time: 1}
+"""
+
+
+def test_ply_contacts_make_every_ply_a_slave_and_one_way_pairs_make_one_pass(tmp_path):
+    d = _load(tmp_path, PLY_CONTACTS).data
+    pairs = [(c["slave"], c["master"]) for c in d["contacts"]]
+    plies = ["lam_01", "lam_02", "lam_03"]
+    assert pairs == [("lam_02", "lam_01"), ("lam_03", "lam_02")] + \
+        [(p, "tool") for p in plies] + [(p, "cover") for p in plies]
+    assert d["contacts"][2]["friction"]["along"] == 0.22         # filled like any contact
+    model = build_model(_load(tmp_path, PLY_CONTACTS))
+    # ply-ply one way (2 passes), ply-cover two way (6 passes)
+    names = list(model.shell_pair_names)
+    assert len(names) == 8 and "lam_01-lam_02" not in names and "cover-lam_02" in names
+    # the one-way pass carries the whole tack, the two-way passes half of it each
+    from afpform.physics.contact_rigid import FR_TACK
+    assert model.sp_fric[names.index("lam_02-lam_01"), FR_TACK] == pytest.approx(1e-5)
+    with pytest.raises(DeckError, match="is a ply of the laminate itself") as info:
+        _load(tmp_path, PLY_CONTACTS.replace("master: cover", "master: lam_02"))
+    assert info.value.line == 18                                  # the master in the deck
+

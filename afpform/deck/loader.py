@@ -746,6 +746,15 @@ def _expand_laminates(data: dict, ld) -> None:
         if c is not None:
             for k in range(n - 1):
                 data["contacts"].append({**c, "slave": names[k + 1], "master": names[k]})
+        for j, c in enumerate(lam.get("ply_contacts") or []):
+            if c["master"] in names:
+                raise ld.error(at + ("ply_contacts", j, "master"),
+                               f"the master '{c['master']}' is a ply of the laminate itself "
+                               "(neighbour plies touch through 'contact')")
+            for k in range(n):
+                data["contacts"].append({**c, "slave": names[k]})
+                _alias_marks(ld, at + ("ply_contacts", j),
+                             ("contacts", len(data["contacts"]) - 1), {})
 
 
 def _alias_marks(ld, src: tuple, dst: tuple, mapping: dict) -> None:
@@ -1191,13 +1200,18 @@ def _check(data: dict, ld: _Loader) -> None:
         if c.get("tack") is not None and c["master"] in rigid:
             raise ld.error(at + ("tack",), "tack acts between two deformable parts; "
                            f"'{c['master']}' is rigid")
-        key = tuple(sorted((c["slave"], c["master"]))) if c["master"] not in rigid else (
-            c["slave"], c["master"])
-        if key in pairs:
-            raise ld.error(at + ("master",), f"contact of slave '{key[0]}' with master "
-                           f"'{key[1]}' is given twice (contacts[{pairs[key]}] and "
-                           f"contacts[{i}])")
-        pairs[key] = i
+        # the passes (slave nodes, master surface) of the pair: a two-way deformable pair
+        # makes both; a pass may be given only once
+        passes = [(c["slave"], c["master"])]
+        if c["master"] not in rigid and c.get("two_way", True):
+            passes.append((c["master"], c["slave"]))
+        for key in passes:
+            if key in pairs:
+                raise ld.error(at + ("master",), f"contact of slave '{c['slave']}' with "
+                               f"master '{c['master']}' is given twice (contacts[{pairs[key]}] "
+                               f"and contacts[{i}])")
+        for key in passes:
+            pairs[key] = i
 
     test = data.get("test")
     if test:

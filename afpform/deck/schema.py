@@ -944,7 +944,12 @@ def _contact_item() -> dict:
                           "resist separation up to this stress (reference 1.0e-2 MPa); null: "
                           "none.", nullable=True, exclusiveMinimum=0),
          "rebond": {"type": "boolean", "default": False,
-                    "description": "Released tack bonds form again on a new touch."}},
+                    "description": "Released tack bonds form again on a new touch."},
+         "two_way": {"type": "boolean", "default": True, "x-expected": "true or false",
+                     "description": "Two deformable parts: both parts' nodes against the "
+                                    "other's shells (true), or only the slave's nodes against "
+                                    "the master's shells (false: one pass, half the cost; "
+                                    "for matching or finer slave meshes)."}},
         required=["slave", "master"],
     )
 
@@ -1262,7 +1267,14 @@ def _laminate() -> dict:
                                "default": False, "x-expected": "true or false"},
          "shear_factor": quantity("dimensionless", "Transverse shear correction factor (> 0).",
                                   default=5 / 6, exclusiveMinimum=0),
-         "contact": contact},
+         "contact": contact,
+         "ply_contacts": array(
+             "Contacts that every ply takes part in as the slave (contacts entries without "
+             "slave), e.g. the tool and a bladder: the edges and corners of every ply touch "
+             "them, not only the outer plies'.",
+             obj("A contacts entry without slave: each ply becomes its slave.",
+                 {k: v for k, v in item["properties"].items() if k != "slave"},
+                 required=["master"]), default=[])},
         required=["plate", "material", "thickness", "plies"],
     )
 

@@ -602,13 +602,16 @@ def build_model(deck) -> Model:
     # ply on ply: a symmetric pair of node-to-shell contacts; both passes act on the same
     # interface, so each carries half the tack strength (the bond then breaks at tack x area).
     # Self contact is one pass whose nodes lie on both sides of the fold: half the tack too.
+    # A one-way pair (two_way: false) is the slave's pass alone, with the whole tack.
     epart_all = model.epart
     for c in d.get("contacts") or []:
         if c["master"] in rigid:
             continue
-        row = pair_row(c, curve_id, tack_share=0.5)
+        two_way = c.get("two_way", True) and c["slave"] != c["master"]
+        row = pair_row(c, curve_id, tack_share=0.5 if two_way or c["slave"] == c["master"]
+                       else 1.0)
         a, b = part_names.index(c["slave"]), part_names.index(c["master"])
-        for s_, m_ in ((a, b), (b, a)) if a != b else ((a, a),):
+        for s_, m_ in ((a, b), (b, a)) if two_way else ((a, b),):
             add_shell_contact(model, np.flatnonzero(node_part == s_), np.flatnonzero(epart_all == m_),
                               row, name=f"{part_names[s_]}-{part_names[m_]}")
     remove = [i for i, c in enumerate(d.get("contacts") or []) if c.get("initial") == "remove"]

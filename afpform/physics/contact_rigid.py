@@ -9,7 +9,10 @@ point c (place_tools fills the current vertex positions rig_x once per step).
 Per slave node s in contact with facet f (closest point q, distance along n
 d = (x_s - q) . n), with the shell's half thickness h (the contact surface sits
 at h below the mid-surface node):
-  penetration p = h - d > 0 (and d > -depth, so nodes far behind a facet are ignored)
+  penetration p = h - d > 0 (and d > -depth, so nodes far behind a facet are ignored);
+                where q lies on the facet's edge and the node is more beside the facet than
+                behind it, p = h - |x_s - q| along (x_s - q) / |x_s - q| (the node's ball
+                against the edge: smooth over convex edges, no push by a free edge)
   normal force  f_n = max(f_s(p) - 2 zeta sqrt(k m_s) v_n, 0), k = alpha m_s / dt^2 (m_s the
                 node's mass: the contact spring never shortens the stable step for
                 alpha < 1; zeta damps the contact vibration); f_s = k p (linear) or, with a
@@ -446,9 +449,17 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
             rz = x[n, 2] - qz
             d = rx * nx + ry * ny + rz * nz
             dist = np.sqrt(rx * rx + ry * ry + rz * rz)
-            # in-plane offset from the facet (0 when the node projects inside it); up to h
-            # is accepted so that nodes over convex edges between facets still touch
+            # in-plane offset from the facet (0 when the node projects inside it)
             lat = np.sqrt(max(dist * dist - d * d, 0.0))
+            if lat > 1e-6 * h and (d >= 0.0 or lat > -d):
+                # beside the facet (over a convex edge between facets, or by a free edge of
+                # the tool, more beside than behind): the node's ball of radius h touches the
+                # edge, along r / |r|; along n it would be pushed by up to h, which launched
+                # nodes level with a tool's edge
+                d = dist
+                nx = rx / dist
+                ny = ry / dist
+                nz = rz / dist
             if d > -depth and lat <= h and d - h < gmin:
                 gmin = d - h
             if d < h and d > -depth and lat <= h and dist < br:

@@ -4,10 +4,16 @@ One pass per ordered pair (slave nodes of part A against facets of part B; a
 symmetric contact lists both orders). Facets are the triangles of the master
 elements (quads split along d13), moving with their nodes. Both shells are
 two-sided: the contact surfaces sit at the slave's and the master's half
-thickness, on the side where the slave node was when the pair was first found
-(kept in ct_side), so a node can never be pulled through a ply.
+thickness. The side is where the node is while it is not touching, and while it touches the
+side its last push came from (so it follows the node onto another facet, also onto a facet
+turned over, the other leg of a fold): a node can never be pulled through a ply, and a node
+that goes round the ply's edge changes side.
 
-  gap      g = side * (x_s - c) . n - (h_s + h_m)      (c the closest point, n the facet normal)
+  gap      g = |x_s - c| - (h_s + h_m) along (x_s - c) / |x_s - c| on the node's side (c the
+           closest point: the contact surface is the offset of the master's mid-surface,
+           rounded round its edges), g = side * (x_s - c) . n - (h_s + h_m) along side * n
+           for a node behind the mid-surface (n the facet normal); a node that goes round the
+           master's edge (more beside the facet than behind it) changes side
   normal   f_n = k (-g) - 2 zeta sqrt(k m_s) v_n, k = alpha m_s / dt^2; f_n >= 0 unless bonded
   tack     a node that touched is bonded: it resists opening with f_n down to -sigma_sep A_s
            (A_s the node's share of its shell area), then releases (or re-bonds on the next
@@ -19,7 +25,7 @@ thickness, on the side where the slave node was when the pair was first found
   self     (a part against its own shells, folds) a facet counts only where the surfaces
            have come together: the current distance to it is below SELF_RATIO times the
            distance in the reference configuration (a flat or smoothly curved sheet never
-           touches itself; the node's own facets are excluded by the search)
+           touches itself; the node's own facets are excluded by the search))
 The force on the slave is balanced by forces on the facet's three nodes with the
 barycentric weights of c, so momentum is conserved exactly.
 
@@ -27,7 +33,7 @@ Arrays: sh_node (ns,) slave nodes, sh_half (ns,) slave half thickness, sh_area (
 sh_pair (ns,), sh_tri (nf,3) master facets (node ids), sh_fhalf (nf,) master half
 thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,NFRIC) as
 contact_rigid's (FR_TACK the separation stress, 0: no tack; FR_REBOND 0/1).
-State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1, 0 unknown), st_bond (ns,)
+State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1 of the last step), st_bond (ns,)
 (1 bonded, -1 released for good), st_aux (ns,NAUX) as ct_aux, st_cand (ns,KMAX),
 st_ncand (ns,); sp_acc (np,NACC) pair sums as cp_acc (no moment).
 """
@@ -157,15 +163,43 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
         nz /= nn
         qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
                                           x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
-        d = (x[n, 0] - qx) * nx + (x[n, 1] - qy) * ny + (x[n, 2] - qz) * nz
-        if st_side[s] == 0.0:
-            st_side[s] = 1.0 if d >= 0.0 else -1.0
-        sd = st_side[s]
-        nx *= sd
-        ny *= sd
-        nz *= sd
-        d *= sd
-        gap = d - (sh_half[s] + sh_fhalf[f])
+        rx = x[n, 0] - qx
+        ry = x[n, 1] - qy
+        rz = x[n, 2] - qz
+        d = rx * nx + ry * ny + rz * nz
+        dist = np.sqrt(rx * rx + ry * ry + rz * rz)
+        lat = np.sqrt(max(dist * dist - d * d, 0.0))
+        if st_fn[s] != 0.0 or st_bond[s] == 1.0:
+            # in contact last step: the side its push came from (AUX_N still holds it), so
+            # the side follows the node when the closest facet changes, even to a facet
+            # turned over (the other leg of a fold)
+            sd = 1.0 if (nx * st_aux[s, AUX_N] + ny * st_aux[s, AUX_N + 1]
+                         + nz * st_aux[s, AUX_N + 2]) >= 0.0 else -1.0
+        else:
+            # not touching: it is on the side where it is (a step moves it far less than
+            # the thickness, so a node that comes into contact has not passed through)
+            sd = 1.0 if d >= 0.0 else -1.0
+        if d * sd < 0.0 and lat > -d * sd:
+            # across the mid-plane but beside the facet more than behind it: the node has
+            # gone round the master's edge, which is allowed (only passing through is not)
+            sd = -sd
+        st_side[s] = sd
+        hsum = sh_half[s] + sh_fhalf[f]
+        if d * sd >= 0.0 and lat > 1e-6 * hsum:
+            # distance to the mid-surface: the offset faces, rounded (radius hsum) round the
+            # master's edges, so a node beside an edge is pushed away from the edge, never
+            # along the facet normal by the full thickness (which launched it)
+            nx = rx / dist
+            ny = ry / dist
+            nz = rz / dist
+            gap = dist - hsum
+        else:
+            # over the facet (the same as the distance), or behind the mid-surface (passing
+            # through): along the facet normal
+            nx *= sd
+            ny *= sd
+            nz *= sd
+            gap = d * sd - hsum
         st_aux[s, AUX_GAP] = gap
         st_aux[s, AUX_N] = nx
         st_aux[s, AUX_N + 1] = ny

@@ -1,6 +1,3 @@
-# STATUS: not run to the end yet; the Z-flange deck, built the same way, stops with a
-# collapsed element over the lower radius (docs/flange.md).
-#
 # Curved L-flange formed by an inflating bladder (brief, last section): 36 plies
 # [0/+45/-45/0]9 of T800/3900-2, 0.178 mm each (6.4 mm), 33.8 mm (radial) x 76.2 mm, on the subscale
 # tool (radius 254 mm at the bottom, 285.8 mm at the top), pressed by a bladder fed with air
@@ -12,8 +9,10 @@
 #   tool; here the same set-up is turned over (tool below, bladder above, gravity down).
 #   The laminate lies flat on the top flange and overhangs inward by 19 mm; the bladder
 #   presses the overhang down over the radius onto the 45 deg web (an L).
-# - Tool: web height 31.75 mm (45 deg web), fillet 6.35 mm, top flange 18 mm (the corners
-#   of the flat laminate reach r = 303.2 mm), no bottom flange, 30 deg of arc.
+# - Tool: web height 31.75 mm (45 deg web), fillet 6.35 mm, top flange 25.4 mm (the corners
+#   of the flat laminate reach r = 303.2 mm; the laminate slides 3.5 mm outward as it bends
+#   over the radius, which took its edge over the end of an 18 mm flange), no bottom flange,
+#   30 deg of arc.
 # - 0 deg = radial (across the bend lines); the plies' meshes are one common mesh with
 #   per-ply fibre angles (the brief: plies meshed along their own fibres bent too
 #   stiffly); mesh_along_fibres: true gives the other choice.
@@ -23,6 +22,12 @@
 #   tool 0.32 (brief, thick bladder); ply/tool 0.22 (PTFE foil); ply/ply 1.37/1.14 with tack.
 # - E1 2.5 GPa, fibre compression 0.25 GPa, transverse compression 0.1 GPa as in the
 #   stamping decks (decks/validation/hemisphere.yaml: inertia and step size).
+# - Contacts: every ply touches the tool and the bladder (laminates.lam.ply_contacts), so
+#   ply ends that slide out of the stack over the radii stay between tool and bladder; the
+#   ply-ply, ply-bladder and bladder-top-ply passes are one-way (two_way: false: the plies
+#   share one mesh), which halves their cost.
+# - 4 mm shells (20 x 20 per ply, 14 400 shells) and 30 ms: the pressure is reached at about
+#   25 ms and held; 3 mm shells cost 2.5 times as much for the same results (docs/flange.md).
 afpform: 1
 title: Curved L-flange, 36 plies [0/45/-45/0]9, bladder at 2.5 psi
 include: [../materials/t800-3900-2.yaml]
@@ -35,18 +40,21 @@ curves:
   fill: {x: [0, 5, 1000], y: [0, 1, 1]}
 laminates:
   lam:
-    plate: {size: [33.8, 76.2], element_size: 3, origin: [267.0, -38.1, 31.839]}
+    plate: {size: [33.8, 76.2], element_size: 4, origin: [267.0, -38.1, 31.839]}
     material: t800_3900_2
     thickness: 0.178
     plies: [0, 45, -45, 0]
     repeat: 9
-    contact: {friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+    contact: {friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa", two_way: false}
+    ply_contacts:
+      - {master: tool, friction: 0.22}
+      - {master: bladder, friction: 1.63, two_way: false}
 parts:
   tool:
     rigid:
       surface:
         curved_flange_tool: {radius_bottom: 254, radius_top: 285.8, height: 31.75,
-                             flange_width: 18, bottom_flange_width: 0, fillet_radius: 6.35,
+                             flange_width: 25.4, bottom_flange_width: 0, fillet_radius: 6.35,
                              length_angle: 30, h: 2}
   bladder:
     mesh: {file: {path: bladder_l_3mm.vtu}}
@@ -67,11 +75,10 @@ fluid_cells:
 loads:
   gravity: {acceleration: [0, 0, -9.81e-3]}
 contacts:
-  - {slave: lam_01, master: tool, friction: 0.22}
-  - {slave: bladder, master: lam_36, friction: 1.63}
+  - {slave: bladder, master: lam_36, friction: 1.63, two_way: false}
   - {slave: bladder, master: tool, friction: 0.32}
 control:
-  end_time: 35
+  end_time: 30
 output:
   frames:
     every: 5

@@ -1,6 +1,3 @@
-# STATUS: does not complete yet. The 36-ply deck stops with a collapsed element (a top
-# ply or the bladder, over the lower radius) at 17-23 ms; see docs/flange.md.
-#
 # Curved Z-flange formed by an inflating bladder (brief, last section): 36 plies
 # [0/+45/-45/0]9 of T800/3900-2, 0.178 mm each (6.4 mm), 76.2 x 76.2 mm, on the subscale
 # tool (radius 254 mm at the bottom, 285.8 mm at the top), pressed by a bladder fed with air
@@ -24,6 +21,12 @@
 #   tool 0.32 (brief, thick bladder); ply/tool 0.22 (PTFE foil); ply/ply 1.37/1.14 with tack.
 # - E1 2.5 GPa, fibre compression 0.25 GPa, transverse compression 0.1 GPa as in the
 #   stamping decks (decks/validation/hemisphere.yaml: inertia and step size).
+# - Contacts: every ply touches the tool and the bladder (laminates.lam.ply_contacts), so
+#   ply ends that slide out of the stack over the radii stay between tool and bladder; the
+#   ply-ply, ply-bladder and bladder-top-ply passes are one-way (two_way: false: the plies
+#   share one mesh), which halves their cost.
+# - 4 mm shells (20 x 20 per ply, 14 400 shells) and 30 ms: the pressure is reached at about
+#   25 ms and held; 3 mm shells cost 2.5 times as much for the same results (docs/flange.md).
 afpform: 1
 title: Curved Z-flange, 36 plies [0/45/-45/0]9, bladder at 2.5 psi
 include: [../materials/t800-3900-2.yaml]
@@ -36,12 +39,15 @@ curves:
   fill: {x: [0, 5, 1000], y: [0, 1, 1]}
 laminates:
   lam:
-    plate: {size: [76.2, 76.2], element_size: 3, origin: [235.0, -38.1, 31.839]}
+    plate: {size: [76.2, 76.2], element_size: 4, origin: [235.0, -38.1, 31.839]}
     material: t800_3900_2
     thickness: 0.178
     plies: [0, 45, -45, 0]
     repeat: 9
-    contact: {friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+    contact: {friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa", two_way: false}
+    ply_contacts:
+      - {master: tool, friction: 0.22}
+      - {master: bladder, friction: 1.63, two_way: false}
 parts:
   tool:
     rigid:
@@ -68,11 +74,10 @@ fluid_cells:
 loads:
   gravity: {acceleration: [0, 0, -9.81e-3]}
 contacts:
-  - {slave: lam_01, master: tool, friction: 0.22}
-  - {slave: bladder, master: lam_36, friction: 1.63}
+  - {slave: bladder, master: lam_36, friction: 1.63, two_way: false}
   - {slave: bladder, master: tool, friction: 0.32}
 control:
-  end_time: 35
+  end_time: 30
 output:
   frames:
     every: 5
