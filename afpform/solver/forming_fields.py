@@ -250,6 +250,22 @@ def _barycentric(p, a, b, c):
     return np.stack([1.0 - v - w, v, w], axis=1)
 
 
+def ply_pair_entries(model) -> np.ndarray:
+    """Mask (ns,) of the shell-contact entries between plies: not self contact, and not a
+    pair with a fluid cell's shells (a bladder: its distance to a ply is no delamination,
+    its sliding no ply slip)."""
+    from ..physics.contact_rigid import FR_SELF
+    if not len(model.sh_node):
+        return np.zeros(0, bool)
+    use = model.sp_fric[model.sh_pair, FR_SELF] <= 0.0
+    if len(model.fc_node):
+        bag = np.zeros(len(model.shell_pair_names), bool)
+        bag[model.sh_pair[np.isin(model.sh_node, model.fc_node)]] = True
+        bag[model.sh_fpair[np.isin(model.sh_tri, model.fc_node).any(axis=1)]] = True
+        use &= ~bag[model.sh_pair]
+    return use
+
+
 def ply_slip_points(model) -> dict:
     """Initial material points of ply nodes on their neighbour plies: {'node' (k,), 'tri'
     (k,3) master triangle vertices, 'w' (k,3) weights}, one entry per node and ordered
@@ -258,8 +274,7 @@ def ply_slip_points(model) -> dict:
              "w": np.zeros((0, 3))}
     if not len(model.sh_node):
         return empty
-    from ..physics.contact_rigid import FR_SELF
-    use = model.sp_fric[model.sh_pair, FR_SELF] <= 0.0
+    use = ply_pair_entries(model)
     nodes = np.ascontiguousarray(model.sh_node[use])
     if not len(nodes):
         return empty
@@ -317,9 +332,8 @@ class DelaminationSearch:
     ply minus both half thicknesses, searched within ``depth``."""
 
     def __init__(self, model, depth: float | None = None):
-        from ..physics.contact_rigid import FR_SELF
         self.model = model
-        use = (model.sp_fric[model.sh_pair, FR_SELF] <= 0.0) if len(model.sh_node) else []
+        use = ply_pair_entries(model)
         self.nodes = np.ascontiguousarray(model.sh_node[use]) if len(model.sh_node) else \
             np.zeros(0, np.int64)
         if not len(self.nodes):
