@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 
 from afpform.model.build import add_constraints, shell_model
@@ -70,3 +74,12 @@ def diamond_strip(m: int, n: int, h: float):
                 tri = [ids[p] for p in inside]
                 cells.append(tri + [tri[-1]])
     return np.array(pts, float), np.array(cells, dtype=np.int64)
+
+
+def run_deck(deck: Path, out: Path, threads: int = 1) -> Path:
+    """afpform run deck --out out in a subprocess (as a user would); asserts it exits 0."""
+    res = subprocess.run([sys.executable, "-m", "afpform.cli", "run", str(deck), "--out",
+                          str(out), "--no-progress", "--threads", str(threads)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    return out

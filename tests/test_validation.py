@@ -6,8 +6,6 @@ which for inextensible fibres is the length of the taut path over the punch, acr
 clearance and over the die's entry radius minus the plan distance it covers (computed here
 from the tool geometry); the position of the formed laminate at the pole (the punch's)."""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import h5py
@@ -15,6 +13,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.helpers import run_deck
 from tests.reference_results import check_reference
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,12 +66,7 @@ def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -
     return p
 
 
-def _run(deck: Path, out: Path, threads: int = 1) -> Path:
-    res = subprocess.run([sys.executable, "-m", "afpform.cli", "run", str(deck), "--out",
-                          str(out), "--no-progress", "--threads", str(threads)],
-                         capture_output=True, text=True)
-    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    return out
+_run = run_deck
 
 
 def _series(f, name):

@@ -346,6 +346,18 @@ def search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, cell_h, marg
 
 
 @kernel
+def _offset_from(px, py, pz, qx, qy, qz, nx, ny, nz):
+    """Offset r = p - q of a node p from its closest point q on a facet of unit normal n:
+    (rx, ry, rz, d = r . n, |r|, lat = the in-plane part of |r|, 0 when p projects inside)."""
+    rx = px - qx
+    ry = py - qy
+    rz = pz - qz
+    d = rx * nx + ry * ny + rz * nz
+    dist = np.sqrt(rx * rx + ry * ry + rz * rz)
+    return rx, ry, rz, d, dist, np.sqrt(max(dist * dist - d * d, 0.0))
+
+
+@kernel
 def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
     """Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5)."""
     abx, aby, abz = bx - ax, by - ay, bz - az
@@ -444,13 +456,8 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
             nz /= nn
             qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], ax, ay, az, bx, by, bz,
                                               cx_, cy_, cz_)
-            rx = x[n, 0] - qx
-            ry = x[n, 1] - qy
-            rz = x[n, 2] - qz
-            d = rx * nx + ry * ny + rz * nz
-            dist = np.sqrt(rx * rx + ry * ry + rz * rz)
-            # in-plane offset from the facet (0 when the node projects inside it)
-            lat = np.sqrt(max(dist * dist - d * d, 0.0))
+            rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz,
+                                                     nx, ny, nz)
             if lat > 1e-6 * h and (d >= 0.0 or lat > -d):
                 # beside the facet (over a convex edge between facets, or by a free edge of
                 # the tool, more beside than behind): the node's ball of radius h touches the

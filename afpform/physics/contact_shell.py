@@ -66,6 +66,7 @@ from .contact_rigid import (
     FR_ZETA,
     KCAP,
     _closest_on_triangle,
+    _offset_from,
     friction_update,
     gather_candidates,
     hash_facets,
@@ -163,12 +164,7 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
         nz /= nn
         qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
                                           x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
-        rx = x[n, 0] - qx
-        ry = x[n, 1] - qy
-        rz = x[n, 2] - qz
-        d = rx * nx + ry * ny + rz * nz
-        dist = np.sqrt(rx * rx + ry * ry + rz * rz)
-        lat = np.sqrt(max(dist * dist - d * d, 0.0))
+        rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz, nx, ny, nz)
         if st_fn[s] != 0.0 or st_bond[s] == 1.0:
             # in contact last step: the side its push came from (AUX_N still holds it), so
             # the side follows the node when the closest facet changes, even to a facet

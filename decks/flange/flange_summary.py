@@ -27,7 +27,8 @@ def main(folder):
         last = f["frames/file"][-1].decode()
         h = f["histories"]
         gaps = {k: h[f"contact/{k}/gap_max"][:] for k in h["contact"]
-                if "gap_max" in h[f"contact/{k}"] and k.startswith("lam_")}
+                if "gap_max" in h[f"contact/{k}"]
+                and all(p.startswith("lam_") for p in k.split("-"))}
         t = h["time"][:]
         p = h["fluid/bladder/pressure"][-1]
         summ = dict(f["summary"].attrs)

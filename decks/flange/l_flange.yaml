@@ -17,7 +17,8 @@
 #   per-ply fibre angles (the brief: plies meshed along their own fibres bent too
 #   stiffly); mesh_along_fibres: true gives the other choice.
 # - Bladder: a 0.3 mm neo-Hookean sheet (mu = 2 MPa), tented from over the bottom flange
-#   up over the laminate, its edge held, fed from a 1 l reservoir (an open fluid cell:
+#   up over the laminate and sealed to the tool all round (1 mm above it; make_bladders.py),
+#   its edge held, fed from a 1 l reservoir (an open fluid cell:
 #   the gas volume is 1 l plus what the sheet sweeps). Bladder/ply friction 1.63, bladder/
 #   tool 0.32 (brief, thick bladder); ply/tool 0.22 (PTFE foil); ply/ply 1.37/1.14 with tack.
 # - E1 2.5 GPa, fibre compression 0.25 GPa, transverse compression 0.1 GPa as in the
@@ -26,8 +27,8 @@
 #   ply ends that slide out of the stack over the radii stay between tool and bladder; the
 #   ply-ply, ply-bladder and bladder-top-ply passes are one-way (two_way: false: the plies
 #   share one mesh), which halves their cost.
-# - 4 mm shells (20 x 20 per ply, 14 400 shells) and 30 ms: the pressure is reached at about
-#   25 ms and held; 3 mm shells cost 2.5 times as much for the same results (docs/flange.md).
+# - 4 mm shells (8 x 19 per ply, 5 472 shells) and 30 ms: the pressure is reached at about
+#   16 ms and held (docs/flange.md: wall time).
 afpform: 1
 title: Curved L-flange, 36 plies [0/45/-45/0]9, bladder at 2.5 psi
 include: [../materials/t800-3900-2.yaml]
