@@ -1,3 +1,7 @@
+# STATUS: the 36-ply deck does not complete yet: it stops at 23 ms, just after the regulator
+# closes at 2.5 psi (22 ms), at the laminate's inner end; the 12- and 4-ply variants complete
+# (docs/flange.md).
+#
 # Curved Z-flange formed by an inflating bladder (brief, last section): 36 plies
 # [0/+45/-45/0]9 of T800/3900-2, 0.178 mm each (6.4 mm), 76.2 x 76.2 mm, on the subscale
 # tool (radius 254 mm at the bottom, 285.8 mm at the top), pressed by a bladder fed with air
