@@ -25,7 +25,7 @@ that goes round the ply's edge changes side.
   self     (a part against its own shells, folds) a facet counts only where the surfaces
            have come together: the current distance to it is below SELF_RATIO times the
            distance in the reference configuration (a flat or smoothly curved sheet never
-           touches itself; the node's own facets are excluded by the search))
+           touches itself; the node's own facets are excluded by the search)
 The force on the slave is balanced by forces on the facet's three nodes with the
 barycentric weights of c, so momentum is conserved exactly.
 
