@@ -81,11 +81,11 @@ def _ply_nodes(m, parts):
 
 
 def check_flange_run(out: Path, deck: dict, n_plies: int, *, set_pressure: float,
-                     on_tool: bool = True):
+                     on_tool: bool = True, bridge: float = 1.0):
     """What both variants must show: completed, the regulator holds the set pressure, the gas
     law and the energy balance hold, the plies stay stacked on the tool and the first ply lies
-    within 1 mm of it along the middle of the laminate (on_tool: on it, for most of the middle).
-    Returns (frame, node ids per ply)."""
+    within `bridge` mm of it along the middle of the laminate (on_tool: on it, for most of the
+    middle). Returns (frame, node ids per ply)."""
     import meshio
     with h5py.File(out / "results.h5", "r") as f:
         s = f["summary"].attrs
@@ -143,10 +143,11 @@ def check_flange_run(out: Path, deck: dict, n_plies: int, *, set_pressure: float
     # follow the 6.35 mm radii and the stack bridges where it leaves them: on and behind the
     # upper radius rows lie 0.2-0.5 mm off, over the Z's concave lower radius up to 0.7 mm.
     # on_tool (4 plies): 90 % within 0.5 mm; 36 plies bridge more (L: 0.1-0.5 mm over most
-    # of the web), within 1 mm
+    # of the web), within 1 mm; the 36-ply Z bridges its concave lower radius (6.4 mm of
+    # stack over a 6.35 mm fillet) by 1.0-1.15 mm
     if on_tool:
         assert np.percentile(d, 90) < 0.5, np.percentile(d, 90)
-    assert d.max() < 1.0, d.max()
+    assert d.max() < bridge, d.max()
     return m, plies
 
 
@@ -172,13 +173,14 @@ def test_flange_short_variant(tmp_path, name):
 
 
 @pytest.mark.regress
-@pytest.mark.parametrize("name", ["l_flange"])
+@pytest.mark.parametrize("name", ["z_flange", "l_flange"])
 def test_full_flange_deck(tmp_path, name):
-    """The shipped 36-ply L deck (make regress, about 10 min on one thread). The 36-ply Z deck
-    does not complete yet (docs/flange.md) and has no full-deck test."""
+    """The shipped 36-ply decks (make regress; on two threads about 5 min for the L, 10 for
+    the Z): the checks of check_flange_run and the stored reference histories."""
     deck_path = FLANGE / f"{name}.yaml"
     deck = yaml.safe_load(deck_path.read_text())
     out = _run(deck_path, tmp_path / name, threads=2)
-    check_flange_run(out, deck, 36, set_pressure=2.5 * PSI, on_tool=False)
+    check_flange_run(out, deck, 36, set_pressure=2.5 * PSI, on_tool=False,
+                     bridge=1.5 if name == "z_flange" else 1.0)
     check_reference(out, f"{name}_full", ["fluid/bladder/pressure", "fluid/bladder/volume",
                                           "energy/internal"], {"energy/*": 0.05})

@@ -51,7 +51,7 @@ from .curves import curve_slope, curve_value
 from .jit import kernel
 
 KMAX = 24
-HASH_P1, HASH_P2, HASH_P3 = 73856093, 19349663, 83492791
+HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 # pair row columns (cp_fric and the shell pairs' sp_fric)
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
  FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE) = range(15)
@@ -188,8 +188,12 @@ def _cell(p, h):
 
 
 @kernel
-def _hash(i, j, k, T):
-    return ((i * HASH_P1) ^ (j * HASH_P2) ^ (k * HASH_P3)) & (T - 1)
+def _hash(i, j, k, g, T):
+    """Bucket of grid cell (i, j, k) for facets of group g (a pair or tool): the group is
+    part of the key, so a node's lookup meets (hash collisions aside) only its own group's
+    facets, however many other groups share the cell (36 plies of a laminate, each with its
+    own copy of the bladder's facets: before, every lookup scanned all of them)."""
+    return ((i * HASH_P1) ^ (j * HASH_P2) ^ (k * HASH_P3) ^ (g * HASH_P4)) & (T - 1)
 
 
 @kernel
@@ -282,14 +286,16 @@ def fill_grid(facet_hash, grid_count, grid_start, grid_facets):
 
 
 @kernel
-def hash_facets(xv, tri, cell_h, facet_hash, grid_count, grid_start, grid_facets):
-    """Bin the facets tri (nf,3) (vertices in xv) by centroid into the hashed grid."""
+def hash_facets(xv, tri, fgroup, cell_h, facet_hash, grid_count, grid_start, grid_facets):
+    """Bin the facets tri (nf,3) (vertices in xv) by centroid and group fgroup (nf,) into
+    the hashed grid."""
     T = grid_count.shape[0]
     for f in range(tri.shape[0]):
         cxf = (xv[tri[f, 0], 0] + xv[tri[f, 1], 0] + xv[tri[f, 2], 0]) / 3.0
         cyf = (xv[tri[f, 0], 1] + xv[tri[f, 1], 1] + xv[tri[f, 2], 1]) / 3.0
         czf = (xv[tri[f, 0], 2] + xv[tri[f, 1], 2] + xv[tri[f, 2], 2]) / 3.0
-        facet_hash[f] = _hash(_cell(cxf, cell_h), _cell(cyf, cell_h), _cell(czf, cell_h), T)
+        facet_hash[f] = _hash(_cell(cxf, cell_h), _cell(cyf, cell_h), _cell(czf, cell_h),
+                              fgroup[f], T)
     fill_grid(facet_hash, grid_count, grid_start, grid_facets)
 
 
@@ -306,7 +312,7 @@ def gather_candidates(x, n, skip, group, fgroup, xv, tri, cell_h, margin, grid_s
     for di in range(-1, 2):
         for dj in range(-1, 2):
             for dk in range(-1, 2):
-                hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
+                hsh = _hash(i0 + di, j0 + dj, k0 + dk, group, T)
                 for q in range(grid_start[hsh], grid_start[hsh + 1]):
                     f = grid_facets[q]
                     if fgroup[f] != group:
@@ -331,14 +337,15 @@ def gather_candidates(x, n, skip, group, fgroup, xv, tri, cell_h, margin, grid_s
     return nc
 
 
-@kernel
+@kernel(parallel=True)
 def search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, cell_h, margin,
            grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand):
     """Rebuild the candidate facets of every slave entry: facets of its pair's tool only
-    (preallocated buffers only)."""
-    hash_facets(rig_x, rig_tri, cell_h, facet_hash, grid_count, grid_start, grid_facets)
+    (preallocated buffers only; the entries in parallel, each writing its own row)."""
+    hash_facets(rig_x, rig_tri, rig_ftool, cell_h, facet_hash, grid_count, grid_start,
+                grid_facets)
     T = grid_count.shape[0]
-    for s in range(cs_node.shape[0]):
+    for s in prange(cs_node.shape[0]):
         # skip -1: tool vertex ids are not shell node ids
         ct_ncand[s] = gather_candidates(x, cs_node[s], -1, cp_tool[cs_pair[s]], rig_ftool, rig_x,
                                         rig_tri, cell_h, margin, grid_start, grid_facets, T,

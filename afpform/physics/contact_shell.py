@@ -77,13 +77,14 @@ from .jit import kernel
 SELF_RATIO = 0.5
 
 
-@kernel
+@kernel(parallel=True)
 def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_count, grid_start,
                  grid_facets, facet_hash, st_cand, st_ncand):
-    """Candidate facets of each slave node (same pair, not containing the node), hashed grid."""
-    hash_facets(x, sh_tri, cell_h, facet_hash, grid_count, grid_start, grid_facets)
+    """Candidate facets of each slave node (same pair, not containing the node), hashed grid
+    (the entries in parallel: each writes only its own candidate row)."""
+    hash_facets(x, sh_tri, sh_fpair, cell_h, facet_hash, grid_count, grid_start, grid_facets)
     T = grid_count.shape[0]
-    for s in range(sh_node.shape[0]):
+    for s in prange(sh_node.shape[0]):
         st_ncand[s] = gather_candidates(x, sh_node[s], sh_node[s], sh_pair[s], sh_fpair, x, sh_tri,
                                         cell_h, margin, grid_start, grid_facets, T, st_cand, s)
 

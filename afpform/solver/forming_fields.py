@@ -118,7 +118,7 @@ def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, g
                     grid_start, grid_facets, cand, best_f, best_p):
     """For each node, the closest point best_p (k,3) on the facets of its group and the facet
     best_f (k,) (-1: none within margin of the facets' boxes)."""
-    hash_facets(x, tri, cell_h, facet_hash, grid_count, grid_start, grid_facets)
+    hash_facets(x, tri, fgroup, cell_h, facet_hash, grid_count, grid_start, grid_facets)
     T = grid_count.shape[0]
     for s in range(nodes.shape[0]):
         n = nodes[s]
@@ -146,7 +146,7 @@ def _nearest_facets(p, pgroup, x, tri, fgroup, cell_h, grid_start, grid_facets, 
                     best_d):
     """best_f (k,), best_d (k,): the facet of tri nearest to each point p (k,3) among the
     27 grid cells around it, and its distance; only facets with fgroup[f] == pgroup[s]
-    (pgroup[s] < 0: any). best_f = -1, best_d = inf: none there."""
+    (the grid hashed with fgroup). best_f = -1, best_d = inf: none there."""
     T = grid_start.shape[0] - 1
     for s in prange(p.shape[0]):
         i0 = _cell(p[s, 0], cell_h)
@@ -158,10 +158,10 @@ def _nearest_facets(p, pgroup, x, tri, fgroup, cell_h, grid_start, grid_facets, 
         for di in range(-1, 2):
             for dj in range(-1, 2):
                 for dk in range(-1, 2):
-                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, T)
+                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, g, T)
                     for q in range(grid_start[hsh], grid_start[hsh + 1]):
                         f = grid_facets[q]
-                        if g >= 0 and fgroup[f] != g:
+                        if fgroup[f] != g:
                             continue
                         a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
                         px, py, pz = _closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0],
@@ -208,7 +208,8 @@ class TowAngles:
         n_e, _ = element_normals_now(x, m.conn)
         centre = x[m.conn].mean(axis=1)
         for pr in self.pairs:
-            hash_facets(x, pr["tri"], pr["cell"], pr["fh"], pr["gc"], pr["gs"], pr["gf"])
+            hash_facets(x, pr["tri"], pr["any"], pr["cell"], pr["fh"], pr["gc"], pr["gs"],
+                        pr["gf"])
             e = pr["elems"]
             _nearest_facets(np.ascontiguousarray(centre[e]), pr["any"], x, pr["tri"], pr["any"],
                             pr["cell"], pr["gs"], pr["gf"], pr["best"], pr["dist"])
@@ -365,7 +366,7 @@ class DelaminationSearch:
         if not len(self.nodes):
             return node, pair
         tri = m.sh_tri
-        hash_facets(x, tri, self.cell, self.fh, self.gc, self.gs, self.gf)
+        hash_facets(x, tri, m.sh_fpair, self.cell, self.fh, self.gc, self.gs, self.gf)
         _nearest_facets(np.ascontiguousarray(x[self.nodes]), self.group, x, tri, m.sh_fpair,
                         self.cell, self.gs, self.gf, self.best, self.gap)
         # the opening: distance minus both half thicknesses, within the depth, and only where

@@ -1,7 +1,3 @@
-# STATUS: the 36-ply deck does not complete yet: it stops at 23 ms, just after the regulator
-# closes at 2.5 psi (22 ms), at the laminate's inner end; the 12- and 4-ply variants complete
-# (docs/flange.md).
-#
 # Curved Z-flange formed by an inflating bladder (brief, last section): 36 plies
 # [0/+45/-45/0]9 of T800/3900-2, 0.178 mm each (6.4 mm), 76.2 x 76.2 mm, on the subscale
 # tool (radius 254 mm at the bottom, 285.8 mm at the top), pressed by a bladder fed with air
@@ -16,6 +12,11 @@
 #   flange (a Z).
 # - Tool: web height 31.75 mm (45 deg web), fillets 6.35 mm, top flange 30 mm (the corners
 #   of the flat 76.2 mm laminate reach r = 313.5 mm), bottom flange 50 mm, 30 deg of arc.
+# - Laminate placement: x = 235 to 311.2 mm, 25.4 mm on the top flange, so the 50.8 mm
+#   overhang reaches over the web to the lower radius. Centred on the web instead (10 mm
+#   further in, its end 16 mm onto the bottom flange) the overhang, swung down about the
+#   upper radius, lands its end on the bottom flange 4.2 mm short of the path along the tool
+#   and props itself there; the stack then buckled at its inner corners (docs/flange.md).
 # - 0 deg = radial (across the bend lines); the plies' meshes are one common mesh with
 #   per-ply fibre angles (the brief: plies meshed along their own fibres bent too
 #   stiffly); mesh_along_fibres: true gives the other choice.
@@ -28,10 +29,15 @@
 #   stamping decks (decks/validation/hemisphere.yaml: inertia and step size).
 # - Contacts: every ply touches the tool and the bladder (laminates.lam.ply_contacts), so
 #   ply ends that slide out of the stack over the radii stay between tool and bladder; the
-#   ply-ply, ply-bladder and bladder-top-ply passes are one-way (two_way: false: the plies
-#   share one mesh), which halves their cost.
+#   ply-bladder and bladder-top-ply passes are one-way (two_way: false). Neighbour plies are
+#   two-way: with one-way pairs (the L deck's, half the cost) a lower ply's corner, which is
+#   not checked against the ply above, rose through it at the stack's inner corners, where
+#   plies slide a few mm past each other, and was launched (the run stopped at 23-27 ms).
+# - Mass-proportional damping q = 0.3 /ms on every part (loads.damping): the 36-ply overhang
+#   falls under the bladder and would still ring at the end (kinetic energy 12 % of the
+#   internal energy at 30 ms without it, 0.2 % with it; docs/flange.md compares the two).
 # - 4 mm shells (19 x 19 per ply, 12 996 shells) and 30 ms: the pressure is reached at about
-#   22 ms and held (docs/flange.md: wall time, and what 3 mm shells cost).
+#   22.5 ms and held; about 8 min on one thread (docs/flange.md).
 afpform: 1
 title: Curved Z-flange, 36 plies [0/45/-45/0]9, bladder at 2.5 psi
 include: [../materials/t800-3900-2.yaml]
@@ -49,7 +55,7 @@ laminates:
     thickness: 0.178
     plies: [0, 45, -45, 0]
     repeat: 9
-    contact: {friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa", two_way: false}
+    contact: {friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
     ply_contacts:
       - {master: tool, friction: 0.22}
       - {master: bladder, friction: 1.63, two_way: false}
@@ -78,6 +84,7 @@ fluid_cells:
       inflow: {rate: "20 g/s", curve: fill, max_pressure: "2.5 psi"}
 loads:
   gravity: {acceleration: [0, 0, -9.81e-3]}
+  damping: [{q: 0.3}]
 contacts:
   - {slave: bladder, master: lam_36, friction: 1.63, two_way: false}
   - {slave: bladder, master: tool, friction: 0.32}
