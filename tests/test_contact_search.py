@@ -1,0 +1,93 @@
+"""The contact searches against brute force: the hashed grid (facets keyed by cell and by
+their pair or tool) must return, for every slave entry, exactly the facets of its own group
+whose bounding box grown by the margin holds the node (and that do not contain the node),
+however many other groups share the cells."""
+
+import numpy as np
+
+from afpform.physics.contact_rigid import KMAX, search
+from afpform.physics.contact_shell import shell_search
+
+
+def _stacked_sheets(n_sheets=6, n=8, h=2.0, gap=0.2, seed=3):
+    """n_sheets perturbed triangulated n x n sheets of cell h stacked gap apart in z (all in
+    the same grid cells): vertices (nv,3), triangles (nf,3), sheet of each triangle (nf,)."""
+    rng = np.random.default_rng(seed)
+    xs, tris, sheet = [], [], []
+    for k in range(n_sheets):
+        g = np.stack(np.meshgrid(np.arange(n + 1) * h, np.arange(n + 1) * h, indexing="ij"),
+                     axis=-1).reshape(-1, 2)
+        p = np.column_stack([g, np.full(len(g), k * gap)]) + rng.normal(0, 0.1 * h, (len(g), 3))
+        base = sum(len(a) for a in xs)
+        xs.append(p)
+        for i in range(n):
+            for j in range(n):
+                a = base + i * (n + 1) + j
+                b, c, d = a + (n + 1), a + (n + 1) + 1, a + 1
+                tris += [[a, b, c], [a, c, d]]
+                sheet += [k, k]
+    return np.concatenate(xs), np.array(tris, np.int64), np.array(sheet, np.int64)
+
+
+def _brute(x, node, group, tri, fgroup, margin, skip_own):
+    out = []
+    for f in range(len(tri)):
+        if fgroup[f] != group or (skip_own and node in tri[f]):
+            continue
+        lo, hi = x[tri[f]].min(axis=0) - margin, x[tri[f]].max(axis=0) + margin
+        if np.all(x[node] >= lo) and np.all(x[node] <= hi):
+            out.append(f)
+    return sorted(out)
+
+
+def _grid(nf):
+    T = 1 << int(np.ceil(np.log2(2 * nf)))
+    return (np.zeros(T, np.int64), np.zeros(T + 1, np.int64), np.zeros(nf, np.int64),
+            np.zeros(nf, np.int64))
+
+
+def test_shell_search_returns_the_own_pairs_facets_only():
+    x, tri, sheet = _stacked_sheets()
+    # pair p: the nodes of sheet p + 1 against the facets of sheet p (each facet belongs to
+    # one pair), all pairs in the same cells
+    fpair = sheet.copy()
+    nodes = np.unique(tri[sheet >= 1])
+    node_sheet = np.array([sheet[np.flatnonzero((tri == v).any(axis=1))[0]] for v in nodes])
+    pair = node_sheet - 1
+    margin = 0.3
+    edges = np.linalg.norm(x[tri] - np.roll(x[tri], -1, axis=1), axis=2)
+    cell = float(edges.max()) + 4 * margin
+    gc, gs, gf, fh = _grid(len(tri))
+    cand = np.zeros((len(nodes), KMAX), np.int64)
+    ncand = np.zeros(len(nodes), np.int64)
+    shell_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand)
+    assert ncand.max() < KMAX
+    assert ncand.sum() > len(nodes)              # the sheets are in reach of each other
+    for s in range(len(nodes)):
+        got = sorted(cand[s, :ncand[s]].tolist())
+        assert got == _brute(x, nodes[s], pair[s], tri, fpair, margin, True), s
+
+
+def test_tool_search_returns_the_own_tools_facets_only():
+    x, tri, sheet = _stacked_sheets(n_sheets=4, seed=5)
+    rng = np.random.default_rng(7)
+    # slave nodes scattered through the stack, each against one of the four tools (sheets)
+    pts = np.column_stack([rng.uniform(0, 16, 300), rng.uniform(0, 16, 300),
+                           rng.uniform(-0.3, 0.9, 300)])
+    nodes = np.arange(len(pts), dtype=np.int64)
+    cs_pair = rng.integers(0, 4, len(pts)).astype(np.int64)
+    cp_tool = np.arange(4, dtype=np.int64)
+    margin = 0.25
+    edges = np.linalg.norm(x[tri] - np.roll(x[tri], -1, axis=1), axis=2)
+    cell = float(edges.max()) + 4 * margin
+    gc, gs, gf, fh = _grid(len(tri))
+    cand = np.zeros((len(nodes), KMAX), np.int64)
+    ncand = np.zeros(len(nodes), np.int64)
+    search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell, margin, gc, gs, gf, fh, cand,
+           ncand)
+    assert ncand.max() < KMAX and ncand.sum() > len(nodes)
+    allx = np.concatenate([pts, x])              # brute force on one vertex array
+    for s in range(len(nodes)):
+        got = sorted(cand[s, :ncand[s]].tolist())
+        ref = _brute(allx, s, cs_pair[s], tri + len(pts), sheet, margin, False)
+        assert got == ref, s
