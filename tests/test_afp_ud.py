@@ -333,3 +333,26 @@ def test_tow_separation_flags_and_releases_the_element(mode):
     else:
         shell_forces(*shell_force_args(model, s, 1e-3))
         assert np.abs(s.fe).max() == 0.0 and np.isinf(s.dte[0])
+
+
+@pytest.mark.parametrize("factor", [1.0, 0.3])
+def test_step_holds_when_the_fibre_modulus_is_near_the_transverse_shear(factor):
+    """A free ply of soft fibres (E1 = 1 GPa, as a user lowers it for a longer step) whose
+    transverse shear G13 = factor E_b1 / 2 is close to E1, kicked with random velocities (every
+    mode excited): at the reported step the energy is conserved. With the step taken from the
+    in-plane moduli alone this ply blew up within a hundred steps for factor 1 (the 5 mm
+    hemisphere inverted an element at step 154)."""
+    m = plate_mesh((40.0, 40.0), elements=(8, 8))
+    card = afp_card(fibre={"E1": 1.0, "compression_modulus": 0.25},
+                    transverse_shear_factor=factor)
+    model = shell_model(m.x, m.conn, card, 0.23)
+    it = Integrator(model)
+    rng = np.random.default_rng(11)
+    it.state.v[:] = rng.normal(0.0, 0.01, it.state.v.shape)
+    it.state.w[:] = rng.normal(0.0, 0.01, it.state.w.shape)
+    e0 = 0.5 * (np.sum(model.mass[:, None] * it.state.v ** 2)
+                + np.sum(model.inertia[:, None] * it.state.w ** 2))
+    it.advance(1e9, 3000)
+    e = it.energies()
+    assert abs(e["error"]) < 1e-3, e
+    assert e["kinetic"] + e["internal"] + e["hourglass"] < 1.01 * e0, (e, e0)

@@ -182,6 +182,12 @@ def pack(card: dict, ctx) -> np.ndarray:
     f = float(card.get("transverse_shear_factor", 1.0))
     row[sG13] = f * Eb1 / 2.0
     row[sG23] = f * Eb1 / 2.0
+    # the step must also hold the transverse-shear / rotation modes: with E1 lowered to about
+    # the transverse shear (E1 = 1 GPa, G13 = 0.86 GPa) a ply blew up at the in-plane step
+    # (stable up to kappa G13 / E1 = 0.61 on the 5 mm hemisphere, unstable at 0.72); with
+    # 2 G13 in the wave modulus it holds (tests/test_afp_ud.py). The card's E1 (20 GPa) and
+    # the decks' 2.5 GPa are above 2 G13: their step is unchanged
+    row[CWAVE] = max(row[CWAVE], 2.0 * max(row[sG13], row[sG23]))
     row[TEXP] = 1.0                      # incompressible: t = t0 / det F
     row[KINEM] = 1.0 if card.get("kinematics") == "fabric" else 0.0
     row[RUPT] = float(card.get("rupture_strain", 0.10))
