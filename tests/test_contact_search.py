@@ -40,10 +40,15 @@ def _brute(x, node, group, tri, fgroup, margin, skip_own):
     return sorted(out)
 
 
-def _grid(nf):
+def _buffers(x, tri, margin, n_entries):
+    """Cell size (largest facet + 4 margins, as the model builds it) and the search buffers:
+    (cell, grid count, grid start, grid facets, facet hash, candidates, candidate counts)."""
+    edges = np.linalg.norm(x[tri] - np.roll(x[tri], -1, axis=1), axis=2)
+    nf = len(tri)
     T = 1 << int(np.ceil(np.log2(2 * nf)))
-    return (np.zeros(T, np.int64), np.zeros(T + 1, np.int64), np.zeros(nf, np.int64),
-            np.zeros(nf, np.int64))
+    return (float(edges.max()) + 4 * margin, np.zeros(T, np.int64), np.zeros(T + 1, np.int64),
+            np.zeros(nf, np.int64), np.zeros(nf, np.int64),
+            np.zeros((n_entries, KMAX), np.int64), np.zeros(n_entries, np.int64))
 
 
 def test_shell_search_returns_the_own_pairs_facets_only():
@@ -55,11 +60,7 @@ def test_shell_search_returns_the_own_pairs_facets_only():
     node_sheet = np.array([sheet[np.flatnonzero((tri == v).any(axis=1))[0]] for v in nodes])
     pair = node_sheet - 1
     margin = 0.3
-    edges = np.linalg.norm(x[tri] - np.roll(x[tri], -1, axis=1), axis=2)
-    cell = float(edges.max()) + 4 * margin
-    gc, gs, gf, fh = _grid(len(tri))
-    cand = np.zeros((len(nodes), KMAX), np.int64)
-    ncand = np.zeros(len(nodes), np.int64)
+    cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
     shell_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand)
     assert ncand.max() < KMAX
     assert ncand.sum() > len(nodes)              # the sheets are in reach of each other
@@ -78,11 +79,7 @@ def test_tool_search_returns_the_own_tools_facets_only():
     cs_pair = rng.integers(0, 4, len(pts)).astype(np.int64)
     cp_tool = np.arange(4, dtype=np.int64)
     margin = 0.25
-    edges = np.linalg.norm(x[tri] - np.roll(x[tri], -1, axis=1), axis=2)
-    cell = float(edges.max()) + 4 * margin
-    gc, gs, gf, fh = _grid(len(tri))
-    cand = np.zeros((len(nodes), KMAX), np.int64)
-    ncand = np.zeros(len(nodes), np.int64)
+    cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
     search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell, margin, gc, gs, gf, fh, cand,
            ncand)
     assert ncand.max() < KMAX and ncand.sum() > len(nodes)
