@@ -340,8 +340,8 @@ def test_step_holds_when_the_fibre_modulus_is_near_the_transverse_shear(factor):
     """A free ply of soft fibres (E1 = 1 GPa, as a user lowers it for a longer step) whose
     transverse shear G13 = factor E_b1 / 2 is close to E1, kicked with random velocities (every
     mode excited): at the reported step the energy is conserved. With the step taken from the
-    in-plane moduli alone this ply blew up within a hundred steps for factor 1 (the 5 mm
-    hemisphere inverted an element at step 154)."""
+    in-plane moduli alone this ply, factor 1, ended the 3000 steps with 5.6 J of energy error
+    (the 5 mm hemisphere inverted an element at step 154); factor 0.3 is the control."""
     m = plate_mesh((40.0, 40.0), elements=(8, 8))
     card = afp_card(fibre={"E1": 1.0, "compression_modulus": 0.25},
                     transverse_shear_factor=factor)
