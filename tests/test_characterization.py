@@ -146,6 +146,14 @@ def test_calibrate_recovers_a_transverse_curve_scaled_by_0_6(tmp_path):
     assert len(res["x"]) > len(x)                         # points added past the peak
 
 
+def test_compared_range_keeps_its_end_points():
+    """The table points at the ends of `range` count although their interpolated abscissa
+    misses the bound by rounding (measured: 4.99995 and 70.00003 mm for [5, 70])."""
+    from afpform.post.calibrate import in_range
+    x = np.array([4.9, 4.99995, 5.0, 40.0, 70.00003, 70.2, np.nan])
+    assert in_range(x, (5.0, 70.0)).tolist() == [False, True, True, True, True, False, False]
+
+
 def test_additive_correction_is_one_newton_step_for_a_uniform_shear():
     """For a uniformly sheared frame F(d) = gain(d) G(gamma(d)) exactly (virtual work,
     tau = G tan gamma): the additive correction with damping 1 lands on the target table in
@@ -226,24 +234,90 @@ def test_bending_deck_chord_angle_is_the_elastica(tmp_path):
     check_reference(out, "bending_90_short", ["nodes/*/position", "energy/external"])
 
 
-PF_SHORT = ["parts.specimen.mesh.plate.elements=[10, 10]", "control.end_time=500"]
+PF_SHORT = ["parts.specimen.mesh.plate.elements=[10, 10]", "control.end_time=300"]
 
 
-def test_picture_frame_deck_machine_force_against_the_measured_polynomial(tmp_path):
-    """The brief's picture frame on a coarse mesh to 40 mm: the energy balances and the machine
-    force (virtual work of the ties) lies within 30 % of the measured F_m(d) beyond 10 mm with
-    the measured (uncalibrated) G curve; the shear angle follows the frame kinematics."""
+def frame_force_by_virtual_work(d, card, L=200.0, t0=0.956, speed=0.08):
+    """Machine force [kN] of a clamped square frame sheared uniformly by theta(d), from the
+    card alone (not the solver): F = V (tau + tau_v + s_c) dgamma/dd, with tau = G(gamma)
+    tan(gamma) (G piecewise linear in gamma through the card's (cos phi, G cos phi) table),
+    the viscous tau_v = eta dgamma/dt, and the fibre spacing's compression (lambda2 =
+    cos gamma, sigma2 = Ec2 ln cos gamma) working through s_c = -sigma2 tan(gamma)."""
+    rt = card["shear"]["reference_table"]
+    c, gc = np.asarray(rt["cos_phi"]), np.asarray(rt["G_cos_phi"])
+    G = np.where(c > 0, gc / np.where(c > 0, c, 1.0), gc[1] / c[1])
+    cos_a = (np.sqrt(2) * L + d) / (2 * L)
+    gam = np.pi / 2 - 2 * np.arccos(cos_a)
+    dgdd = 1.0 / (L * np.sqrt(1 - cos_a ** 2))
+    tau = np.interp(gam, np.arcsin(c), G) * np.tan(gam)
+    tau_v = card["shear"]["viscosity"]["eta"] * dgdd * speed
+    s_c = -card["transverse"]["compression_modulus"] * np.log(np.cos(gam)) * np.tan(gam)
+    return L * L * t0 * (tau + tau_v + s_c) * dgdd, np.degrees(gam)
+
+
+def test_picture_frame_shears_uniformly_and_its_force_is_the_virtual_work(tmp_path):
+    """The brief's picture frame, clamped, on a coarse mesh to 24 mm (10 deg): every element
+    shears by the frame angle theta(d) (closed form), and the machine force (the virtual
+    work of the ties, afpform post) is the virtual work of that uniform shear computed from
+    the card's G table, viscosity and compression modulus (within 3 % from 3 mm on); the
+    energy balances and the mass-scaled run stays quasi-static (KE < 1 % of IE)."""
     import h5py
+
+    from afpform.deck import load_deck
     out = _run(CHAR / "picture_frame.yaml", tmp_path / "pf", PF_SHORT)
     with h5py.File(out / "results.h5", "r") as f:
-        assert f["summary"].attrs["energy_error"] < 1e-3
+        s = f["summary"].attrs
+        assert s["energy_error"] < 1e-3
+        h = f["histories"]
+        n = int(h.attrs["nrows"])
+        ke, ie = h["energy/kinetic"][:n], h["energy/internal"][:n]
+        assert (ke[n // 4:] < 0.01 * ie[n // 4:]).all()
     c = measure(out)
-    sel = c.x > 10.0
-    rel = np.abs(c.y[sel] - c.experiment[sel]) / c.experiment[sel]
-    assert rel.max() < 0.3
-    d = 40.0
-    assert c.scalars["max_shear_angle_deg"] == pytest.approx(
-        np.degrees(np.pi / 2 - 2 * np.arccos((np.sqrt(2) * 200 + d) / 400)), rel=0.02)
+    card = load_deck(CHAR / "picture_frame.yaml").data["materials"]["t800_3900_2"]
+    ref, theta = frame_force_by_virtual_work(c.x, card)
+    sel = c.x > 3.0
+    assert np.abs(c.y[sel] / ref[sel] - 1).max() < 0.03
+    mean, sd = _frame_shear_spread(out)
+    assert mean == pytest.approx(theta[-1], abs=0.02)           # measured: 0.003 deg
+    assert sd < 0.1                                             # measured: 0.05 deg
+    assert c.scalars["max_shear_angle_deg"] == pytest.approx(theta[-1], abs=0.2)
+
+
+def _frame_shear_spread(out):
+    """Mean and standard deviation [deg] of the specimen's element shear angles in the last
+    frame (the specimen is the first part)."""
+    import meshio
+    m = meshio.read(sorted((out / "frames").glob("*.vtu"))[-1])
+    pid = m.cell_data["part_id"][0]
+    sh = m.cell_data["shear_angle"][0][pid == pid.min()]
+    return sh.mean(), sh.std()
+
+
+def test_calibrated_picture_frame_follows_the_measured_force(tmp_path):
+    """The picture frame with the shipped calibrated shear card (short variant: coarse mesh to
+    24 mm): the machine force lies within 5 % of the brief's measured F_m(d) from 5 mm on
+    (a uniform shear's force does not depend on the mesh), against the stored reference."""
+    out = _run(CHAR / "picture_frame_calibrated.yaml", tmp_path / "pfc", PF_SHORT)
+    c = measure(out)
+    sel = c.x >= 5.0
+    assert np.abs(c.y[sel] / c.experiment[sel] - 1).max() < 0.05
+    check_reference(out, "picture_frame_short", ["reaction/*/force", "energy/external",
+                                                 "energy/internal"])
+
+
+@pytest.mark.regress
+def test_full_calibrated_picture_frame(tmp_path):
+    """The full picture frame with the calibrated card (make regress): the machine force
+    follows the measured F_m(d) within 10 % from 5 to 70 mm (calibrated: 4.7 %), and the
+    specimen shears uniformly to the end (40.2 deg: element s.d. 0.09 deg)."""
+    out = _run(CHAR / "picture_frame_calibrated.yaml", tmp_path / "pfc")
+    c = measure(out)
+    sel = (c.x >= 5.0) & (c.x <= 70.0)
+    assert np.abs(c.y[sel] / c.experiment[sel] - 1).max() < 0.10
+    mean, sd = _frame_shear_spread(out)
+    assert mean == pytest.approx(c.scalars["max_shear_angle_deg"], abs=0.3) and sd < 0.5
+    check_reference(out, "picture_frame_full", ["reaction/*/force", "energy/external",
+                                                "energy/internal"])
 
 
 @pytest.mark.regress

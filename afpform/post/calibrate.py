@@ -275,8 +275,7 @@ def calibrate(cal: Calibration, echo=print) -> dict:
             exp = np.interp(gx, c.x, c.experiment, left=np.nan, right=np.nan)
             ok = np.isfinite(sim) & np.isfinite(exp) & (np.abs(exp) > 0) & (np.abs(sim) > 0)
             if cal.x_range is not None:
-                with np.errstate(invalid="ignore"):
-                    ok &= (gx >= cal.x_range[0]) & (gx <= cal.x_range[1])
+                ok &= in_range(gx, cal.x_range)
             ok[0] = False                                     # the first point is kept
             rel = np.abs(sim[ok] - exp[ok]) / np.abs(exp[ok]) if ok.any() else np.array([np.inf])
             err = float(rel.max())
@@ -300,6 +299,17 @@ def calibrate(cal: Calibration, echo=print) -> dict:
         yaml.safe_dump(card, fh, sort_keys=False)
     result["card"] = str(card_path)
     return result
+
+
+def in_range(x, x_range) -> np.ndarray:
+    """x within [lo, hi] with a margin of 1e-3 of the span at both ends (NaN: outside). The
+    picture frame's table points sit at d = 5, 10, ..., 80 mm, and their d interpolated in
+    the simulated rows landed 3e-5 mm past 70 and 5e-5 short of 5: without the margin
+    neither end point of range [5, 70] was ever corrected."""
+    lo, hi = x_range
+    eps = 1e-3 * (hi - lo)
+    with np.errstate(invalid="ignore"):
+        return (x >= lo - eps) & (x <= hi + eps)
 
 
 def _curve_override(cal: Calibration, cx, cy) -> dict:
