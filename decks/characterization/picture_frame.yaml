@@ -16,12 +16,12 @@
 # fibre direction only" (tie along: fibre) lets the fibre ends slide along their bars and the
 # edges parallel to the fibres leave them: the square then does not shear (1.1 deg mean in the
 # middle at 4.1 deg of frame shear, 0.55 transverse strain at the edges). Clamped, every
-# element shears by the frame angle to 0.01 deg until the shear curve softens.
+# element shears by the frame angle (s.d. 0.02-0.11 deg to 80 mm with the calibrated card).
 # Fibre spacing in compression: the frame closes the spacing by cos(theta) and the laminate
 # thickens (the brief: t = t0 / cos(theta)). The card's compression modulus across the fibres
 # (the tensile curve's initial slope, 1.05e-3 GPa) would add 7.9 N to the machine force at
 # 20 deg, where the test measures 4.5 N in all; the measured force bounds it below 1e-4 GPa.
-# This deck takes 2e-5 GPa (1 N of the 3.4 N at 70 mm); the calibrated G(gamma) belongs with it.
+# This deck takes 2e-5 GPa (1 N of the 2.8 N at 70 mm); the calibrated G(gamma) belongs with it.
 # Shear viscosity 5e-3 MPa*s, 5x the brief's "small viscosity (1e-3 MPa*s) for damping": once
 # G(gamma) tan(gamma) falls with gamma (the measured force falls past 20 mm) the shear energy
 # is concave and, with 1e-3, the element rows along the fibres split into rows at 0 deg and
@@ -30,8 +30,9 @@
 # The viscous stress (eta dgamma/dt, 30 % of the measured shear stress at 50 mm) belongs to
 # the calibrated card: G is calibrated with it.
 # Imperfection 0.05 mm (5 % of the thickness) at 20 mm so that the sheet may leave its plane.
-# Mass scaling to a step of 3e-3 ms (x16 the mass, 0.74 kg): kinetic energy below 1e-3 of the
-# internal energy, the machine force within 3 % of the unscaled run to 29 mm; 4x faster.
+# Mass scaling to a step of 3e-3 ms (9.7x the specimen's mass): kinetic energy 0.2 % of the
+# internal energy at the end, the machine force within 3 % of the unscaled run to 29 mm (an
+# earlier card); about 4x faster (2 min on 2 threads).
 # afpform post: the machine force F_m = dW/dd (the virtual work of the ties over the head
 # displacement) versus d, against the brief's F_m(d) polynomials (N, scaled to kN).
 afpform: 1
