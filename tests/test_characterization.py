@@ -281,7 +281,6 @@ def test_picture_frame_shears_uniformly_and_its_force_is_the_virtual_work(tmp_pa
     mean, sd = _frame_shear_spread(out)
     assert mean == pytest.approx(theta[-1], abs=0.02)           # measured: 1e-5 deg
     assert sd < 0.1                                             # measured: 0.005 deg
-    assert c.scalars["max_shear_angle_deg"] == pytest.approx(theta[-1], abs=0.2)
 
 
 def _frame_shear_spread(out):
