@@ -10,7 +10,7 @@
 # Specimen: one shell layer for the 4-layer laminate (0.956 mm), 5 mm shells, the fibres along
 # the bottom-right / top-left bars, shear viscosity 5e-3 MPa*s. Modelled is the frame's
 # square (200 x 200): the specimen's arms beyond the bars (240 x 198 in all) are in the clamps.
-# Clamps (docs/characterization.md, "Picture frame: clamps"): every edge node follows its bar
+# Clamps (docs/characterization.md, "Picture frame", "Clamps"): every edge node follows its bar
 # in all translations (tie along: all) and keeps its slope (rx, ry fixed: the bars turn about
 # z only, so a clamp's rotation about the in-plane axes is zero). The brief's "tied along the
 # fibre direction only" (tie along: fibre) lets the fibre ends slide along their bars and the
@@ -50,7 +50,8 @@ parts:
     mesh:
       plate: {size: [200, 200], elements: [40, 40], rotation: 45}
       # Tried and left out (docs/characterization.md): cutting the corners at the hinges
-      # (remove: boxes of 30 mm about each hinge) localises the shear at the bottom hinge.
+      # (remove: boxes of 30 mm about each hinge) localised the shear at the bottom hinge with
+      # the earlier fibre-only ties; not tried with the clamps.
       imperfection: {amplitude: 0.05, wavelength: 20}
     section: {material: t800_3900_2, thickness: 0.956, fibre_angle: 0}   # along the plate x: the bottom-right bar
   bar_br:
