@@ -114,6 +114,9 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
         selfc = sp_fric[pr, FR_SELF] > 0.0
         best = -1
         bdist = 1e300
+        bqx = 0.0
+        bqy = 0.0
+        bqz = 0.0
         for r in range(st_ncand[s]):
             f = st_cand[s, r]
             a = sh_tri[f, 0]
@@ -136,6 +139,9 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
             if dist < bdist:
                 bdist = dist
                 best = f
+                bqx = qx
+                bqy = qy
+                bqz = qz
         if best < 0 or bdist > depth:
             if st_bond[s] == 1.0:
                 st_bond[s] = 0.0
@@ -163,8 +169,9 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
         nx /= nn
         ny /= nn
         nz /= nn
-        qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
-                                          x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+        qx = bqx                  # the closest point, kept from the candidate loop
+        qy = bqy
+        qz = bqz
         rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz, nx, ny, nz)
         if st_fn[s] != 0.0 or st_bond[s] == 1.0:
             # in contact last step: the side its push came from (AUX_N still holds it), so

@@ -235,12 +235,20 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         vy = by / l2
         sg = ux * vx + uy * vy                 # cos of the fibre angle = sin(gamma)
         gam = np.arcsin(min(1.0, max(-1.0, sg)))
+        cg = np.sqrt(max(1.0 - sg * sg, 1e-12))
+        tg = np.tan(gam)
+        sgam = sg
     else:
         k = bx * ux + by * uy
         l2 = -bx * uy + by * ux
         vx = -uy
         vy = ux
         gam = np.arctan2(k, l2)
+        # cos, sin and tan of gamma from the triangle (k, l2): no trigonometric calls
+        rg = np.sqrt(k * k + l2 * l2)
+        cg = l2 / rg
+        sgam = k / rg
+        tg = k / l2
         sg = 0.0
     J = F11 * F22 - F12 * F21
     e1 = np.log(l1)
@@ -282,7 +290,7 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         wgt = 0.5 * (1.0 + np.tanh(e2 / E2_BAND))
         s2 = wgt * s2 + (1.0 - wgt) * props[P_E2C] * e2
     # shear: elastic part from the total angle, Maxwell viscous part from its rate
-    tau = _shear_modulus(props, cx, cy, coff, gam) * np.tan(gam)
+    tau = _shear_modulus(props, cx, cy, coff, gam) * tg
     tv = h[H_TAUV]
     if props[P_VMODEL] > 0.0 and dt > 0.0:
         rate = (gam - h[H_GPREV]) / dt
@@ -319,15 +327,14 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
     uv22 = 2.0 * uy * vy
     uv12 = ux * vy + vx * uy
     if fabric:
-        tf = tau / np.sqrt(max(1.0 - sg * sg, 1e-12))
+        tf = tau / cg
         S11 = s1 * uu11 + s2 * vv11 + tf * (uv11 - sg * (uu11 + vv11))
         S22 = s1 * uu22 + s2 * vv22 + tf * (uv22 - sg * (uu22 + vv22))
         S12 = s1 * uu12 + s2 * vv12 + tf * (uv12 - sg * (uu12 + vv12))
     else:
         # conservative UD shear: W_s'(gamma) = tau with gamma = atan(k / lambda2) gives
         # sigma_ab = tau cos^2, sigma_aa = +tau sin cos, sigma_bb = -tau sin cos
-        cg = np.cos(gam)
-        sc = tau * np.sin(gam) * cg
+        sc = tau * sgam * cg
         ts = tau * cg * cg
         S11 = (s1 + sc) * uu11 + (s2 - sc) * vv11 + ts * uv11
         S22 = (s1 + sc) * uu22 + (s2 - sc) * vv22 + ts * uv22
