@@ -24,7 +24,10 @@ from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure
 from ..physics.shell_bt import shell_forces
 
 (SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0,
- SC_DTS, SC_WFRIC, SC_TRAVEL, SC_WGROSS, SC_STRAVEL, SC_WCOH) = range(18)
+ SC_DTS, SC_WFRIC, SC_TRAVEL, SC_WGROSS, SC_STRAVEL, SC_WCOH, SC_NSEARCH, SC_NSSEARCH,
+ SC_VMAX) = range(21)
+# SC_NSEARCH / SC_NSSEARCH: how many tool / shell contact searches ran (diagnostics);
+# SC_VMAX: the largest node speed at the last update
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
@@ -87,9 +90,11 @@ def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, m
 def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev, v, w, vold,
                               wold, fint, fext, x, rot):
     """x += dt v, rot += dt w; returns (dW_int, dW_ext, dW_damp, KE, number of non-finite
-    values, sum over nodes of |external work| of the step (the scale of the energy balance))."""
+    values, sum over nodes of |external work| of the step (the scale of the energy balance),
+    largest node speed)."""
     nn = mass.shape[0]
     gross = 0.0
+    v2max = 0.0
     dwi = 0.0
     dwe = 0.0
     dwd = 0.0
@@ -130,7 +135,8 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
         dwd += wd
         ke += kn
         nbad += bad
-    return dwi, dwe, dwd, ke, nbad, gross
+        v2max = max(v2max, v[n, 0] * v[n, 0] + v[n, 1] * v[n, 1] + v[n, 2] * v[n, 2])
+    return dwi, dwe, dwd, ke, nbad, gross, np.sqrt(v2max)
 
 
 @kernel
@@ -298,6 +304,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                        grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
                 sc[SC_TRAVEL] = 0.0
+                sc[SC_NSEARCH] += 1.0
             dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
                                          cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref,
                                          tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
@@ -314,6 +321,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                              sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, sh_node, sh_fib)
                 sc[SC_STRAVEL] = 0.0
+                sc[SC_NSSEARCH] += 1.0
             dfric, dcoh, vmax = shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area,
                                                      sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric,
                                                      st_cand, st_ncand, st_side, st_bond, st_ft,
@@ -322,8 +330,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                                      sp_acc)
             sc[SC_WFRIC] += dfric
             sc[SC_WCOH] += dcoh
-            # relative motion of two plies is at most twice the largest speed
-            sc[SC_STRAVEL] += 2.0 * vmax * dt
+            # relative motion of two plies is at most twice the largest speed: of the slave
+            # nodes, and of all nodes at the last update (a one-way pair's master nodes are
+            # no slaves)
+            sc[SC_STRAVEL] += 2.0 * max(vmax, sc[SC_VMAX]) * dt
         damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
@@ -336,9 +346,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             sc[SC_WREAC] += apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref,
                                        rig_rot, rig_curve, rig_scale, cx, cy, coff, t, dt,
                                        dt_prev, mass, qnode, x0, x, v, reac)
-        dwi, dwe, dwd, ke, nnan, gross = update_positions_and_work(mass, mphys, inertia, grav, gs, qnode,
-                                                            dt, dt_prev, v, w, vold, wold, fint,
-                                                            fext, x, rot)
+        dwi, dwe, dwd, ke, nnan, gross, vall = update_positions_and_work(
+            mass, mphys, inertia, grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, fext, x,
+            rot)
         if fc_par.shape[0] > 0:
             if fc_tri.shape[0] > 0:       # walls where they are at t + dt
                 position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
@@ -348,6 +358,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                          fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par, fc_st, fc_vol, fc_vsh,
                          fc_g, cx, cy, coff, t + dt, dt)
         sc[SC_WGROSS] += gross
+        sc[SC_VMAX] = vall
         sc[SC_WINT] += dwi
         sc[SC_WEXT] += dwe
         sc[SC_WDAMP] += dwd

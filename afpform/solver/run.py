@@ -24,6 +24,7 @@ from ..errors import DeckError, SolverError
 from ..model.build import build_model
 from ..model.model import Model
 from . import fields
+from . import kernels as K
 from .integrator import Integrator
 
 log = logging.getLogger(__name__)
@@ -224,6 +225,17 @@ def _define_series(hist, model: Model, deck, forming=None) -> list:
     hist.add_series("added_mass", 1, units.get("mass", ""), description="mass added by mass scaling")
     added = float(model.added_mass.sum())
     series.append(("added_mass", lambda i: added))
+    # run diagnostics: how fast the run goes and how often the contact searches ran
+    hist.add_series("run/steps", 1, "", description="steps taken")
+    series.append(("run/steps", lambda i: float(i.steps)))
+    t_start = time.perf_counter()
+    hist.add_series("run/wall_time", 1, "s", description="wall-clock time since the histories "
+                    "were defined (just before the first step)")
+    series.append(("run/wall_time", lambda i: time.perf_counter() - t_start))
+    hist.add_series("run/searches", 2, "", ["tool", "shell"],
+                    description="contact searches run so far (tool and shell contacts)")
+    series.append(("run/searches", lambda i: np.array([i.state.sc[K.SC_NSEARCH],
+                                                       i.state.sc[K.SC_NSSEARCH]])))
     for g, sname in enumerate(model.bc_group_names):
         hist.add_series(f"reaction/{sname}/force", 3, fu, ["x", "y", "z"], "reaction force of the set")
         hist.add_series(f"reaction/{sname}/moment", 3, units.get("moment", ""), ["x", "y", "z"],
