@@ -22,8 +22,8 @@ VAL = ROOT / "decks" / "validation"
 
 def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -> Path:
     """The deck with `plies` plies (the lower ones; sets, contacts and the upper tools moved
-    down to the new top ply) and about h mm shells (n, n - 1, ... a side, as the deck's),
-    written to tmp/name.yaml; extra: dotted key paths set to values."""
+    down to the new top ply, ply pairs two-way) and about h mm shells (n, n - 1, ... a side,
+    as the deck's), written to tmp/name.yaml; extra: dotted key paths set to values."""
     d = yaml.safe_load((VAL / f"{name}.yaml").read_text())
     d["include"] = [str((VAL / inc).resolve()) for inc in d["include"]]
     drop = [f"ply{k}" for k in range(plies + 1, 5)]
@@ -43,7 +43,9 @@ def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -
         if c["slave"] == "ply4" and c["master"] in ("punch", "blankholder"):
             kept.append(dict(c, slave=top))
         elif c["slave"] not in drop and c["master"] not in drop:
-            kept.append(c)
+            # ply on ply: two-way on the coarse short mesh (a 15 mm facet sags 0.44 mm over
+            # the punch, more than the gap between the plies; the full deck's are one-way)
+            kept.append(dict(c, two_way=True) if c["master"].startswith("ply") else c)
     d["contacts"] = kept
     for tool in ("punch", "blankholder"):
         surf = next(iter(d["parts"][tool]["rigid"]["surface"].values()))

@@ -80,9 +80,14 @@ contacts:
   - {slave: ply4, master: punch, friction: 0.22}
   - {slave: ply4, master: blankholder, friction: 0.22}
   - {slave: ply1, master: die, friction: 0.22}
-  - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
-  - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
-  - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+  # one-way ply pairs as in hemisphere.yaml (a 2 mm facet sags 0.01 mm over the crests,
+  # radius 51 mm; the short variant in make test uses two-way pairs)
+  - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
+     two_way: false}
+  - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
+     two_way: false}
+  - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
+     two_way: false}
 control:
   end_time: 120
 output:

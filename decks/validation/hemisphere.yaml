@@ -106,9 +106,16 @@ contacts:
   - {slave: ply4, master: punch, friction: 0.22}
   - {slave: ply4, master: blankholder, friction: 0.22}
   - {slave: ply1, master: die, friction: 0.22}
-  - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
-  - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
-  - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa"}
+  # one-way ply pairs (the upper ply's nodes on the lower ply's shells): half the cost of
+  # two-way pairs. Exact enough on 2 mm shells: a lower ply's facet sags h^2 / 8R = 0.008 mm
+  # between its nodes over the punch, against the 0.27 mm between the plies (on 15 mm
+  # shells it is 0.44 mm, so the short variant in make test uses two-way pairs)
+  - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
+     two_way: false}
+  - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
+     two_way: false}
+  - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
+     two_way: false}
 control:
   end_time: 120
 output:
