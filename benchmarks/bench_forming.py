@@ -6,8 +6,15 @@ time integration: "elements"), with only the tool contacts ("+ tool contact": se
 forces of the ply nodes against punch, die and blankholder) and with everything ("+ ply
 contact": the three ply-ply interfaces), at 1 and 2 threads, after 0.3 ms of forming
 (search lists built). The cost of one frame (forming fields and the VTU file) is timed too.
+
+Formed state: the same deck on 5 mm shells, formed for 30 ms (a quarter of the time, the
+plies in contact; about 11 000 steps, 1-2 min), then each kernel of a step timed on its own
+on 2 threads (shell elements with the material law, tool contact forces and search, ply
+contact forces and search, nodal gather and update), the searches per step counted over
+the run (run/searches), and the per-shell and per-entry costs scaled to the 2 mm deck.
 Results go to benchmarks/results/forming_<stamp>.json and forming_latest.json.
-`python benchmarks/bench_forming.py --short` runs it on 10 mm shells (quick check).
+`python benchmarks/bench_forming.py --short` runs it on 10 mm shells (quick check, no
+formed state).
 """
 
 from __future__ import annotations
@@ -53,6 +60,81 @@ def _per_step(model, threads: int, steps: int) -> float:
     return best
 
 
+def _best_ms(f, reps: int = 20) -> float:
+    """Best mean wall time of f() over 5 batches of reps calls [ms]."""
+    f()
+    best = np.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            f()
+        best = min(best, 1e3 * (time.perf_counter() - t0) / reps)
+    return best
+
+
+def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
+    """Kernel costs of a step of the 5 mm deck after t_formed ms of forming [ms/step]."""
+    from afpform.model.model import shell_force_args
+    from afpform.physics import contact_rigid as CR
+    from afpform.physics import contact_shell as CS
+    from afpform.physics.shell_bt import shell_forces
+    from afpform.solver import kernels as K
+    numba.set_num_threads(threads)
+    m = _model([f"parts.ply{k}.mesh.plate.elements=[{n}, {n}]"
+                for k, n in zip(range(1, 5), (60, 59, 61, 60), strict=True)])
+    it = Integrator(m)
+    s = it.state
+    t0 = time.perf_counter()
+    it.advance(t_formed)
+    run_s = time.perf_counter() - t0
+    steps = it.steps
+    full = _best_ms(lambda: it.advance(1e9, 20), 5) / 20
+    dt = it.dt
+    fext = np.zeros_like(s.fext)
+    v, w, vo, wo = s.v.copy(), s.w.copy(), s.vold.copy(), s.wold.copy()
+    parts = {
+        "elements_and_material": lambda: shell_forces(*shell_force_args(m, s, dt)),
+        "tool_contact_forces": lambda: CR.contact_forces(
+            s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
+            m.cp_fric, s.rig_x, m.rig_tri, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v, s.tool_w,
+            s.ct_cand, s.ct_ncand, s.ct_ft.copy(), s.ct_fn.copy(), s.ct_aux.copy(), dt,
+            m.contact_depth, False, m.cx, m.cy, m.coff, fext, s.cp_force.copy(), s.cp_acc.copy()),
+        "ply_contact_forces": lambda: CS.shell_contact_forces(
+            s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair, s.sh_fib,
+            m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand, s.st_side.copy(),
+            s.st_bond.copy(), s.st_ft.copy(), s.st_fn.copy(), s.st_aux.copy(), dt, m.shell_depth,
+            False, m.cx, m.cy, m.coff, fext, s.sp_acc.copy()),
+        "gather_and_update": lambda: (
+            K.gather_and_update_velocity(m.node_ptr, m.node_elem, m.node_slot, s.fe, s.fext,
+                                         m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt,
+                                         dt, v, w, vo, wo, s.fint.copy()),
+            K.update_positions_and_work(m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt, dt,
+                                        v, w, vo, wo, s.fint, s.fext, s.x.copy(), s.rot.copy())),
+    }
+    row = {k: _best_ms(f) for k, f in parts.items()}
+    search = _best_ms(lambda: CR.search(
+        s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool, m.contact_cell,
+        2.0 * m.contact_margin, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
+        s.ct_cand, s.ct_ncand), 3)
+    ssearch = _best_ms(lambda: CS.shell_search(
+        s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell, 2.0 * m.shell_margin,
+        s.sgrid_count, s.sgrid_start, s.sgrid_facets, s.sfacet_hash, s.st_cand, s.st_ncand), 3)
+    row["tool_search"] = search * s.sc[K.SC_NSEARCH] / steps
+    row["ply_search"] = ssearch * s.sc[K.SC_NSSEARCH] / steps
+    row["rest"] = full - sum(row.values())
+    res = {"shells": int(m.n_elems), "tool_entries": int(len(m.cs_node)),
+           "ply_entries": int(len(m.sh_node)), "steps": int(steps), "run_s": run_s,
+           "step_ms": full, "searches": [int(s.sc[K.SC_NSEARCH]), int(s.sc[K.SC_NSSEARCH])],
+           "search_call_ms": [search, ssearch], "ms_per_step": row}
+    print(f"formed state (5 mm shells, {m.n_elems} shells, {t_formed:g} ms: {steps} steps in "
+          f"{run_s:.0f} s, {threads} threads): step {full:.2f} ms = "
+          + ", ".join(f"{k.replace('_', ' ')} {v:.2f}" for k, v in row.items()))
+    print(f"   searches: tool {res['searches'][0]} ({search:.1f} ms each), ply "
+          f"{res['searches'][1]} ({ssearch:.1f} ms each) in {steps} steps; entries tool "
+          f"{res['tool_entries']}, ply {res['ply_entries']}")
+    return res
+
+
 def main():
     short = "--short" in sys.argv
     mesh = [f"parts.ply{k}.mesh.plate.elements=[{n}, {n}]"
@@ -75,6 +157,8 @@ def main():
               f"elements {e:.2f} ({1e6 * e / 1e3 / full.n_elems:.3f} us/shell) + tool contact "
               f"{t - e:.2f} ({len(full.cs_node)} entries) + ply contact {p - t:.2f} "
               f"({len(full.sh_node)} entries)")
+    if not short:
+        out["formed_5mm_30ms"] = formed_state()
     it = Integrator(full)
     it.advance(0.05)
     ff = FormingFields(full, 30.0)
