@@ -110,6 +110,27 @@ def test_a_ply_edge_is_rounded_a_node_beside_it_is_pushed_in_plane_never_through
     assert (m * v[:, 0]).sum() == pytest.approx(-0.5 * m[nodes[1]].sum(), rel=1e-6)
 
 
+def test_a_one_way_pair_sees_a_fast_master_ply_coming():
+    """One-way pair (the upper ply's nodes on the lower ply's shells), the upper ply at rest,
+    the lower one coming up at 1 mm/ms from 3 mm away: out of reach of the first search. The
+    candidate lists must be rebuilt because the master moves (its nodes are no slaves): the
+    plies meet at their surfaces and the upper one takes the momentum (the sum is conserved);
+    when only the slaves' speed counted, the lower ply passed through the upper one."""
+    model, nodes, elems = _stack(2, gap=3.0 - T)
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.0), name="upper-lower")
+    it = Integrator(model)
+    it.state.v[nodes[0], 2] = 1.0
+    closest = np.inf
+    for tt in np.linspace(0.005, 5.0, 1000):
+        it.advance(tt)
+        z = it.state.x[:, 2]
+        closest = min(closest, z[nodes[1]].min() - z[nodes[0]].max())
+    m, v = model.mass, it.state.v
+    assert 0.5 * T < closest < T                     # they touched at the surfaces, no deeper
+    assert v[nodes[1], 2].mean() > 0.5                # the upper ply was pushed up
+    assert (m * v[:, 2]).sum() == pytest.approx(m[nodes[0]].sum(), rel=1e-6)
+
+
 def test_tack_needs_the_separation_stress_times_the_bonded_area():
     sigma = 1e-5                                                  # 1.0e-2 MPa in GPa
     pull = ([0.0, 1e9], [1.0, 1.0])                             # constant lift velocity
