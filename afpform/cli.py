@@ -62,6 +62,12 @@ def run(deck_path, overrides, out_dir, threads, progress):
     en = res.energies
     click.echo(f"completed: t = {res.time:.6g} in {res.steps} steps, {res.wall_s:.2f} s wall "
                f"({res.steps / max(res.wall_s, 1e-9):,.0f} steps/s)")
+    if res.phase_s:
+        # where the wall time went; 'other': start-up, the first call's compile, progress
+        ph = dict(res.phase_s, other=max(res.wall_s - sum(res.phase_s.values()), 0.0))
+        click.echo("time: " + ", ".join(f"{k.replace('_', ' ')} {v:.1f} s "
+                                        f"({100 * v / max(res.wall_s, 1e-12):.0f} %)"
+                                        for k, v in ph.items()))
     click.echo(f"energy: kinetic {en['kinetic']:.4g}, internal {en['internal']:.4g}, hourglass "
                f"{en['hourglass']:.4g}, damping {en['damping']:.4g}, external work {en['external']:.4g}; "
                f"balance error {100 * en['relative_error']:.3f} %")

@@ -218,3 +218,20 @@ output: {histories: {every: 0.1}, frames: {every: 0}}
     m_ply = 1.193e-6 * 0.23 * 100.0
     assert on_weight[2] == pytest.approx(1e-3 * g, rel=0.01)          # holds the weight up
     assert -on_base[2] == pytest.approx((1e-3 + m_ply) * g, rel=0.01)  # base carries both
+
+
+def test_phase_timers_add_up_to_the_wall_time_of_the_steps():
+    """The cycle-counter phase timers (Integrator.phase_times) against time.perf_counter
+    around the advance calls: the phases of a block sliding on a plane sum to the measured
+    wall time of the steps (the counter's rate is measured once, independently), and the
+    element and tool-contact phases are not empty."""
+    import time
+    _, _, it, _ = _block_on_incline(30.0, 0.2, t_end=0.5)     # compiled, contact established
+    p0 = it.phase_times()
+    t0 = time.perf_counter()
+    it.advance(it.time + 1e9, 20000)
+    wall = time.perf_counter() - t0
+    d = {k: v - p0[k] for k, v in it.phase_times().items()}
+    assert sum(d.values()) == pytest.approx(wall, rel=0.05, abs=2e-3), (d, wall)
+    assert d["elements"] > 0 and d["tool_contact"] > 0 and d["nodes"] > 0
+    assert d["ply_search"] == 0.0 and d["ply_contact"] == 0.0

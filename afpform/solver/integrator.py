@@ -102,6 +102,19 @@ class Integrator:
         part = self.model.part_names[int(self.model.node_part[n])]
         return f"node {n} of part {part} (largest velocity {speed[n]:.3g}), at {self.model.x0[n].tolist()}"
 
+    def phase_times(self) -> dict[str, float]:
+        """Wall time [s] spent so far in each phase of the steps (solver.kernels.PHASES:
+        elements with their material law and the stable step, tool contact search and forces,
+        ply contact search and forces, nodes: loads, tools, gather, constraints and update),
+        from the cycle counter (solver.clock)."""
+        from .clock import counter_rate
+        sc = self.state.sc
+        total = float(sc[K.SC_CLK_STEP])
+        cyc = [float(sc[K.SC_CLK + k]) for k in range(len(K.PHASES) - 1)]
+        cyc.append(max(total - sum(cyc), 0.0))
+        rate = counter_rate()
+        return {name: c / rate for name, c in zip(K.PHASES, cyc, strict=True)}
+
     # -- energies and reactions
     def energies(self) -> dict[str, float]:
         """Energy balance at the current time (deck energy unit, J in mm/ms/kg).

@@ -22,18 +22,24 @@ from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.shell_bt import shell_forces
+from .clock import cycles
 
 (SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0,
  SC_DTS, SC_WFRIC, SC_TRAVEL, SC_WGROSS, SC_STRAVEL, SC_WCOH, SC_NSEARCH, SC_NSSEARCH,
  SC_VMAX) = range(21)
 # SC_NSEARCH / SC_NSSEARCH: how many tool / shell contact searches ran (diagnostics);
 # SC_VMAX: the largest node speed at the last update
+# phase timers: cycles spent in each phase of the steps (SC_CLK + PH_*), and in whole steps
+SC_CLK = 21
+PH_ELEMENTS, PH_TOOL_SEARCH, PH_TOOL_CONTACT, PH_PLY_SEARCH, PH_PLY_CONTACT, PH_NODES = range(6)
+PHASES = ("elements", "tool_search", "tool_contact", "ply_search", "ply_contact", "nodes")
+SC_CLK_STEP = SC_CLK + len(PHASES)
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
 # near the stability limit (seen in a ply localising under transverse tension)
 DT_GROWTH = 1e-4
-NSC = 24
+NSC = 32
 
 ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE = 0, 1, 2, 3, 4
 
@@ -246,6 +252,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         if t >= t_target:
             return ST_TARGET, -1
         dt_prev = sc[SC_DTP]
+        c0 = cycles()
         dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
                                   dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte)
         sc[SC_EHG] += dehg
@@ -287,6 +294,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             dt = rem
         else:
             dt = rem / np.ceil(rem / dt - 1e-9)
+        c1 = cycles()
+        sc[SC_CLK + PH_ELEMENTS] += c1 - c0
         # external loads at t^n
         fext[:, :] = 0.0
         apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext)
@@ -299,12 +308,15 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             apply_cell_pressure(conn, x, fc_elem, fc_esign, fc_ecell, fc_st, fext)
         if cs_node.shape[0] > 0:
             if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
+                c2 = cycles()
                 search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, contact_cell,
                        2.0 * contact_margin,
                        grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
                 sc[SC_TRAVEL] = 0.0
                 sc[SC_NSEARCH] += 1.0
+                sc[SC_CLK + PH_TOOL_SEARCH] += cycles() - c2
+            c2 = cycles()
             dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
                                          cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref,
                                          tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
@@ -312,16 +324,20 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                          coff, fext, cp_force, cp_acc)
             sc[SC_WFRIC] += dfric
             sc[SC_TRAVEL] += vmax * dt
+            sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2
             free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
                        curve_value(cx, cy, coff, grav_curve, t), dt, dt_prev, tool_free_u,
                        tool_free_v)
         if sh_node.shape[0] > 0:
             if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
+                c2 = cycles()
                 shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, shell_cell, 2.0 * shell_margin,
                              sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, sh_node, sh_fib)
                 sc[SC_STRAVEL] = 0.0
                 sc[SC_NSSEARCH] += 1.0
+                sc[SC_CLK + PH_PLY_SEARCH] += cycles() - c2
+            c2 = cycles()
             dfric, dcoh, vmax = shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area,
                                                      sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric,
                                                      st_cand, st_ncand, st_side, st_bond, st_ft,
@@ -334,6 +350,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             # nodes, and of all nodes at the last update (a one-way pair's master nodes are
             # no slaves)
             sc[SC_STRAVEL] += 2.0 * max(vmax, sc[SC_VMAX]) * dt
+            sc[SC_CLK + PH_PLY_CONTACT] += cycles() - c2
         damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
@@ -366,6 +383,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         sc[SC_T] = t + dt
         sc[SC_DTP] = dt
         sc[SC_STEP] += 1.0
+        # whole steps (the 'nodes' phase, loads, tools, gather, constraints, update and fluid
+        # cells, is the rest: Integrator.phase_times)
+        sc[SC_CLK_STEP] += cycles() - c0
         steps += 1
         if nnan > 0:
             return ST_NAN, -1

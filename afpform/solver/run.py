@@ -42,6 +42,7 @@ class RunResult:
     energies: dict
     message: str = ""
     warnings: list = field(default_factory=list)
+    phase_s: dict = field(default_factory=dict)    # wall time per phase (Integrator.phase_times + output)
 
 
 class Progress:
@@ -143,6 +144,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                 prog.update(integ.time, integ.steps, integ.dt)
                 if done:
                     break
+            o0 = time.perf_counter()
             if np.any(np.isclose(tgt, h_times, rtol=0, atol=1e-9 * end)):
                 _write_history(hist, integ, series)
                 en = integ.energies()
@@ -162,6 +164,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                 fname = frames.write(integ.time, integ.state.x,
                                      *fields.frame_fields(model, integ.state, forming))
                 hist.add_frame(integ.time, fname)
+            series.output_s += time.perf_counter() - o0
         prog.update(integ.time, integ.steps, integ.dt, force=True)
     except SolverError as exc:
         status, message = "failed", str(exc)
@@ -183,7 +186,8 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
             f"{a:.4g} to {p} ({100 * a / max(m, 1e-300):.2f} %)"
             for p, a, m in zip(model.part_names, model.added_mass, model.part_mass, strict=True) if a > 0))
     return RunResult(status, out, integ.steps, integ.time, time.perf_counter() - t_wall0,
-                     integ.energies(), message, warnings)
+                     integ.energies(), message, warnings,
+                     dict(integ.phase_times(), output=series.output_s))
 
 
 def _merge_times(a, b, tol):
@@ -236,6 +240,11 @@ def _define_series(hist, model: Model, deck, forming=None) -> list:
                     description="contact searches run so far (tool and shell contacts)")
     series.append(("run/searches", lambda i: np.array([i.state.sc[K.SC_NSEARCH],
                                                        i.state.sc[K.SC_NSSEARCH]])))
+    hist.add_series("run/phase_time", len(K.PHASES) + 1, "s", list(K.PHASES) + ["output"],
+                    description="wall time spent so far in each phase of the steps and in "
+                                "writing histories and frames")
+    series.append(("run/phase_time", lambda i: np.array(
+        list(i.phase_times().values()) + [series.output_s])))
     for g, sname in enumerate(model.bc_group_names):
         hist.add_series(f"reaction/{sname}/force", 3, fu, ["x", "y", "z"], "reaction force of the set")
         hist.add_series(f"reaction/{sname}/moment", 3, units.get("moment", ""), ["x", "y", "z"],
@@ -367,9 +376,11 @@ def _write_history(hist, integ: Integrator, series):
 
 
 class _Series(list):
-    """[(name, getter)] of the history series, remembering the step of the last row."""
+    """[(name, getter)] of the history series, remembering the step of the last row and the
+    wall time spent writing outputs so far (output_s)."""
 
     last_step = -1
+    output_s = 0.0
 
 
 def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=True,
@@ -387,6 +398,8 @@ def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
                             "energy_error": en["relative_error"],
                             "dt_min": float(integ.state.sc[9]),
                             "added_mass": float(model.added_mass.sum()),
+                            "phase_time_s": json.dumps(dict(integ.phase_times(),
+                                                            output=series.output_s)),
                             "added_mass_per_part": json.dumps(
                                 dict(zip(model.part_names, model.added_mass.tolist(), strict=True))),
                             "physical_mass_per_part": json.dumps(
