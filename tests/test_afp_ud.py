@@ -356,3 +356,63 @@ def test_step_holds_when_the_fibre_modulus_is_near_the_transverse_shear(factor):
     e = it.energies()
     assert abs(e["error"]) < 1e-3, e
     assert e["kinetic"] + e["internal"] + e["hourglass"] < 1.01 * e0, (e, e0)
+
+
+def _critical_step(model, s, x, dt=1e-3, eps=1e-7):
+    """2 / omega_max of one element at positions x: its tangent stiffness by finite
+    differences of the internal forces (membrane: positions moved by eps; bending, transverse
+    shear and hourglass, which are rate forms, from unit nodal velocities over dt), with the
+    model's lumped masses and rotational inertias."""
+    n = len(x)
+
+    def forces(xx, v=None, w=None):
+        s.x[:] = xx
+        s.v[:] = 0.0 if v is None else v
+        s.w[:] = 0.0 if w is None else w
+        for a in (s.mom, s.qs, s.hgq):
+            a[:] = 0.0
+        s.hist[:] = 0.0
+        shell_forces(*shell_force_args(model, s, dt))
+        f = np.zeros((n, 6))
+        for a, node in enumerate(model.conn[0]):
+            f[node] += s.fe[0, a]
+        return f.ravel()
+
+    f0 = forces(x)
+    K = np.zeros((6 * n, 6 * n))
+    for j in range(6 * n):
+        node, d = divmod(j, 6)
+        u = np.zeros((n, 3))
+        u[node, d % 3] = 1.0
+        if d < 3:
+            xp = x.copy()
+            xp[node, d] += eps
+            K[:, j] += (forces(xp) - f0) / eps
+            K[:, j] += (forces(x, v=u) - f0) / dt
+        else:
+            K[:, j] += (forces(x, w=u) - f0) / dt
+    K = 0.5 * (K + K.T)
+    m = np.repeat(np.c_[np.repeat(model.mass[:, None], 3, 1),
+                        np.repeat(model.inertia[:, None], 3, 1)], 1, 0).ravel()
+    h = 1.0 / np.sqrt(m)
+    omega2 = np.linalg.eigvalsh(h[:, None] * K * h[None, :]).max()
+    forces(x)                                   # leave the state at x (its dte)
+    return 2.0 / np.sqrt(omega2)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 40.0, 71.0])
+def test_step_of_a_ply_element_sheared_along_its_fibres_holds_its_modes(gamma):
+    """A square UD element (E1 2.5 GPa, bimodular, as the forming decks) sheared along its
+    fibres (the tows slide, the fibre length stays): the element's stable-step estimate
+    against 2 / omega_max of the element computed from its finite-difference stiffness and
+    lumped masses. It must never exceed it (times the 0.9 the solver applies: stable) and
+    keep most of it: the estimate by the altitude alone fell to cos(gamma) of the step
+    (0.33 at 71 deg), which made the late hemisphere steps 3x shorter."""
+    card = afp_card(fibre={"E1": 2.5, "compression_modulus": 0.25})
+    model, x0, s = _square(card)
+    x = x0.copy()
+    x[:, 0] += np.tan(np.radians(gamma)) * x0[:, 1]           # simple shear along x
+    crit = _critical_step(model, s, x)
+    est = float(s.dte[0])
+    assert est <= crit / 0.9 * 1.0 + 1e-12 and 0.9 * est <= crit, (est, crit)
+    assert est >= 0.6 * crit, (est, crit)
