@@ -34,7 +34,7 @@ from numba import prange
 
 from .jit import kernel
 from .materials import membrane_resultant
-from .materials.slots import CWAVE, CWAVEM, DB11, DB12, DB22, DB66, EHG, EHG1, G13, G23, ST_ERODED
+from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, EHG1, G13, G23, ST_ERODED
 
 # reference data slots in eref
 REF_B0X = 0      # 0..3 dN/dX at the centre, reference element frame
@@ -342,21 +342,4 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
         lmax = np.sqrt(max(max(l1, l2), max(l3, l4)))
         lc = a2 / lmax if tri else area / lmax
         dte[e] = lc * np.sqrt(eref[e, REF_RHO] / (props[CWAVE] * cfac))
-        if props[CWAVEM] > 0.0 and not tri:
-            # a law with a fibre direction: the fibre mode (lumped mass: omega^2 =
-            # 4 CWAVE / rho sum_I (dN_I/ds)^2, s along the current fibre, exactly L / c for a
-            # rectangle of fibre length L) and the other modes over the altitude. A row of
-            # tows sheared by 71 deg along the fibres kept a third of the step with the
-            # altitude alone; its fibre length is unchanged
-            g1 = bx1 * c + by1 * s
-            g2 = bx2 * c + by2 * s
-            g3 = bx3 * c + by3 * s
-            g4 = bx4 * c + by4 * s
-            dtf = np.sqrt(eref[e, REF_RHO] / (props[CWAVE] * cfac)
-                          / (g1 * g1 + g2 * g2 + g3 * g3 + g4 * g4))
-            dtm = min(dtf, lc * np.sqrt(eref[e, REF_RHO] / (props[CWAVEM] * cfac)))
-            if dtm > 1.01 * dte[e]:
-                # (only where it gains: an undistorted element keeps the usual estimate to
-                # the last bit, so runs without sheared tows are unchanged)
-                dte[e] = dtm
     return dehg, nbad

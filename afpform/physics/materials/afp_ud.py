@@ -48,7 +48,6 @@ from ..jit import kernel
 from .slots import (
     CFAC0,
     CWAVE,
-    CWAVEM,
     DB11,
     DB12,
     DB22,
@@ -189,9 +188,6 @@ def pack(card: dict, ctx) -> np.ndarray:
     # 2 G13 in the wave modulus it holds (tests/test_afp_ud.py). The card's E1 (20 GPa) and
     # the decks' 2.5 GPa are above 2 G13: their step is unchanged
     row[CWAVE] = max(row[CWAVE], 2.0 * max(row[sG13], row[sG23]))
-    # every mode but the fibre's (shell_bt: the fibre mode's step follows the fibre length)
-    row[CWAVEM] = max(e2max, row[P_E2C], 2.0 * max(row[sG13], row[sG23]),
-                      2.0 * G0 * (1 + row[P_NU]) if row[P_COUPLED] else 0.0)
     row[TEXP] = 1.0                      # incompressible: t = t0 / det F
     row[KINEM] = 1.0 if card.get("kinematics") == "fabric" else 0.0
     row[RUPT] = float(card.get("rupture_strain", 0.10))

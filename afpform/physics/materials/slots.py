@@ -8,12 +8,6 @@ CFAC0 = NPROP - 1
 # hourglass modulus of the displacement pattern along the fibre direction (0: EHG, the same
 # in every direction); a UD ply resists its fibre-direction hourglass with the fibre modulus
 EHG1 = NPROP - 2
-# wave modulus of the modes other than the fibre's (matrix in plane, transverse shear) for a
-# law with a fibre direction (0: none, the step takes CWAVE for every mode): the element's
-# step is then the lesser of the fibre mode's (CWAVE over the fibre length) and these modes'
-# (CWAVEM over the element's altitude), so a row of tows sheared along the fibres keeps its
-# fibre-length step (shell_bt)
-CWAVEM = NPROP - 3
 
 # history slot 0 is the element status for every law
 ST_INTACT, ST_SEPARATED, ST_ERODED = 0.0, 1.0, 2.0
