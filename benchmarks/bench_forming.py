@@ -93,7 +93,7 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     fext = np.zeros_like(s.fext)
     v, w, vo, wo = s.v.copy(), s.w.copy(), s.vold.copy(), s.wold.copy()
     parts = {
-        "elements_and_material": lambda: shell_forces(*shell_force_args(m, s, dt)),
+        "elements_and_material": lambda: shell_forces(*shell_force_args(m, s, dt, True)),
         "tool_contact_forces": lambda: CR.contact_forces(
             s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
             m.cp_fric, s.rig_x, m.rig_tri, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v, s.tool_w,
@@ -107,7 +107,7 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
         "gather_and_update": lambda: (
             K.gather_and_update_velocity(m.node_ptr, m.node_elem, m.node_slot, s.fe, s.fext,
                                          m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt,
-                                         dt, v, w, vo, wo, s.fint.copy()),
+                                         dt, v, w, vo, wo, s.fint.copy(), m.direct),
             K.update_positions_and_work(m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt, dt,
                                         v, w, vo, wo, s.fint, s.fext, s.x.copy(), s.rot.copy())),
     }

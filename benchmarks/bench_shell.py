@@ -89,7 +89,7 @@ def kernel_shares(model, it: Integrator, reps: int = 20) -> dict:
         shell_forces(*args)
     t_el = (time.perf_counter() - t0) / reps
     g = (model.node_ptr, model.node_elem, model.node_slot, s.fe, s.fext, model.mass, model.mphys,
-         model.inertia, model.grav, 1.0, s.qnode, 1e-9, 1e-9, s.v, s.w, s.vold, s.wold, s.fint)
+         model.inertia, model.grav, 1.0, s.qnode, 1e-9, 1e-9, s.v, s.w, s.vold, s.wold, s.fint, False)
     K.gather_and_update_velocity(*g)
     t0 = time.perf_counter()
     for _ in range(reps):

@@ -208,3 +208,63 @@ def test_simply_supported_plate_frequency_and_energy_conservation():
     energy = np.array(energy)
     assert abs(energy[0] / e0 - 1) < 0.05
     assert np.abs(energy - energy[0]).max() / energy[0] < 0.01
+
+
+def _same_parity_chunks_share_no_node(conn, ptr):
+    """Independent check of a chunking: node sets of chunks 2i+p and 2j+p are disjoint."""
+    sets = [set(conn[ptr[k]:ptr[k + 1]].ravel().tolist()) for k in range(len(ptr) - 1)]
+    return all(not (sets[a] & sets[b]) for a in range(len(sets)) for b in range(a + 2, len(sets), 2))
+
+
+def test_element_chunks_are_race_free_on_plates_and_refused_on_scrambled_meshes():
+    from afpform.model.build import element_chunks
+    m = plate_mesh((60.0, 40.0), elements=(60, 40))
+    ptr, direct = element_chunks(m.conn, len(m.x))
+    assert direct and len(ptr) == 33 and ptr[0] == 0 and ptr[-1] == len(m.conn)
+    assert _same_parity_chunks_share_no_node(m.conn, ptr)
+    # few elements: fewer, wider chunks (two rows each at least), still race-free
+    m = plate_mesh((10.0, 10.0), elements=(10, 10))
+    ptr, direct = element_chunks(m.conn, len(m.x))
+    assert direct and len(ptr) - 1 < 32 and _same_parity_chunks_share_no_node(m.conn, ptr)
+    # elements in random order: every chunk touches every other, no direct scatter
+    conn = m.conn[np.random.default_rng(0).permutation(len(m.conn))]
+    ptr, direct = element_chunks(conn, len(m.x))
+    assert not direct and not _same_parity_chunks_share_no_node(conn, ptr)
+
+
+def test_direct_scatter_matches_the_gathered_element_forces():
+    """Forces added into the nodes by the chunked element loop equal the sum of fe."""
+    m = plate_mesh((30.0, 20.0), elements=(30, 20))
+    model = shell_model(m.x, m.conn, STEEL, 0.5)
+    assert model.direct
+    rng = np.random.default_rng(3)
+    s = init_state(model)
+    s.x += 0.02 * rng.standard_normal(s.x.shape)
+    s.v[:] = 1e-3 * rng.standard_normal(s.v.shape)
+    s.w[:] = 1e-3 * rng.standard_normal(s.w.shape)
+    s2 = init_state(model)
+    for a in ("x", "v", "w"):
+        getattr(s2, a)[:] = getattr(s, a)
+    f = _evaluate(model, s, 1e-3)
+    s2.fint[:] = 123.0                      # must be overwritten, not added to
+    shell_forces(*shell_force_args(model, s2, 1e-3, direct=True))
+    assert np.abs(f).max() > 0.0
+    assert np.abs(s2.fint - f).max() < 1e-12 * np.abs(f).max()
+    assert np.array_equal(s.dte, s2.dte) and np.array_equal(s.Nm, s2.Nm)
+
+
+def test_direct_scatter_and_gather_give_the_same_motion():
+    """A vibrating cantilever plate integrated with and without the direct scatter."""
+    runs = []
+    for direct in (True, False):
+        m = plate_mesh((40.0, 10.0), elements=(40, 10))
+        model = shell_model(m.x, m.conn, STEEL, 0.5)
+        model.direct = direct
+        add_constraints(model, np.flatnonzero(m.x[:, 0] < 1e-9),
+                        ["ux", "uy", "uz", "rx", "ry", "rz"])
+        it = Integrator(model)
+        it.state.v[:, 2] = 0.5 * (m.x[:, 0] / 40.0) ** 2
+        it.advance(1e30, 400)
+        runs.append(it.state.x - m.x)
+    assert np.abs(runs[1][:, 2]).max() > 1e-2
+    assert np.abs(runs[0] - runs[1]).max() < 1e-8 * np.abs(runs[1]).max()

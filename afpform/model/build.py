@@ -51,6 +51,32 @@ def element_time_steps(x0, conn, rho, cwave):
     return lc * np.sqrt(rho / cwave)
 
 
+def element_chunks(conn, n: int, pairs: int = 16) -> tuple[np.ndarray, bool]:
+    """Contiguous element chunks for adding element forces straight into the nodes.
+
+    Splits the elements (in their order) into 2k equal chunks, k = pairs, pairs/2, .. 2, the
+    largest k for which no two even chunks and no two odd chunks share a node: then the
+    even chunks can run in parallel, and then the odd ones, each adding its forces into
+    fint without a race (true for meshes numbered row by row, chunks of two rows or more;
+    the decks' plates and meshes renumbered by the mesh reader). Returns (chunk_ptr (2k+1,)
+    int64, direct); direct False (no valid split): the elements write fe and the nodes
+    gather it.
+    """
+    ne = conn.shape[0]
+    k = pairs
+    while k >= 2:
+        nch = 2 * k
+        ptr = np.round(np.linspace(0, ne, nch + 1)).astype(np.int64)
+        if ne >= 4 * nch:
+            chunk = np.repeat(np.arange(nch, dtype=np.int64), np.diff(ptr))
+            key = np.unique(conn * nch + chunk[:, None])
+            node, c = key // nch, key % nch
+            if np.bincount(2 * node + c % 2, minlength=2 * n).max() <= 1:
+                return ptr, True
+        k //= 2
+    return np.round(np.linspace(0, ne, 2 * pairs + 1)).astype(np.int64), False
+
+
 def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, shear_factor,
                     npart, dt_min=0.0, dt_scale=0.9):
     """Reference data and masses of a shell mesh.
@@ -116,13 +142,15 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
     counts = np.bincount(nodes, minlength=n)
     node_ptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(counts, out=node_ptr[1:])
+    chunk_ptr, direct = element_chunks(conn, n)
     added = np.zeros(npart)
     np.add.at(added, epart, (mes - me))
     pmass = np.zeros(npart)
     np.add.at(pmass, epart, me)
     dt_elem = dte * np.sqrt(factor)
     return dict(x0=x0, conn=conn, eref=eref, fibre0=fibre0, mass=mass, mphys=mphys, inertia=inertia,
-                node_ptr=node_ptr, node_elem=node_elem, node_slot=node_slot, added_mass=added,
+                node_ptr=node_ptr, node_elem=node_elem, node_slot=node_slot, chunk_ptr=chunk_ptr,
+                direct=direct, added_mass=added,
                 part_mass=pmass, dt_elem0=dt_elem)
 
 

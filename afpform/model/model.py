@@ -40,6 +40,10 @@ class Model:
     node_ptr: np.ndarray      # (n+1,) int64
     node_elem: np.ndarray     # (k,) int64
     node_slot: np.ndarray     # (k,) int64
+    # element chunks: the even ones in parallel, then the odd ones (build.element_chunks);
+    # direct: the elements add their forces into the nodes themselves (no gather)
+    chunk_ptr: np.ndarray     # (c+1,) int64
+    direct: bool
     # curves
     cx: np.ndarray
     cy: np.ndarray
@@ -279,7 +283,7 @@ def _pow2(n: int) -> int:
 def kernel_args(m: Model, s: State) -> tuple:
     """Arguments of solver.kernels.advance after (t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor)."""
     return (m.conn, m.x0, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, m.node_ptr,
-            m.node_elem, m.node_slot, m.mass, m.mphys, m.inertia,
+            m.node_elem, m.node_slot, m.chunk_ptr, m.direct, m.mass, m.mphys, m.inertia,
             m.cx, m.cy, m.coff, m.grav, m.grav_curve, m.pr_elem, m.pr_val, m.pr_curve,
             m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_curve,
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
@@ -303,7 +307,9 @@ def kernel_args(m: Model, s: State) -> tuple:
 assert NREF == 16
 
 
-def shell_force_args(m: Model, s: State, dt_prev: float) -> tuple:
-    """Arguments of physics.shell_bt.shell_forces for one evaluation (tests, benchmarks)."""
+def shell_force_args(m: Model, s: State, dt_prev: float, direct: bool = False) -> tuple:
+    """Arguments of physics.shell_bt.shell_forces for one evaluation (tests, benchmarks):
+    element forces in s.fe, or (direct, where the model's chunks allow it) summed into s.fint."""
     return (m.conn, s.x, s.v, s.w, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, s.hist,
-            float(dt_prev), m.cx, m.cy, m.coff, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte)
+            float(dt_prev), m.cx, m.cy, m.coff, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
+            m.chunk_ptr, s.fint, bool(direct and m.direct))

@@ -70,23 +70,49 @@ def reference_frame_data(x0, conn):
 
 @kernel(parallel=True)
 def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
-                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte):
+                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, chunk_ptr, fint, direct):
     """Internal forces of all shells at the current configuration.
 
     Rates (bending, shear, hourglass) use v, w (the half-step velocities that
-    carried the mesh here) over dt_prev. Returns (hourglass energy increment,
-    number of inverted elements; their dte is 0).
+    carried the mesh here) over dt_prev. The elements run in contiguous chunks
+    (chunk_ptr (c+1,) element ranges), the even chunks in parallel, then the odd ones.
+    direct: the nodal forces are added straight into fint (n,6) (zeroed here; race-free
+    because chunks of one parity share no node, see model.build.element_chunks);
+    otherwise they go to fe (e,4,6), summed per node by the gather. Returns (hourglass
+    energy increment, number of inverted elements; their dte is 0).
     """
-    ne = conn.shape[0]
     dehg = 0.0
     nbad = 0
-    for e in prange(ne):
+    if direct:
+        for n in prange(fint.shape[0]):
+            for d in range(6):
+                fint[n, d] = 0.0
+    nck = chunk_ptr.shape[0] - 1
+    for parity in range(2):
+        for ci in prange((nck - parity + 1) // 2):
+            k = 2 * ci + parity
+            dh, nb = _shell_range(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
+                                  dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte,
+                                  fint, direct, chunk_ptr[k], chunk_ptr[k + 1])
+            dehg += dh
+            nbad += nb
+    return dehg, nbad
+
+
+@kernel
+def _shell_range(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
+                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, fint, direct, e0, e1_):
+    """Elements e0 <= e < e1_ of shell_forces, one after the other."""
+    dehg = 0.0
+    nbad = 0
+    for e in range(e0, e1_):
         if hist[e, 0] >= ST_ERODED:
             # eroded by the material law: no forces, never limits the time step
             dte[e] = np.inf
-            for a in range(4):
-                for b in range(6):
-                    fe[e, a, b] = 0.0
+            if not direct:
+                for a in range(4):
+                    for b in range(6):
+                        fe[e, a, b] = 0.0
             continue
         i1 = conn[e, 0]
         i2 = conn[e, 1]
@@ -107,9 +133,10 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
         if not nn > 0.0:
             nbad += 1
             dte[e] = 0.0
-            for a in range(4):
-                for b in range(6):
-                    fe[e, a, b] = 0.0
+            if not direct:
+                for a in range(4):
+                    for b in range(6):
+                        fe[e, a, b] = 0.0
             continue
         e3x = nx / nn
         e3y = ny / nn
@@ -145,9 +172,10 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
         if not a2 > 0.0:
             nbad += 1
             dte[e] = 0.0
-            for a in range(4):
-                for b in range(6):
-                    fe[e, a, b] = 0.0
+            if not direct:
+                for a in range(4):
+                    for b in range(6):
+                        fe[e, a, b] = 0.0
             continue
         area = 0.5 * a2
         ia2 = 1.0 / a2
@@ -328,12 +356,27 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
             fzl = area * (bxa * qx + bya * qy) + Q3 * ga
             mxl = area * (-bya * myy - bxa * mxy - 0.25 * qy) + Q4 * ga
             myl = area * (bxa * mxx + bya * mxy + 0.25 * qx) + Q5 * ga
-            fe[e, a, 0] = fxl * e1x + fyl * e2x + fzl * e3x
-            fe[e, a, 1] = fxl * e1y + fyl * e2y + fzl * e3y
-            fe[e, a, 2] = fxl * e1z + fyl * e2z + fzl * e3z
-            fe[e, a, 3] = mxl * e1x + myl * e2x
-            fe[e, a, 4] = mxl * e1y + myl * e2y
-            fe[e, a, 5] = mxl * e1z + myl * e2z
+            g0 = fxl * e1x + fyl * e2x + fzl * e3x
+            g1 = fxl * e1y + fyl * e2y + fzl * e3y
+            g2 = fxl * e1z + fyl * e2z + fzl * e3z
+            g3 = mxl * e1x + myl * e2x
+            g4 = mxl * e1y + myl * e2y
+            g5 = mxl * e1z + myl * e2z
+            if direct:
+                na = conn[e, a]
+                fint[na, 0] += g0
+                fint[na, 1] += g1
+                fint[na, 2] += g2
+                fint[na, 3] += g3
+                fint[na, 4] += g4
+                fint[na, 5] += g5
+            else:
+                fe[e, a, 0] = g0
+                fe[e, a, 1] = g1
+                fe[e, a, 2] = g2
+                fe[e, a, 3] = g3
+                fe[e, a, 4] = g4
+                fe[e, a, 5] = g5
         # ---- stable time step: characteristic length / plane-stress wave speed
         l1 = xl2 * xl2 + yl2 * yl2
         l2 = (xl3 - xl2) ** 2 + (yl3 - yl2) ** 2

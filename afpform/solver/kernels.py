@@ -44,35 +44,43 @@ NSC = 32
 ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE = 0, 1, 2, 3, 4
 
 
+@kernel
+def _gather_node(node_ptr, node_elem, node_slot, fe, fint, n):
+    """fint[n] = the sum of node n's element forces fe[e, slot] (node->element CSR)."""
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    f3 = 0.0
+    f4 = 0.0
+    f5 = 0.0
+    for k in range(node_ptr[n], node_ptr[n + 1]):
+        e = node_elem[k]
+        a = node_slot[k]
+        f0 += fe[e, a, 0]
+        f1 += fe[e, a, 1]
+        f2 += fe[e, a, 2]
+        f3 += fe[e, a, 3]
+        f4 += fe[e, a, 4]
+        f5 += fe[e, a, 5]
+    fint[n, 0] = f0
+    fint[n, 1] = f1
+    fint[n, 2] = f2
+    fint[n, 3] = f3
+    fint[n, 4] = f4
+    fint[n, 5] = f5
+
+
 @kernel(parallel=True)
 def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
-                               grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint):
-    """Sum element forces onto nodes (race-free gather over the node->element CSR),
-    then the damped velocity update. fint (n,6) keeps the internal force for the work terms."""
+                               grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, gathered):
+    """Sum element forces onto nodes (race-free gather over the node->element CSR; skipped
+    when gathered: the elements added them to fint themselves), then the damped velocity
+    update. fint (n,6) keeps the internal force for the work terms."""
     nn = mass.shape[0]
     dta = 0.5 * (dt + dt_prev)
     for n in prange(nn):
-        f0 = 0.0
-        f1 = 0.0
-        f2 = 0.0
-        f3 = 0.0
-        f4 = 0.0
-        f5 = 0.0
-        for k in range(node_ptr[n], node_ptr[n + 1]):
-            e = node_elem[k]
-            a = node_slot[k]
-            f0 += fe[e, a, 0]
-            f1 += fe[e, a, 1]
-            f2 += fe[e, a, 2]
-            f3 += fe[e, a, 3]
-            f4 += fe[e, a, 4]
-            f5 += fe[e, a, 5]
-        fint[n, 0] = f0
-        fint[n, 1] = f1
-        fint[n, 2] = f2
-        fint[n, 3] = f3
-        fint[n, 4] = f4
-        fint[n, 5] = f5
+        if not gathered:
+            _gather_node(node_ptr, node_elem, node_slot, fe, fint, n)
         hq = 0.5 * qnode[n] * dta
         den = 1.0 / (1.0 + hq)
         m = mass[n]
@@ -223,7 +231,7 @@ def node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib):
 @kernel
 def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             conn, x0, eref, emat, mprops, mlaw, epart, phg, node_ptr, node_elem, node_slot,
-            mass, mphys, inertia,
+            chunk_ptr, direct, mass, mphys, inertia,
             cx, cy, coff, grav, grav_curve, pr_elem, pr_val, pr_curve, pl_node, pl_val, pl_curve,
             dq, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
             tie_node, tie_tool, tie_dir, tie_group, tie_vprev,
@@ -254,7 +262,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         dt_prev = sc[SC_DTP]
         c0 = cycles()
         dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
-                                  dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte)
+                                  dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte,
+                                  chunk_ptr, fint, direct)
         sc[SC_EHG] += dehg
         if nbad > 0:
             for e in range(dte.shape[0]):
@@ -354,7 +363,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
-                                   grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint)
+                                   grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, direct)
         reac[:, :] = 0.0
         sc[SC_WREAC] += apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group,
                                           bc_vprev, cx, cy, coff, t, dt, dt_prev, mass, inertia,
