@@ -74,7 +74,7 @@ def _best_ms(f, reps: int = 20) -> float:
 
 def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     """Kernel costs of a step of the 5 mm deck after t_formed ms of forming [ms/step]."""
-    from afpform.model.model import shell_force_args
+    from afpform.model.model import ply_contact_args, shell_force_args, tool_contact_args
     from afpform.physics import contact_rigid as CR
     from afpform.physics import contact_shell as CS
     from afpform.physics.shell_bt import shell_forces
@@ -94,16 +94,10 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     v, w, vo, wo = s.v.copy(), s.w.copy(), s.vold.copy(), s.wold.copy()
     parts = {
         "elements_and_material": lambda: shell_forces(*shell_force_args(m, s, dt, True)),
-        "tool_contact_forces": lambda: CR.contact_forces(
-            s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
-            m.cp_fric, s.rig_x, m.rig_tri, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v, s.tool_w,
-            s.ct_cand, s.ct_ncand, s.ct_ft.copy(), s.ct_fn.copy(), s.ct_aux.copy(), dt,
-            m.contact_depth, False, m.cx, m.cy, m.coff, fext, s.cp_force.copy(), s.cp_acc.copy()),
-        "ply_contact_forces": lambda: CS.shell_contact_forces(
-            s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair, s.sh_fib,
-            m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand, s.st_side.copy(),
-            s.st_bond.copy(), s.st_ft.copy(), s.st_fn.copy(), s.st_aux.copy(), dt, m.shell_depth,
-            False, m.cx, m.cy, m.coff, fext, s.sp_acc.copy()),
+        "tool_contact_forces": lambda: CR.contact_forces(*tool_contact_args(m, s, dt, False,
+                                                                             fext)),
+        "ply_contact_forces": lambda: CS.shell_contact_forces(*ply_contact_args(m, s, dt, False,
+                                                                                fext)),
         "gather_and_update": lambda: (
             K.gather_and_update_velocity(m.node_ptr, m.node_elem, m.node_slot, s.fe, s.fext,
                                          m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from ..physics.contact_rigid import NFRIC
@@ -220,14 +221,25 @@ class State:
     fc_vol: np.ndarray
     fc_vsh: np.ndarray
     fc_g: np.ndarray
+    # contact force loops: per-range reduction buffers (physics.contact_rigid, RED_*)
+    # and the nodes that can take a contact force (tool contact: slaves; ply contact: slaves
+    # and master facet nodes)
+    cbuf: np.ndarray          # (R,n,3) nodal forces, zero between calls
+    tacc: np.ndarray          # (R,npair+1,NTACC) pair sums
+    tsc: np.ndarray           # (R,NRED) scalar sums
+    cs_touch: np.ndarray      # (k,) int64
+    sh_touch: np.ndarray      # (k,) int64
 
 
 def init_state(model: Model) -> State:
     """Zero state at the reference configuration (all arrays sized once, here)."""
-    from ..physics.contact_rigid import KMAX, NACC, NAUX
+    from ..physics.contact_rigid import KMAX, NACC, NAUX, NRED, NTACC, RMAX
     from ..solver.kernels import NSC
     n, e = model.n_nodes, model.n_elems
     z = np.zeros
+    # contact force loops: one entry range per thread at this time (results do not depend on
+    # the scheduling, and for a given thread count not on the machine)
+    nbuf = max(1, min(numba.get_num_threads(), RMAX))
     eye = z((e, 4))
     eye[:, 0] = 1.0
     eye[:, 3] = 1.0
@@ -262,7 +274,12 @@ def init_state(model: Model) -> State:
         sgrid_facets=np.zeros(len(model.sh_tri), np.int64),
         sfacet_hash=np.zeros(len(model.sh_tri), np.int64),
         fc_st=model.fc_st0.copy(), fc_vol=z(len(model.fc_par)), fc_vsh=z(len(model.fc_par)),
-        fc_g=z((n if len(model.fc_par) else 0, 3)))
+        fc_g=z((n if len(model.fc_par) else 0, 3)),
+        cbuf=z((nbuf, n if len(model.cs_node) or len(model.sh_node) else 0, 3)),
+        tacc=z((nbuf, max(len(model.cp_fric), len(model.sp_fric)) + 1, NTACC)),
+        tsc=z((nbuf, NRED)), cs_touch=np.unique(model.cs_node).astype(np.int64),
+        sh_touch=np.unique(np.concatenate([model.sh_node, model.sh_tri.reshape(-1)])).astype(
+            np.int64))
 
 
 def _aux(ns: int, naux: int) -> np.ndarray:
@@ -295,16 +312,33 @@ def kernel_args(m: Model, s: State) -> tuple:
             s.tool_free_u, s.tool_free_v, m.cs_node, m.cs_half, m.cs_area,
             m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
             s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_aux, s.ct_cand, s.ct_ncand, s.cs_fib,
-            s.cp_force, s.cp_acc, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
+            s.cp_force, s.cp_acc, s.cs_touch, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
             m.sh_node, m.sh_half, m.sh_area, m.sh_pair, m.sh_tri, m.sh_fhalf, m.sh_fpair, m.sp_fric,
             m.shell_margin, m.shell_cell, m.shell_depth, s.st_ft, s.st_fn, s.st_side, s.st_bond,
-            s.st_aux, s.sp_acc, s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start,
+            s.st_aux, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc, s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start,
             s.sgrid_facets, s.sfacet_hash,
             m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
             m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g)
 
 
 assert NREF == 16
+
+
+def tool_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
+    """Arguments of physics.contact_rigid.contact_forces (penetration check, benchmarks)."""
+    return (s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
+            m.cp_fric, s.rig_x, m.rig_tri, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v, s.tool_w,
+            s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, s.ct_aux, float(dt), m.contact_depth,
+            bool(init), m.cx, m.cy, m.coff, fext, s.cp_force, s.cp_acc, s.cs_touch, s.cbuf,
+            s.tacc, s.tsc)
+
+
+def ply_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
+    """Arguments of physics.contact_shell.shell_contact_forces (penetration check, benchmarks)."""
+    return (s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair, s.sh_fib,
+            m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand, s.st_side, s.st_bond,
+            s.st_ft, s.st_fn, s.st_aux, float(dt), m.shell_depth, bool(init), m.cx, m.cy,
+            m.coff, fext, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc)
 
 
 def shell_force_args(m: Model, s: State, dt_prev: float, direct: bool = False) -> tuple:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics.contact_rigid import AUX_GAP, AUX_N, FR_IGNORE
+from .model import ply_contact_args, tool_contact_args
 
 
 def evaluate_contacts(model, state, dt: float) -> None:
@@ -26,10 +27,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
         search(s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool,
                m.contact_cell, 2.0 * m.contact_margin, s.grid_count, s.grid_start,
                s.grid_facets, s.facet_hash, s.ct_cand, s.ct_ncand)
-        contact_forces(s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib,
-                       m.cp_tool, m.cp_fric, s.rig_x, m.rig_tri, m.rig_ftool, m.rig_ref, s.tool_u,
-                       s.tool_v, s.tool_w, s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, s.ct_aux, dt,
-                       m.contact_depth, True, m.cx, m.cy, m.coff, scratch, s.cp_force, s.cp_acc)
+        contact_forces(*tool_contact_args(m, s, dt, True, scratch))
         s.ct_fn[:] = 0.0
         s.ct_ft[:] = 0.0
         s.cp_force[:] = 0.0
@@ -38,10 +36,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
         shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
                      2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
                      s.sfacet_hash, s.st_cand, s.st_ncand)
-        shell_contact_forces(s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair,
-                             s.sh_fib, m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand,
-                             s.st_side, s.st_bond, s.st_ft, s.st_fn, s.st_aux, dt, m.shell_depth,
-                             True, m.cx, m.cy, m.coff, scratch, s.sp_acc)
+        shell_contact_forces(*ply_contact_args(m, s, dt, True, scratch))
         s.st_fn[:] = 0.0
         s.st_ft[:] = 0.0
         s.st_side[:] = 0.0

@@ -56,20 +56,48 @@ HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
  FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE) = range(15)
 NFRIC = 16
-# per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal
+# per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3)
 AUX_GAP, AUX_SLIP, AUX_P0, AUX_N = 0, 1, 2, 3
-# per-step scratch of the parallel force loops (written per entry, summed serially after):
-# force on the slave (3), its friction part (3), the moment arm (rigid) or the barycentric
-# weights on the master facet (shell) (3), the master facet (shell, -1: none), dissipation,
-# speed, released cohesive energy (shell), 1 where the entry carries a force
-AUX_G, AUX_T, AUX_O, AUX_F, AUX_D, AUX_V, AUX_C, AUX_ON = 6, 9, 12, 15, 16, 17, 18, 19
-NAUX = 20
+NAUX = 6
 # per-pair accumulators: sum f_n, sum friction force (3), dissipation, moment (3)
 ACC_FN, ACC_FT, ACC_DISS, ACC_M = 0, 1, 4, 5
 NACC = 8
+# The force loops run their entries in R contiguous ranges in parallel (R = cbuf.shape[0],
+# the thread count when the state was made, at most RMAX); each range sums into its own
+# buffers, so no two threads write one place and the sums do not depend on the scheduling:
+# cbuf (R,n,3) nodal forces, tacc (R,npair+1,NTACC) pair sums (ACC_* and, for the tools, the
+# force on the tool at NACC..NACC+2; the spare row and the padding keep two ranges' rows off
+# one cache line), tsc (R,NRED) scalars (dissipation, released cohesive energy, speed)
+RED_DISS, RED_COH, RED_VMAX = 0, 1, 2
+NRED = 4
+NTACC = 16
+RMAX = 16
 # tangent of a stiffening penalty spring is capped at KCAP m / dt^2 (central differences
 # stay stable for a node whose element stiffness already uses ~80 % of 4 m / dt^2)
 KCAP = 0.5
+
+
+@kernel
+def clear_reductions(tacc, tsc, nr, npair):
+    """Zero the per-range pair sums and scalars of nr ranges (npair pairs)."""
+    for t in range(nr):
+        for p in range(npair):
+            for q in range(tacc.shape[2]):
+                tacc[t, p, q] = 0.0
+        for q in range(tsc.shape[1]):
+            tsc[t, q] = 0.0
+
+
+@kernel(parallel=True)
+def add_node_buffers(touch, cbuf, nr, fext):
+    """fext[n, :3] += the forces of ranges 0..nr-1 in cbuf[t, n] for every node n in touch
+    (the nodes that can take a force), in range order; the buffers are zeroed again."""
+    for i in prange(touch.shape[0]):
+        n = touch[i]
+        for t in range(nr):
+            for d in range(3):
+                fext[n, d] += cbuf[t, n, d]
+                cbuf[t, n, d] = 0.0
 
 
 @kernel
@@ -405,31 +433,61 @@ def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
 @kernel(parallel=True)
 def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
                    rig_x, rig_tri, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
-                   ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force, cp_acc):
+                   ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force, cp_acc,
+                   cs_touch, cbuf, tacc, tsc):
     """Normal and friction forces of all slave nodes; returns (friction and damping
     dissipation of the step, largest slave speed relative to a tool). cp_force (np,3)
     receives the force on each pair's tool, cp_acc (np,NACC) the pair sums (dissipation
     accumulates over the run). init: first evaluation (records ignored penetrations).
-    The entries run in parallel, each writing only its own rows (results in the AUX_G..
-    scratch columns of ct_aux); the forces are then added to fext and the pair sums in one
-    serial pass (no races)."""
-    for p in range(cp_force.shape[0]):
-        cp_force[p, 0] = 0.0
-        cp_force[p, 1] = 0.0
-        cp_force[p, 2] = 0.0
+    The entries run in parallel in contiguous ranges, each summing into its own buffers
+    (cbuf, tacc, tsc: see RED_*); the slave nodes' buffers (cs_touch: the
+    distinct slave nodes) are then added to fext in parallel, the pair sums in range order."""
+    nr = cbuf.shape[0]
+    npair = cp_force.shape[0]
+    clear_reductions(tacc, tsc, nr, npair)
+    ns = cs_node.shape[0]
+    for t in prange(nr):
+        _tool_range(t * ns // nr, (t + 1) * ns // nr, t, x, v, mass, cs_node, cs_half, cs_area,
+                    cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref, tool_u,
+                    tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx,
+                    cy, coff, cbuf, tacc, tsc)
+    add_node_buffers(cs_touch, cbuf, nr, fext)
+    for p in range(npair):
+        for d in range(3):
+            cp_force[p, d] = 0.0
         cp_acc[p, ACC_FN] = 0.0
         for d in range(3):
             cp_acc[p, ACC_FT + d] = 0.0
             cp_acc[p, ACC_M + d] = 0.0
-    for s in prange(cs_node.shape[0]):
+        for t in range(nr):
+            for q in range(NACC):
+                cp_acc[p, q] += tacc[t, p, q]
+            for d in range(3):
+                cp_force[p, d] += tacc[t, p, NACC + d]
+    diss = 0.0
+    vmax = 0.0
+    for t in range(nr):
+        diss += tsc[t, RED_DISS]
+        vmax = max(vmax, tsc[t, RED_VMAX])
+    return diss, vmax
+
+
+@kernel
+def _tool_range(lo, hi, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
+                rig_x, rig_tri, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
+                ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
+    """Contact entries lo <= s < hi of contact_forces, their forces into the buffers of range t
+    (the speed and energy sums into tsc[t] at the end)."""
+    vmax = 0.0
+    diss = 0.0
+    for s in range(lo, hi):
         n = cs_node[s]
         h = cs_half[s]
         pr = cs_pair[s]
         tk0 = cp_tool[pr]
         sp = np.sqrt((v[n, 0] - tool_v[tk0, 0]) ** 2 + (v[n, 1] - tool_v[tk0, 1]) ** 2
                      + (v[n, 2] - tool_v[tk0, 2]) ** 2)
-        ct_aux[s, AUX_V] = sp
-        ct_aux[s, AUX_ON] = 0.0
+        vmax = max(vmax, sp)
         best = -1
         bd = 0.0
         br = 1e300
@@ -529,48 +587,27 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
         fx, fy, fz, dd = friction_update(cp_fric[pr], fn, cs_area[s], k, mass[n], ct_ft, s,
                                          cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx, cy, coff)
         ct_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
-        ct_aux[s, AUX_G] = fn * bnx + fx
-        ct_aux[s, AUX_G + 1] = fn * bny + fy
-        ct_aux[s, AUX_G + 2] = fn * bnz + fz
-        ct_aux[s, AUX_T] = fx
-        ct_aux[s, AUX_T + 1] = fy
-        ct_aux[s, AUX_T + 2] = fz
-        ct_aux[s, AUX_O] = ox
-        ct_aux[s, AUX_O + 1] = oy
-        ct_aux[s, AUX_O + 2] = oz
-        ct_aux[s, AUX_D] = dn + dd
-        ct_aux[s, AUX_ON] = 1.0
-    diss = 0.0
-    vmax = 0.0
-    for s in range(cs_node.shape[0]):
-        vmax = max(vmax, ct_aux[s, AUX_V])
-        if ct_aux[s, AUX_ON] == 0.0:
-            continue
-        n = cs_node[s]
-        pr = cs_pair[s]
-        gx = ct_aux[s, AUX_G]
-        gy = ct_aux[s, AUX_G + 1]
-        gz = ct_aux[s, AUX_G + 2]
-        fext[n, 0] += gx
-        fext[n, 1] += gy
-        fext[n, 2] += gz
-        cp_force[pr, 0] -= gx
-        cp_force[pr, 1] -= gy
-        cp_force[pr, 2] -= gz
-        cp_acc[pr, ACC_FN] += ct_fn[s]
-        cp_acc[pr, ACC_FT] += ct_aux[s, AUX_T]
-        cp_acc[pr, ACC_FT + 1] += ct_aux[s, AUX_T + 1]
-        cp_acc[pr, ACC_FT + 2] += ct_aux[s, AUX_T + 2]
-        cp_acc[pr, ACC_DISS] += ct_aux[s, AUX_D]
-        diss += ct_aux[s, AUX_D]
+        gx = fn * bnx + fx
+        gy = fn * bny + fy
+        gz = fn * bnz + fz
+        cbuf[t, n, 0] += gx
+        cbuf[t, n, 1] += gy
+        cbuf[t, n, 2] += gz
+        tacc[t, pr, NACC] -= gx
+        tacc[t, pr, NACC + 1] -= gy
+        tacc[t, pr, NACC + 2] -= gz
+        tacc[t, pr, ACC_FN] += fn
+        tacc[t, pr, ACC_FT] += fx
+        tacc[t, pr, ACC_FT + 1] += fy
+        tacc[t, pr, ACC_FT + 2] += fz
+        tacc[t, pr, ACC_DISS] += dn + dd
+        diss += dn + dd
         # moment of the force on the tool (-g at q) about its reference point c + u
-        ox = ct_aux[s, AUX_O]
-        oy = ct_aux[s, AUX_O + 1]
-        oz = ct_aux[s, AUX_O + 2]
-        cp_acc[pr, ACC_M] -= oy * gz - oz * gy
-        cp_acc[pr, ACC_M + 1] -= oz * gx - ox * gz
-        cp_acc[pr, ACC_M + 2] -= ox * gy - oy * gx
-    return diss, vmax
+        tacc[t, pr, ACC_M] -= oy * gz - oz * gy
+        tacc[t, pr, ACC_M + 1] -= oz * gx - ox * gz
+        tacc[t, pr, ACC_M + 2] -= ox * gy - oy * gx
+    tsc[t, RED_VMAX] = vmax
+    tsc[t, RED_DISS] = diss
 
 
 def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=0.1,

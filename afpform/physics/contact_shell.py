@@ -45,18 +45,10 @@ from .contact_rigid import (
     ACC_DISS,
     ACC_FN,
     ACC_FT,
-    AUX_C,
-    AUX_D,
-    AUX_F,
-    AUX_G,
     AUX_GAP,
     AUX_N,
-    AUX_O,
-    AUX_ON,
     AUX_P0,
     AUX_SLIP,
-    AUX_T,
-    AUX_V,
     FR_ALPHA,
     FR_IGNORE,
     FR_PREF,
@@ -65,8 +57,14 @@ from .contact_rigid import (
     FR_TACK,
     FR_ZETA,
     KCAP,
+    NACC,
+    RED_COH,
+    RED_DISS,
+    RED_VMAX,
     _closest_on_triangle,
     _offset_from,
+    add_node_buffers,
+    clear_reductions,
     friction_update,
     gather_candidates,
     hash_facets,
@@ -92,24 +90,55 @@ def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_cou
 @kernel(parallel=True)
 def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
                          sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
-                         st_aux, dt, depth, init, cx, cy, coff, fext, sp_acc):
+                         st_aux, dt, depth, init, cx, cy, coff, fext, sp_acc, sh_touch, cbuf,
+                         tacc, tsc):
     """Contact forces between shells, added to fext on slaves and masters.
 
     Returns (friction + damping dissipation, cohesive energy released, largest speed).
-    The entries run in parallel, each writing only its own rows (the force, its master
-    facet and weights in the AUX_G.. scratch columns of st_aux); the forces are then added to
-    fext (slave and the facet's three nodes) and the pair sums in one serial pass.
+    The entries run in parallel in R contiguous ranges (R = cbuf.shape[0]); range t adds its nodal forces into its own buffer cbuf[t] (R,n,3) and its
+    pair sums into tacc[t] (R,npair,NACC), tsc[t] (R,NRED), so there are no races and the
+    result does not depend on the scheduling; then the buffers of the nodes that can take a
+    force (sh_touch: slave and master nodes) are added to fext in parallel and zeroed.
     """
+    nr = cbuf.shape[0]
+    clear_reductions(tacc, tsc, nr, sp_acc.shape[0])
+    ns = sh_node.shape[0]
+    for t in prange(nr):
+        _shell_range(t * ns // nr, (t + 1) * ns // nr, t, x, x0, v, mass, sh_node, sh_half,
+                     sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand,
+                     st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff, cbuf,
+                     tacc, tsc)
+    add_node_buffers(sh_touch, cbuf, nr, fext)
     for p in range(sp_acc.shape[0]):
         sp_acc[p, ACC_FN] = 0.0
         sp_acc[p, ACC_FT] = 0.0
         sp_acc[p, ACC_FT + 1] = 0.0
         sp_acc[p, ACC_FT + 2] = 0.0
-    for s in prange(sh_node.shape[0]):
+        for t in range(nr):
+            for q in range(NACC):
+                sp_acc[p, q] += tacc[t, p, q]
+    diss = 0.0
+    coh = 0.0
+    vmax = 0.0
+    for t in range(nr):
+        diss += tsc[t, RED_DISS]
+        coh += tsc[t, RED_COH]
+        vmax = max(vmax, tsc[t, RED_VMAX])
+    return diss, coh, vmax
+
+
+@kernel
+def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
+                 sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux,
+                 dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
+    """Contact entries lo <= s < hi of shell_contact_forces, their forces into the buffers of range t
+    (the speed and energy sums into tsc[t] at the end)."""
+    vmax = 0.0
+    diss = 0.0
+    coh = 0.0
+    for s in range(lo, hi):
         n = sh_node[s]
-        st_aux[s, AUX_V] = np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2)
-        st_aux[s, AUX_ON] = 0.0
-        st_aux[s, AUX_C] = 0.0
+        vmax = max(vmax, np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2))
         pr = sh_pair[s]
         selfc = sp_fric[pr, FR_SELF] > 0.0
         best = -1
@@ -250,7 +279,7 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
                 lim = sigma * sh_area[s]
                 if -fn > lim:
                     # the bond breaks: its spring energy is the cohesive energy released
-                    st_aux[s, AUX_C] = 0.5 * k * gap * gap
+                    coh += 0.5 * k * gap * gap
                     st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
                     fn = 0.0
             else:
@@ -265,55 +294,27 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
                                          nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff)
         if fn > 0.0:
             st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
-        st_aux[s, AUX_G] = fn * nx + fx
-        st_aux[s, AUX_G + 1] = fn * ny + fy
-        st_aux[s, AUX_G + 2] = fn * nz + fz
-        st_aux[s, AUX_T] = fx
-        st_aux[s, AUX_T + 1] = fy
-        st_aux[s, AUX_T + 2] = fz
-        st_aux[s, AUX_O] = wa
-        st_aux[s, AUX_O + 1] = wb
-        st_aux[s, AUX_O + 2] = wc
-        st_aux[s, AUX_F] = f
-        st_aux[s, AUX_D] = dn + dd
-        st_aux[s, AUX_ON] = 1.0
-    diss = 0.0
-    coh = 0.0
-    vmax = 0.0
-    for s in range(sh_node.shape[0]):
-        vmax = max(vmax, st_aux[s, AUX_V])
-        coh += st_aux[s, AUX_C]
-        if st_aux[s, AUX_ON] == 0.0:
-            continue
-        n = sh_node[s]
-        pr = sh_pair[s]
-        f = int(st_aux[s, AUX_F])
-        a = sh_tri[f, 0]
-        b = sh_tri[f, 1]
-        c = sh_tri[f, 2]
-        wa = st_aux[s, AUX_O]
-        wb = st_aux[s, AUX_O + 1]
-        wc = st_aux[s, AUX_O + 2]
-        fn = st_fn[s]
-        diss += st_aux[s, AUX_D]
-        sp_acc[pr, ACC_FN] += fn
-        sp_acc[pr, ACC_FT] += st_aux[s, AUX_T]
-        sp_acc[pr, ACC_FT + 1] += st_aux[s, AUX_T + 1]
-        sp_acc[pr, ACC_FT + 2] += st_aux[s, AUX_T + 2]
-        sp_acc[pr, ACC_DISS] += st_aux[s, AUX_D]
-        gx = st_aux[s, AUX_G]
-        gy = st_aux[s, AUX_G + 1]
-        gz = st_aux[s, AUX_G + 2]
-        fext[n, 0] += gx
-        fext[n, 1] += gy
-        fext[n, 2] += gz
-        fext[a, 0] -= wa * gx
-        fext[a, 1] -= wa * gy
-        fext[a, 2] -= wa * gz
-        fext[b, 0] -= wb * gx
-        fext[b, 1] -= wb * gy
-        fext[b, 2] -= wb * gz
-        fext[c, 0] -= wc * gx
-        fext[c, 1] -= wc * gy
-        fext[c, 2] -= wc * gz
-    return diss, coh, vmax
+        gx = fn * nx + fx
+        gy = fn * ny + fy
+        gz = fn * nz + fz
+        tacc[t, pr, ACC_FN] += fn
+        tacc[t, pr, ACC_FT] += fx
+        tacc[t, pr, ACC_FT + 1] += fy
+        tacc[t, pr, ACC_FT + 2] += fz
+        tacc[t, pr, ACC_DISS] += dn + dd
+        diss += dn + dd
+        cbuf[t, n, 0] += gx
+        cbuf[t, n, 1] += gy
+        cbuf[t, n, 2] += gz
+        cbuf[t, a, 0] -= wa * gx
+        cbuf[t, a, 1] -= wa * gy
+        cbuf[t, a, 2] -= wa * gz
+        cbuf[t, b, 0] -= wb * gx
+        cbuf[t, b, 1] -= wb * gy
+        cbuf[t, b, 2] -= wb * gz
+        cbuf[t, c, 0] -= wc * gx
+        cbuf[t, c, 1] -= wc * gy
+        cbuf[t, c, 2] -= wc * gz
+    tsc[t, RED_VMAX] = vmax
+    tsc[t, RED_DISS] = diss
+    tsc[t, RED_COH] = coh

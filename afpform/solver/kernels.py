@@ -241,10 +241,11 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             rig_free, rig_mass, rig_x, tool_th, tool_w, tool_free_u, tool_free_v, cs_node,
             cs_half, cs_area, cs_pair, cp_tool,
             cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
-            ct_aux, ct_cand, ct_ncand, cs_fib, cp_force, cp_acc, grid_count, grid_start,
+            ct_aux, ct_cand, ct_ncand, cs_fib, cp_force, cp_acc, cs_touch, grid_count, grid_start,
             grid_facets, facet_hash,
             sh_node, sh_half, sh_area, sh_pair, sh_tri, sh_fhalf, sh_fpair, sp_fric, shell_margin,
-            shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_aux, sp_acc, st_cand,
+            shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_aux, sp_acc, sh_touch,
+            cbuf, tacc, tsc, st_cand,
             st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
             fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
             fc_st, fc_vol, fc_vsh, fc_g):
@@ -330,7 +331,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                          cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref,
                                          tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
                                          ct_aux, dt, contact_depth, sc[SC_STEP] == 0.0, cx, cy,
-                                         coff, fext, cp_force, cp_acc)
+                                         coff, fext, cp_force, cp_acc, cs_touch, cbuf, tacc,
+                                         tsc)
             sc[SC_WFRIC] += dfric
             sc[SC_TRAVEL] += vmax * dt
             sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2
@@ -352,7 +354,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                                      st_cand, st_ncand, st_side, st_bond, st_ft,
                                                      st_fn, st_aux, dt, shell_depth,
                                                      sc[SC_STEP] == 0.0, cx, cy, coff, fext,
-                                                     sp_acc)
+                                                     sp_acc, sh_touch, cbuf, tacc, tsc)
             sc[SC_WFRIC] += dfric
             sc[SC_WCOH] += dcoh
             # relative motion of two plies is at most twice the largest speed: of the slave
