@@ -45,6 +45,35 @@ def test_place_tools_matches_the_matrix_exponential():
     assert np.abs(xr - expect).max() < 1e-12
 
 
+def test_facet_normals_turn_with_a_rotating_tool_only():
+    """Facet normals, kept in the state: those of a rotating tool follow R n0 (the matrix
+    exponential), those of a tool that only translates stay the reference ones."""
+    from afpform.model.model import facet_unit_normals
+    from afpform.physics.contact_rigid import facet_normals
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(12, 3))
+    tri = np.array([[0, 1, 2], [3, 4, 5], [6, 7, 8], [9, 10, 11]], np.int64)
+    ftool = np.array([0, 0, 1, 1], np.int64)
+    vtool = np.repeat(np.array([0, 1], np.int64), 6)
+    axis = np.array([0.2, 0.9, -0.4])
+    rot = np.array([[*(axis / np.linalg.norm(axis)), 0.0, 1.0],    # tool 0 turns (curve 0)
+                    [1.0, 0.0, 0.0, -1.0, 0.0]])                     # tool 1 does not
+    ref = np.zeros((2, 3))
+    u = np.array([[0.0, 0.0, 0.0], [3.0, -1.0, 2.0]])
+    th = np.array([0.6, 0.0])
+    n0 = facet_unit_normals(X, tri)
+    assert np.allclose(np.linalg.norm(n0, axis=1), 1.0)
+    xr = np.zeros_like(X)
+    place_tools(X, vtool, ref, rot, u, th, xr)
+    n = n0.copy()
+    facet_normals(xr, tri, ftool, rot, n, False)
+    R = _rodrigues(axis, 0.6)
+    assert np.abs(n[:2] - n0[:2] @ R.T).max() < 1e-12
+    assert np.array_equal(n[2:], n0[2:])
+    facet_normals(xr, tri, ftool, rot, n, True)          # every facet: translation keeps n
+    assert np.abs(n[2:] - n0[2:]).max() < 1e-12
+
+
 def _block_on_tilting_plane(alpha_deg, mu, t_rot=40.0, t_end=52.0):
     """A 10 x 10 plate on a rigid plane that rotates about y (through the plate's centre) from
     flat to alpha along a smooth curve, then holds."""

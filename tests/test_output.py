@@ -344,6 +344,46 @@ def test_hdf5_flush_keeps_exact_length(tmp_path):
     w.close()
 
 
+class _InterruptOnce:
+    """Stands in for an h5py dataset; the first row write raises KeyboardInterrupt (Ctrl-C
+    landing in the middle of a flush), later ones go through."""
+
+    def __init__(self, ds):
+        self.ds, self.armed = ds, True
+
+    def resize(self, *a, **k):
+        return self.ds.resize(*a, **k)
+
+    def __setitem__(self, key, value):
+        if self.armed:
+            self.armed = False
+            raise KeyboardInterrupt
+        self.ds[key] = value
+
+
+def test_hdf5_ctrl_c_inside_a_flush_loses_no_row_and_writes_no_nan_time(tmp_path):
+    """The rows of an interrupted flush are written again, complete, by close()."""
+    path = tmp_path / "r.h5"
+    w = HistoryWriter(path, {}, flush_interval_s=1e9)
+    w.add_series("a")
+    w.add_series("b", ncols=2)
+    for i in range(4):
+        w.append(0.5 * i, {"a": i, "b": [i, -i]})
+    w.flush()
+    for i in range(4, 7):
+        w.append(0.5 * i, {"a": i, "b": [i, -i]})
+    w._series["b"].ds = _InterruptOnce(w._series["b"].ds)
+    with pytest.raises(KeyboardInterrupt):
+        w.flush()                              # time and 'a' written, 'b' not
+    w.close()
+    with h5py.File(path, "r") as f:
+        h = f["histories"]
+        assert int(h.attrs["nrows"]) == 7
+        assert h["time"][:].tolist() == [0.5 * i for i in range(7)]
+        assert h["a"][:].tolist() == list(range(7))
+        assert h["b"][:, 1].tolist() == [-i for i in range(7)]
+
+
 @pytest.mark.parametrize("exc,status", [(RuntimeError, "failed"),
                                         (KeyboardInterrupt, "interrupted")])
 def test_hdf5_context_manager_records_exception(tmp_path, exc, status):

@@ -192,6 +192,7 @@ class State:
     tie_vprev: np.ndarray
     tool_w: np.ndarray
     rig_x: np.ndarray
+    rig_n: np.ndarray         # (nf,3) unit normals of the tool facets (turned with the tools)
     ct_aux: np.ndarray
     cp_acc: np.ndarray
     st_aux: np.ndarray
@@ -253,7 +254,8 @@ def init_state(model: Model) -> State:
         tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
         tool_th=z(len(model.rig_curve)), tool_w=z(model.rig_curve.shape),
         tie_vprev=z((len(model.tie_node), 3)),
-        rig_x=model.rig_x0.copy(), ct_aux=_aux(len(model.cs_node), NAUX),
+        rig_x=model.rig_x0.copy(), rig_n=facet_unit_normals(model.rig_x0, model.rig_tri),
+        ct_aux=_aux(len(model.cs_node), NAUX),
         cp_acc=z((len(model.cp_fric), NACC)), st_aux=_aux(len(model.sh_node), NAUX),
         sp_acc=z((len(model.sp_fric), NACC)),
         ct_ft=z((len(model.cs_node), 3)), ct_fn=z(len(model.cs_node)),
@@ -282,6 +284,15 @@ def init_state(model: Model) -> State:
             np.int64))
 
 
+def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Unit normals (nf,3) of triangles tri (nf,3) over vertices x (nv,3): (b - a) x (c - a)."""
+    if len(tri) == 0:
+        return np.zeros((0, 3))
+    n = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return n / np.linalg.norm(n, axis=1)[:, None]
+
+
 def _aux(ns: int, naux: int) -> np.ndarray:
     """Per-entry contact state (ns,naux): gap inf (nothing found yet), slip 0, p0 0, normal 0."""
     a = np.zeros((ns, naux))
@@ -308,7 +319,7 @@ def kernel_args(m: Model, s: State) -> tuple:
             s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
             s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac,
             m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_vtool, m.rig_ref, m.rig_rot, m.rig_curve,
-            m.rig_scale, m.rig_free, m.rig_mass, s.rig_x, s.tool_th, s.tool_w,
+            m.rig_scale, m.rig_free, m.rig_mass, s.rig_x, s.rig_n, s.tool_th, s.tool_w,
             s.tool_free_u, s.tool_free_v, m.cs_node, m.cs_half, m.cs_area,
             m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
             s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_aux, s.ct_cand, s.ct_ncand, s.cs_fib,
@@ -327,8 +338,8 @@ assert NREF == 16
 def tool_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
     """Arguments of physics.contact_rigid.contact_forces (penetration check, benchmarks)."""
     return (s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
-            m.cp_fric, s.rig_x, m.rig_tri, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v, s.tool_w,
-            s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, s.ct_aux, float(dt), m.contact_depth,
+            m.cp_fric, s.rig_x, m.rig_tri, s.rig_n, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v,
+            s.tool_w, s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, s.ct_aux, float(dt), m.contact_depth,
             bool(init), m.cx, m.cy, m.coff, fext, s.cp_force, s.cp_acc, s.cs_touch, s.cbuf,
             s.tacc, s.tsc)
 

@@ -16,7 +16,13 @@ from .model import ply_contact_args, tool_contact_args
 
 def evaluate_contacts(model, state, dt: float) -> None:
     """Search and contact forces of the initial state (no effect on the run's state)."""
-    from ..physics.contact_rigid import contact_forces, place_tools, search, tool_motion
+    from ..physics.contact_rigid import (
+        contact_forces,
+        facet_normals,
+        place_tools,
+        search,
+        tool_motion,
+    )
     from ..physics.contact_shell import shell_contact_forces, shell_search
     m, s = model, state
     scratch = np.zeros_like(s.fext)
@@ -24,6 +30,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
         tool_motion(m.rig_curve, m.rig_scale, m.rig_rot, m.cx, m.cy, m.coff, 0.0, s.tool_u,
                     s.tool_v, s.tool_th, s.tool_w)
         place_tools(m.rig_x0, m.rig_vtool, m.rig_ref, m.rig_rot, s.tool_u, s.tool_th, s.rig_x)
+        facet_normals(s.rig_x, m.rig_tri, m.rig_ftool, m.rig_rot, s.rig_n, True)
         search(s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool,
                m.contact_cell, 2.0 * m.contact_margin, s.grid_count, s.grid_start,
                s.grid_facets, s.facet_hash, s.ct_cand, s.ct_ncand)

@@ -329,15 +329,20 @@ class HistoryWriter:
             return
         n0 = self._nrows
         n1 = n0 + nb
+        # the buffers and counters change only after every dataset holds the rows: an
+        # exception or Ctrl-C in the middle of the writes (the long part) leaves them as
+        # they were, so the flush of close() writes the same rows again (clearing each
+        # buffer right after its write left a time column of NaN rows behind such a flush)
         self._time_ds.resize((n1,))
         self._time_ds[n0:n1] = self._time_buf[:nb]
-        self._time_buf[:nb] = np.nan
         for s in self._series.values():
             s.ds.resize(n1, axis=0)
             s.ds[n0:n1] = s.buf[:nb]
-            s.buf[:nb] = np.nan
         self._nrows = n1
         self._nbuf = 0
+        self._time_buf[:nb] = np.nan
+        for s in self._series.values():
+            s.buf[:nb] = np.nan
 
     def _flush_file(self) -> None:
         f = self._f

@@ -101,6 +101,31 @@ def add_node_buffers(touch, cbuf, nr, fext):
 
 
 @kernel
+def facet_normals(rig_x, rig_tri, rig_ftool, rig_rot, rig_n, every):
+    """Unit normals rig_n (nf,3) of the tool facets at the vertices rig_x: of every facet
+    (every True), or only of the facets of tools that rotate (the others keep theirs)."""
+    for f in range(rig_tri.shape[0]):
+        if not every and rig_rot[rig_ftool[f], 3] < 0.0:
+            continue
+        i1 = rig_tri[f, 0]
+        i2 = rig_tri[f, 1]
+        i3 = rig_tri[f, 2]
+        ux = rig_x[i2, 0] - rig_x[i1, 0]
+        uy = rig_x[i2, 1] - rig_x[i1, 1]
+        uz = rig_x[i2, 2] - rig_x[i1, 2]
+        wx = rig_x[i3, 0] - rig_x[i1, 0]
+        wy = rig_x[i3, 1] - rig_x[i1, 1]
+        wz = rig_x[i3, 2] - rig_x[i1, 2]
+        nx = uy * wz - uz * wy
+        ny = uz * wx - ux * wz
+        nz = ux * wy - uy * wx
+        nn = np.sqrt(nx * nx + ny * ny + nz * nz)
+        rig_n[f, 0] = nx / nn
+        rig_n[f, 1] = ny / nn
+        rig_n[f, 2] = nz / nn
+
+
+@kernel
 def tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, u, vel, th, om):
     """Translation u (ntool,3), velocity vel (ntool,3), rotation angle th (ntool,) and
     angular velocity om (ntool,3) of every tool at time t."""
@@ -266,7 +291,8 @@ def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz,
         if an > 0.0:
             cth = (fx * ax + fy * ay + fz * az) / (fm * an)
             mu = np.sqrt((mua * cth) ** 2 + (mub * mub) * max(0.0, 1.0 - cth * cth))
-    mu *= 1.0 + (fric[FR_STATIC] - 1.0) * np.exp(-fric[FR_DECAY] * vt)
+    if fric[FR_STATIC] != 1.0:
+        mu *= 1.0 + (fric[FR_STATIC] - 1.0) * np.exp(-fric[FR_DECAY] * vt)
     # multiplier curves (id -1: 1) of slip speed, contact pressure and Hersey number
     if fric[FR_CV] >= 0.0:
         mu *= curve_value(cx, cy, coff, int(fric[FR_CV]), vt)
@@ -432,9 +458,9 @@ def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
 
 @kernel(parallel=True)
 def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
-                   rig_x, rig_tri, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
-                   ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force, cp_acc,
-                   cs_touch, cbuf, tacc, tsc):
+                   rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
+                   ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force,
+                   cp_acc, cs_touch, cbuf, tacc, tsc):
     """Normal and friction forces of all slave nodes; returns (friction and damping
     dissipation of the step, largest slave speed relative to a tool). cp_force (np,3)
     receives the force on each pair's tool, cp_acc (np,NACC) the pair sums (dissipation
@@ -448,9 +474,9 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
     ns = cs_node.shape[0]
     for t in prange(nr):
         _tool_range(t * ns // nr, (t + 1) * ns // nr, t, x, v, mass, cs_node, cs_half, cs_area,
-                    cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref, tool_u,
-                    tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx,
-                    cy, coff, cbuf, tacc, tsc)
+                    cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref,
+                    tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth,
+                    init, cx, cy, coff, cbuf, tacc, tsc)
     add_node_buffers(cs_touch, cbuf, nr, fext)
     for p in range(npair):
         for d in range(3):
@@ -473,9 +499,9 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
 
 
 @kernel
-def _tool_range(lo, hi, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
-                rig_x, rig_tri, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
-                ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
+def _tool_range(lo, hi, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
+                cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
+                ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
     """Contact entries lo <= s < hi of contact_forces, their forces into the buffers of range t
     (the speed and energy sums into tsc[t] at the end)."""
     vmax = 0.0
@@ -512,13 +538,9 @@ def _tool_range(lo, hi, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
             cx_ = rig_x[i3, 0]
             cy_ = rig_x[i3, 1]
             cz_ = rig_x[i3, 2]
-            nx = (by - ay) * (cz_ - az) - (bz - az) * (cy_ - ay)
-            ny = (bz - az) * (cx_ - ax) - (bx - ax) * (cz_ - az)
-            nz = (bx - ax) * (cy_ - ay) - (by - ay) * (cx_ - ax)
-            nn = np.sqrt(nx * nx + ny * ny + nz * nz)
-            nx /= nn
-            ny /= nn
-            nz /= nn
+            nx = rig_n[f, 0]
+            ny = rig_n[f, 1]
+            nz = rig_n[f, 2]
             qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], ax, ay, az, bx, by, bz,
                                               cx_, cy_, cz_)
             rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz,

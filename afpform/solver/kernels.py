@@ -15,7 +15,14 @@ resume without Python holding any state.
 import numpy as np
 from numba import prange
 
-from ..physics.contact_rigid import apply_ties, contact_forces, place_tools, search, tool_motion
+from ..physics.contact_rigid import (
+    apply_ties,
+    contact_forces,
+    facet_normals,
+    place_tools,
+    search,
+    tool_motion,
+)
 from ..physics.contact_shell import shell_contact_forces, shell_search
 from ..physics.curves import curve_value
 from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
@@ -175,9 +182,10 @@ def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, fre
 @kernel
 def position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, rig_free,
                    tool_free_u, tool_free_v, cx, cy, coff, t, tool_u, tool_v, tool_th, tool_w,
-                   rig_x, place):
+                   rig_x, place, rig_tri, rig_ftool, rig_n):
     """Tool motion at t (prescribed axes from their curves, free axes from the integrated
-    state); place: also move the tool vertices rig_x there."""
+    state); place: also move the tool vertices rig_x there (and turn the facet normals
+    rig_n of the tools that rotate)."""
     tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, tool_u, tool_v, tool_th, tool_w)
     for k in range(rig_free.shape[0]):
         for d in range(3):
@@ -186,6 +194,7 @@ def position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, ri
                 tool_v[k, d] = tool_free_v[k, d]
     if place:
         place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, tool_th, rig_x)
+        facet_normals(rig_x, rig_tri, rig_ftool, rig_rot, rig_n, False)
 
 
 @kernel
@@ -238,7 +247,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
             qnode, reac,
             rig_x0, rig_tri, rig_ftool, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
-            rig_free, rig_mass, rig_x, tool_th, tool_w, tool_free_u, tool_free_v, cs_node,
+            rig_free, rig_mass, rig_x, rig_n, tool_th, tool_w, tool_free_u, tool_free_v, cs_node,
             cs_half, cs_area, cs_pair, cp_tool,
             cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
             ct_aux, ct_cand, ct_ncand, cs_fib, cp_force, cp_acc, cs_touch, grid_count, grid_start,
@@ -313,7 +322,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         if rig_x0.shape[0] > 0:
             position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, rig_free,
                            tool_free_u, tool_free_v, cx, cy, coff, t, tool_u, tool_v, tool_th,
-                           tool_w, rig_x, cs_node.shape[0] > 0 or fc_tri.shape[0] > 0)
+                           tool_w, rig_x, cs_node.shape[0] > 0 or fc_tri.shape[0] > 0, rig_tri,
+                           rig_ftool, rig_n)
         if fc_par.shape[0] > 0:
             apply_cell_pressure(conn, x, fc_elem, fc_esign, fc_ecell, fc_st, fext)
         if cs_node.shape[0] > 0:
@@ -328,7 +338,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 sc[SC_CLK + PH_TOOL_SEARCH] += cycles() - c2
             c2 = cycles()
             dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
-                                         cp_tool, cp_fric, rig_x, rig_tri, rig_ftool, rig_ref,
+                                         cp_tool, cp_fric, rig_x, rig_tri, rig_n, rig_ftool,
+                                         rig_ref,
                                          tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
                                          ct_aux, dt, contact_depth, sc[SC_STEP] == 0.0, cx, cy,
                                          coff, fext, cp_force, cp_acc, cs_touch, cbuf, tacc,
@@ -381,7 +392,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             if fc_tri.shape[0] > 0:       # walls where they are at t + dt
                 position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
                                rig_free, tool_free_u, tool_free_v, cx, cy, coff, t + dt, tool_u,
-                               tool_v, tool_th, tool_w, rig_x, True)
+                               tool_v, tool_th, tool_w, rig_x, True, rig_tri, rig_ftool, rig_n)
             update_cells(conn, x, mass, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri,
                          fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par, fc_st, fc_vol, fc_vsh,
                          fc_g, cx, cy, coff, t + dt, dt)
