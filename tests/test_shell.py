@@ -222,10 +222,13 @@ def test_element_chunks_are_race_free_on_plates_and_refused_on_scrambled_meshes(
     ptr, direct = element_chunks(m.conn, len(m.x))
     assert direct and len(ptr) == 33 and ptr[0] == 0 and ptr[-1] == len(m.conn)
     assert _same_parity_chunks_share_no_node(m.conn, ptr)
-    # few elements: fewer, wider chunks (two rows each at least), still race-free
-    m = plate_mesh((10.0, 10.0), elements=(10, 10))
+    # fewer elements: fewer, wider chunks (one row and a half here), still race-free
+    m = plate_mesh((48.0, 24.0), elements=(48, 24))
     ptr, direct = element_chunks(m.conn, len(m.x))
-    assert direct and len(ptr) - 1 < 32 and _same_parity_chunks_share_no_node(m.conn, ptr)
+    assert direct and len(ptr) == 17 and _same_parity_chunks_share_no_node(m.conn, ptr)
+    # a small mesh: one chunk, run serially
+    s = plate_mesh((10.0, 10.0), elements=(10, 10))
+    assert element_chunks(s.conn, len(s.x))[0].tolist() == [0, 100]
     # elements in random order: every chunk touches every other, no direct scatter
     conn = m.conn[np.random.default_rng(0).permutation(len(m.conn))]
     ptr, direct = element_chunks(conn, len(m.x))
@@ -234,9 +237,9 @@ def test_element_chunks_are_race_free_on_plates_and_refused_on_scrambled_meshes(
 
 def test_direct_scatter_matches_the_gathered_element_forces():
     """Forces added into the nodes by the chunked element loop equal the sum of fe."""
-    m = plate_mesh((30.0, 20.0), elements=(30, 20))
+    m = plate_mesh((40.0, 30.0), elements=(40, 30))
     model = shell_model(m.x, m.conn, STEEL, 0.5)
-    assert model.direct
+    assert model.direct and len(model.chunk_ptr) > 2
     rng = np.random.default_rng(3)
     s = init_state(model)
     s.x += 0.02 * rng.standard_normal(s.x.shape)
@@ -257,13 +260,14 @@ def test_direct_scatter_and_gather_give_the_same_motion():
     """A vibrating cantilever plate integrated with and without the direct scatter."""
     runs = []
     for direct in (True, False):
-        m = plate_mesh((40.0, 10.0), elements=(40, 10))
+        m = plate_mesh((80.0, 20.0), elements=(80, 20))
         model = shell_model(m.x, m.conn, STEEL, 0.5)
+        assert len(model.chunk_ptr) > 2
         model.direct = direct
         add_constraints(model, np.flatnonzero(m.x[:, 0] < 1e-9),
                         ["ux", "uy", "uz", "rx", "ry", "rz"])
         it = Integrator(model)
-        it.state.v[:, 2] = 0.5 * (m.x[:, 0] / 40.0) ** 2
+        it.state.v[:, 2] = 0.5 * (m.x[:, 0] / 80.0) ** 2
         it.advance(1e30, 400)
         runs.append(it.state.x - m.x)
     assert np.abs(runs[1][:, 2]).max() > 1e-2

@@ -51,10 +51,14 @@ def element_time_steps(x0, conn, rho, cwave):
     return lc * np.sqrt(rho / cwave)
 
 
+SERIAL_ELEMENTS = 1024
+
+
 def element_chunks(conn, n: int, pairs: int = 16) -> tuple[np.ndarray, bool]:
     """Contiguous element chunks for adding element forces straight into the nodes.
 
-    Splits the elements (in their order) into 2k equal chunks, k = pairs, pairs/2, .. 2, the
+    Below SERIAL_ELEMENTS elements: one chunk (serial, direct). Otherwise splits the
+    elements (in their order) into 2k equal chunks, k = pairs, pairs/2, .. 2, the
     largest k for which no two even chunks and no two odd chunks share a node: then the
     even chunks can run in parallel, and then the odd ones, each adding its forces into
     fint without a race (true for meshes numbered row by row, chunks of two rows or more;
@@ -63,6 +67,10 @@ def element_chunks(conn, n: int, pairs: int = 16) -> tuple[np.ndarray, bool]:
     gather it.
     """
     ne = conn.shape[0]
+    if ne < SERIAL_ELEMENTS:
+        # one chunk, run serially: a parallel launch per step costs more than it saves on a
+        # small mesh (and much more when runs share the cores, as calibrate's do)
+        return np.array([0, ne], np.int64), True
     k = pairs
     while k >= 2:
         nch = 2 * k

@@ -72,9 +72,18 @@ RED_DISS, RED_COH, RED_VMAX = 0, 1, 2
 NRED = 4
 NTACC = 16
 RMAX = 16
+# fewer entries than this: one range, serially (a parallel launch costs more than it saves)
+SERIAL_ENTRIES = 1024
 # tangent of a stiffening penalty spring is capped at KCAP m / dt^2 (central differences
 # stay stable for a node whose element stiffness already uses ~80 % of 4 m / dt^2)
 KCAP = 0.5
+
+
+@kernel
+def entry_ranges(nbuf, ns):
+    """Ranges of a force loop over ns entries with nbuf buffers: nbuf, or 1 (serial) below
+    SERIAL_ENTRIES entries."""
+    return 1 if ns < SERIAL_ENTRIES else nbuf
 
 
 @kernel
@@ -92,12 +101,21 @@ def clear_reductions(tacc, tsc, nr, npair):
 def add_node_buffers(touch, cbuf, nr, fext):
     """fext[n, :3] += the forces of ranges 0..nr-1 in cbuf[t, n] for every node n in touch
     (the nodes that can take a force), in range order; the buffers are zeroed again."""
-    for i in prange(touch.shape[0]):
-        n = touch[i]
-        for t in range(nr):
-            for d in range(3):
-                fext[n, d] += cbuf[t, n, d]
-                cbuf[t, n, d] = 0.0
+    if nr == 1 or touch.shape[0] < SERIAL_ENTRIES:
+        for i in range(touch.shape[0]):
+            _add_node_buffer(touch[i], cbuf, nr, fext)
+    else:
+        for i in prange(touch.shape[0]):
+            _add_node_buffer(touch[i], cbuf, nr, fext)
+
+
+@kernel
+def _add_node_buffer(n, cbuf, nr, fext):
+    """fext[n, :3] += cbuf[0..nr-1, n]; the buffers of n zeroed."""
+    for t in range(nr):
+        for d in range(3):
+            fext[n, d] += cbuf[t, n, d]
+            cbuf[t, n, d] = 0.0
 
 
 @kernel
@@ -468,15 +486,21 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
     The entries run in parallel in contiguous ranges, each summing into its own buffers
     (cbuf, tacc, tsc: see RED_*); the slave nodes' buffers (cs_touch: the
     distinct slave nodes) are then added to fext in parallel, the pair sums in range order."""
-    nr = cbuf.shape[0]
+    ns = cs_node.shape[0]
+    nr = entry_ranges(cbuf.shape[0], ns)
     npair = cp_force.shape[0]
     clear_reductions(tacc, tsc, nr, npair)
-    ns = cs_node.shape[0]
-    for t in prange(nr):
-        _tool_range(t * ns // nr, (t + 1) * ns // nr, t, x, v, mass, cs_node, cs_half, cs_area,
-                    cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref,
-                    tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth,
-                    init, cx, cy, coff, cbuf, tacc, tsc)
+    if nr == 1:
+        _tool_range(0, ns, 0, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
+                    cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w,
+                    ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf,
+                    tacc, tsc)
+    else:
+        for t in prange(nr):
+            _tool_range(t * ns // nr, (t + 1) * ns // nr, t, x, v, mass, cs_node, cs_half,
+                        cs_area, cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_n,
+                        rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft,
+                        ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc)
     add_node_buffers(cs_touch, cbuf, nr, fext)
     for p in range(npair):
         for d in range(3):

@@ -65,6 +65,7 @@ from .contact_rigid import (
     _offset_from,
     add_node_buffers,
     clear_reductions,
+    entry_ranges,
     friction_update,
     gather_candidates,
     hash_facets,
@@ -100,14 +101,19 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
     result does not depend on the scheduling; then the buffers of the nodes that can take a
     force (sh_touch: slave and master nodes) are added to fext in parallel and zeroed.
     """
-    nr = cbuf.shape[0]
-    clear_reductions(tacc, tsc, nr, sp_acc.shape[0])
     ns = sh_node.shape[0]
-    for t in prange(nr):
-        _shell_range(t * ns // nr, (t + 1) * ns // nr, t, x, x0, v, mass, sh_node, sh_half,
-                     sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand,
-                     st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff, cbuf,
-                     tacc, tsc)
+    nr = entry_ranges(cbuf.shape[0], ns)
+    clear_reductions(tacc, tsc, nr, sp_acc.shape[0])
+    if nr == 1:
+        _shell_range(0, ns, 0, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
+                     sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
+                     st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc)
+    else:
+        for t in prange(nr):
+            _shell_range(t * ns // nr, (t + 1) * ns // nr, t, x, x0, v, mass, sh_node, sh_half,
+                         sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand,
+                         st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff,
+                         cbuf, tacc, tsc)
     add_node_buffers(sh_touch, cbuf, nr, fext)
     for p in range(sp_acc.shape[0]):
         sp_acc[p, ACC_FN] = 0.0

@@ -75,19 +75,27 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
 
     Rates (bending, shear, hourglass) use v, w (the half-step velocities that
     carried the mesh here) over dt_prev. The elements run in contiguous chunks
-    (chunk_ptr (c+1,) element ranges), the even chunks in parallel, then the odd ones.
+    (chunk_ptr (c+1,) element ranges), the even chunks in parallel, then the odd ones
+    (one chunk: serially).
     direct: the nodal forces are added straight into fint (n,6) (zeroed here; race-free
     because chunks of one parity share no node, see model.build.element_chunks);
     otherwise they go to fe (e,4,6), summed per node by the gather. Returns (hourglass
     energy increment, number of inverted elements; their dte is 0).
     """
+    nck = chunk_ptr.shape[0] - 1
+    if nck == 1:
+        # one chunk: serial (small meshes, no parallel launch)
+        if direct:
+            _zero_rows(fint)
+        return _shell_range(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
+                            cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, fint, direct,
+                            chunk_ptr[0], chunk_ptr[1])
     dehg = 0.0
     nbad = 0
     if direct:
         for n in prange(fint.shape[0]):
             for d in range(6):
                 fint[n, d] = 0.0
-    nck = chunk_ptr.shape[0] - 1
     for parity in range(2):
         for ci in prange((nck - parity + 1) // 2):
             k = 2 * ci + parity
@@ -97,6 +105,15 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
             dehg += dh
             nbad += nb
     return dehg, nbad
+
+
+@kernel
+def _zero_rows(a):
+    """a[:, :] = 0 as a plain loop (an array expression in a parallel kernel is a parallel
+    launch)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            a[i, j] = 0.0
 
 
 @kernel
