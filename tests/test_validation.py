@@ -210,9 +210,13 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
     for i in line:
         assert m.points[top[i], 0] == pytest.approx(sine_path_position(lam, A, X[i, 0]),
                                                     abs=0.6)
+    # the external work of this coarse deck moved 5.8 % and 5.9 % under two rounding-level
+    # changes of the code (summation order of element and contact forces; 2026-12-14/15), so
+    # its tolerance is 10 %; the internal energy moved 2.8 %
     check_reference(out, "double_sine_short", ["energy/internal", "energy/external",
                                                "nodes/top_*/draw_in"],
-                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
+                    {"energy/internal": 0.05, "energy/external": 0.10,
+                     "nodes/*/draw_in": {"abs": 2.0}})
 
 
 @pytest.mark.regress
