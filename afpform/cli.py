@@ -69,7 +69,9 @@ def run(deck_path, overrides, out_dir, threads, progress):
                                         f"({100 * v / max(res.wall_s, 1e-12):.0f} %)"
                                         for k, v in ph.items()))
     click.echo(f"energy: kinetic {en['kinetic']:.4g}, internal {en['internal']:.4g}, hourglass "
-               f"{en['hourglass']:.4g}, damping {en['damping']:.4g}, external work {en['external']:.4g}; "
+               f"{en['hourglass']:.4g}, damping {en['damping']:.4g}, "
+               + (f"taken out by mass scaling {en['mass_scaling']:.4g}, " if en["mass_scaling"] else "")
+               + f"external work {en['external']:.4g}; "
                f"balance error {100 * en['relative_error']:.3f} %")
     for w in res.warnings:
         click.echo(f"note: {w}")

@@ -253,6 +253,31 @@ control: {{end_time: 10}}
     assert '"70 GPa"' in err.excerpt
 
 
+def test_null_over_an_included_mapping_removes_it(tmp_path):
+    """A deck that includes another drops one of its sets with `name: null` (the quarter
+    model decks drop the full model's edge sets); a null over a scalar stays a null."""
+    write(tmp_path, """\
+afpform: 1
+parts:
+  plate:
+    mesh: {plate: {size: [100, 10], elements: [20, 2]}}
+    section: {material: m, thickness: 1.0}
+materials:
+  m: {type: elastic, E: 70, nu: 0.3, density: 2.7e-6}
+sets:
+  a: {part: plate, select: {edge: xmin}}
+  b: {part: plate, select: {edge: xmax}}
+control: {end_time: 10}
+""", "full.yaml")
+    d = load_text(tmp_path, "include: [full.yaml]\nsets:\n  a: null\n  c: {part: plate, "
+                  "select: {edge: ymin}}\n")
+    assert sorted(d.data["sets"]) == ["b", "c"]
+    assert d.where(("sets", "b")).split(":")[0].endswith("full.yaml")
+    err = _raises(write(tmp_path, "include: [full.yaml]\nboundary:\n  - {set: a, fix: [uz]}\n"
+                        "sets: {a: null}\n"))
+    assert "set 'a' is not defined" in err.message and err.file.endswith("deck.yaml")
+
+
 def test_diamond_include_is_not_a_cycle(tmp_path):
     write(tmp_path, "title: shared\n", "common.yaml")
     write(tmp_path, "include: [common.yaml]\n", "a.yaml")

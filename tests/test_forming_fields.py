@@ -88,6 +88,70 @@ def test_draw_in_of_a_translated_and_of_a_contracted_plate():
     assert np.allclose(d[xmin], 5.0) and np.allclose(d[ymid], 3.0)
 
 
+def test_mirror_edges_are_no_free_boundary():
+    """A quarter plate with mirror planes x = 0 and y = 0 (node_mirror bits 1 and 2): only
+    the edges x = 100 and y = 60 are free, and their corner nodes on a mirror plane keep the
+    free edge's normal (a contraction about the origin draws them in by the full amount)."""
+    m = plate_mesh((100.0, 60.0), elements=(20, 12))
+    mirror = np.zeros(len(m.x), np.int64)
+    mirror[np.isclose(m.x[:, 0], 0)] |= 1
+    mirror[np.isclose(m.x[:, 1], 0)] |= 2
+    nodes, nrm = boundary_normals(m.x, m.conn, mirror)
+    assert len(nodes) == 21 + 13 - 1
+    on_x = np.isclose(m.x[nodes, 0], 100.0) & ~np.isclose(m.x[nodes, 1], 60.0)
+    on_y = np.isclose(m.x[nodes, 1], 60.0) & ~np.isclose(m.x[nodes, 0], 100.0)
+    assert np.allclose(nrm[on_x], [1, 0, 0]) and np.allclose(nrm[on_y], [0, 1, 0])
+    assert on_x.sum() == 12 and on_y.sum() == 20
+
+    class _M:
+        x0 = m.x
+        n_nodes = len(m.x)
+    d = draw_in(_M, 0.9 * m.x, (nodes, nrm))
+    assert np.allclose(d[nodes[on_x]], 10.0) and np.allclose(d[nodes[on_y]], 6.0)
+
+
+def test_deck_mirror_planes_fix_their_dofs_and_meet_at_one_node(tmp_path):
+    """fix: xsymm / ysymm fix (ux, ry, rz) / (uy, rx, rz) and mark the nodes' mirror bits;
+    where the planes meet, rz fixed twice is fixed once (its reaction in the first group);
+    a prescribed motion over a fixed DOF stays an error."""
+    from afpform.deck import load_deck
+    from afpform.errors import DeckError
+    from afpform.model.build import build_model
+    text = """\
+afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+curves:
+  pull: {x: [0, 1], y: [0, 1]}
+parts:
+  plate:
+    mesh: {plate: {size: [40, 20], elements: [4, 2]}}
+    section: {material: steel, thickness: 1.0}
+sets:
+  mx: {select: {plane: {point: [0, 0, 0], normal: [1, 0, 0]}}}
+  my: {select: {plane: {point: [0, 0, 0], normal: [0, 1, 0]}}}
+boundary:
+  - {set: mx, fix: xsymm}
+  - {set: my, fix: ysymm}
+control: {end_time: 1}
+"""
+    p = tmp_path / "deck.yaml"
+    p.write_text(text)
+    model = build_model(load_deck(p))
+    x = model.x0
+    on_x, on_y = np.isclose(x[:, 0], 0), np.isclose(x[:, 1], 0)
+    assert np.array_equal(model.node_mirror, on_x * 1 + on_y * 2)
+    assert len(model.bc_node) == 3 * 3 + 3 * 5 - 1                 # rz of the corner once
+    corner = int(np.flatnonzero(on_x & on_y)[0])
+    at = model.bc_node == corner
+    got = sorted(zip(model.bc_dof[at].tolist(), model.bc_group[at].tolist(), strict=True))
+    assert got == [(0, 0), (1, 1), (3, 1), (4, 0), (5, 0)]
+    p.write_text(text.replace("control:", "  - {set: my, prescribe: {dof: uy, type: velocity, "
+                              "curve: pull}}\ncontrol:"))
+    with pytest.raises(DeckError, match="uy of node .* is already constrained"):
+        build_model(load_deck(p))
+
+
 def test_ply_slip_is_the_relative_tangential_displacement_of_stacked_plies():
     model, nodes, elems = _stack(2, size=6.0, ne=6)
     add_shell_contact(model, nodes[1], elems[0], friction_row(0.3), name="1-0")

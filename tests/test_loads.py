@@ -40,6 +40,123 @@ def test_pressure_on_clamped_plate_equilibrium_and_kirchhoff_deflection():
     assert it.state.x[centre, 2] == pytest.approx(w_ref, rel=0.04)
 
 
+def test_quarter_plate_with_mirror_conditions_equals_the_full_plate():
+    """The clamped square under pressure as a quarter: the two inner edges mirror planes
+    (x = a/2: ux, ry, rz fixed; y = a/2: uy, rx, rz; the centre node both). Its centre
+    deflection is the full plate's (the same nodes, run here) and Timoshenko's, and its clamp
+    carries a quarter of the pressure resultant (the quarter decks' symmetry conditions)."""
+    a, t, p = 100.0, 1.0, 1.0e-7
+    D = 210.0 * t ** 3 / (12 * (1 - 0.09))
+    omega = 36.0 / a ** 2 * np.sqrt(D / (7.85e-6 * t))
+    ramp = [([0.0, 15.0, 1e9], [0.0, 1.0, 1.0])]
+    results = []
+    for quarter in (False, True):
+        side = a / 2 if quarter else a
+        n = 10 if quarter else 20
+        m = plate_mesh((side, side), elements=(n, n))
+        model = shell_model(m.x, m.conn, STEEL, t, curves=ramp)
+        x, y = m.x[:, 0], m.x[:, 1]
+        clamp = np.isclose(x, 0) | np.isclose(y, 0)
+        if not quarter:
+            clamp |= np.isclose(x, a) | np.isclose(y, a)
+        add_constraints(model, np.flatnonzero(clamp), ["ux", "uy", "uz", "rx", "ry", "rz"],
+                        group="edge")
+        if quarter:
+            mx, my = np.isclose(x, side) & ~clamp, np.isclose(y, side) & ~clamp
+            add_constraints(model, np.flatnonzero(mx & ~my), ["ux", "ry", "rz"], group="mx")
+            add_constraints(model, np.flatnonzero(my & ~mx), ["uy", "rx", "rz"], group="my")
+            add_constraints(model, np.flatnonzero(mx & my), ["ux", "uy", "rx", "ry", "rz"],
+                            group="mc")
+        model.pr_elem = np.arange(model.n_elems, dtype=np.int64)
+        model.pr_val = np.full(model.n_elems, p)
+        model.pr_curve = np.zeros(model.n_elems, dtype=np.int64)
+        set_damping(model, 1.5 * omega)
+        it = Integrator(model)
+        it.advance(30.0)
+        centre = int(np.argmin((x - a / 2) ** 2 + (y - a / 2) ** 2))
+        results.append((it.state.x[centre, 2], it.reactions()["edge"][2]))
+    (w_full, r_full), (w_q, r_q) = results
+    assert w_q == pytest.approx(w_full, rel=1e-6)
+    assert w_q == pytest.approx(0.00126 * p * a ** 4 / D, rel=0.04)
+    assert r_q == pytest.approx(r_full / 4, rel=1e-6)
+    assert r_q == pytest.approx(-p * a * a / 4, rel=2e-3)
+
+
+def _sheared_square(dynamic: bool, shear: float = 8.0):
+    """A 10 mm steel square (2 x 2 shells) in simple shear: the bottom edge clamped, the top
+    edge pulled along x by `shear` mm at 1 mm/ms, every node held in its plane. Returns
+    (integrator, model, step before the shear). dynamic: mass scaling during the run to
+    keep the first step."""
+    m = plate_mesh((10.0, 10.0), elements=(2, 2))
+    model = shell_model(m.x, m.conn, STEEL, 1.0, curves=[([0.0, 1e9], [1.0, 1.0])])
+    y = m.x[:, 1]
+    bottom, top = np.flatnonzero(np.isclose(y, 0)), np.flatnonzero(np.isclose(y, 10))
+    rest = np.setdiff1d(np.arange(len(y)), bottom)
+    add_constraints(model, bottom, ["ux", "uy", "uz", "rx", "ry", "rz"], group="bottom")
+    add_constraints(model, rest, ["uz", "rx", "ry", "rz"], group="plane")
+    add_constraints(model, top, ["uy"], group="top")
+    add_constraints(model, top, ["ux"], kind="velocity", curve=0, scale=1.0, group="top")
+    dt0 = 0.9 * float(model.dt_elem0.min())
+    if dynamic:
+        model.ms_dt = dt0
+    it = Integrator(model)
+    it.advance(shear)
+    return it, model, dt0
+
+
+def test_dynamic_mass_scaling_keeps_the_step_and_adds_the_mass_the_distortion_needs():
+    """Simple shear by 8 mm over 10 (38.7 deg): the elements' altitudes shrink and the sheared
+    steel stiffens, so the step falls below the first one (to 0.31 of it without mass
+    scaling). With mass_scaling.dynamic at the first step the step never falls below it; the
+    added mass is, element by element, rho t A ((dt_target / dt_e)^2 - 1), dt_e the step of
+    the final shape at the physical density (the element kernel on the final state); the
+    nodal masses hold it; the energy balance closes with the kinetic energy it took out."""
+    import copy
+
+    from afpform.physics.shell_bt import REF_RHO
+    from afpform.solver import kernels as K
+    plain, _, dt0 = _sheared_square(False)
+    assert plain.state.sc[K.SC_DTMIN] < 0.5 * dt0
+    it, model, dt0 = _sheared_square(True)
+    assert it.state.sc[K.SC_DTMIN] >= dt0 * (1 - 1e-12)
+    top = np.isclose(model.x0[:, 1], 10)
+    assert it.state.x[top, 0] - model.x0[top, 0] == pytest.approx(8.0, rel=1e-9)
+    rho, t, area = STEEL["density"], 1.0, 25.0
+    phys, s = copy.deepcopy(model), copy.deepcopy(it.state)
+    phys.eref[:, REF_RHO] = rho
+    shell_forces(*shell_force_args(phys, s, it.dt))
+    want = rho * t * area * (np.maximum(dt0 / (0.9 * s.dte), 1.0) ** 2 - 1.0)
+    assert want.sum() > 5.0 * model.mphys.sum()                # it did add mass
+    assert it.state.ms_added.sum() == pytest.approx(want.sum(), rel=0.01)
+    assert model.eref[:, REF_RHO] * t * area - rho * t * area == pytest.approx(want, rel=0.01)
+    assert it.state.mass.sum() == pytest.approx(model.mphys.sum() + it.state.ms_added.sum(),
+                                                rel=1e-12)
+    assert model.mass.sum() == model.mphys.sum()               # the contacts' masses stay
+    en = it.energies()
+    assert en["mass_scaling"] > 0.0
+    assert en["relative_error"] < 1e-3
+
+
+def test_dynamic_mass_scaling_conserves_momentum():
+    """A free steel square thrown at (3, -2, 1) mm/ms and set shearing (v_x = 600 y /ms): it
+    shears back and forth by some 30 deg and the mass added to its distorted elements keeps
+    the step; the total momentum stays M v0 (the nodes keep their momentum as they gain
+    mass), to rounding. (This violent motion balances its energy only to a few per cent,
+    with or without mass scaling; the energy is checked on the sheared square.)"""
+    m = plate_mesh((10.0, 10.0), elements=(2, 2))
+    model = shell_model(m.x - [5.0, 5.0, 0.0], m.conn, STEEL, 1.0)
+    model.ms_dt = 0.9 * float(model.dt_elem0.min())
+    it = Integrator(model)
+    v0 = np.array([3.0, -2.0, 1.0])
+    it.state.v[:] = v0
+    it.state.v[:, 0] += 600.0 * model.x0[:, 1]
+    M = model.mass.sum()
+    it.advance(0.05)
+    assert it.state.ms_added.sum() > 0.2 * M
+    p = (it.state.mass[:, None] * it.state.v).sum(axis=0)
+    assert p == pytest.approx(M * v0, rel=1e-12, abs=1e-12 * M * 600.0 * 5.0)
+
+
 def test_uniaxial_tension_by_prescribed_displacement_follows_svk():
     L, b, t = 50.0, 10.0, 1.0
     card = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.0}

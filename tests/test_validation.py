@@ -20,10 +20,12 @@ ROOT = Path(__file__).resolve().parents[1]
 VAL = ROOT / "decks" / "validation"
 
 
-def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -> Path:
+def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, counts=None,
+               **extra) -> Path:
     """The deck with `plies` plies (the lower ones; sets, contacts and the upper tools moved
     down to the new top ply, ply pairs two-way) and about h mm shells (n, n - 1, ... a side,
-    as the deck's), written to tmp/name.yaml; extra: dotted key paths set to values."""
+    as the deck's, or `counts` elements a side, one per ply), written to tmp/name.yaml;
+    extra: dotted key paths set to values."""
     d = yaml.safe_load((VAL / f"{name}.yaml").read_text())
     d["include"] = [str((VAL / inc).resolve()) for inc in d["include"]]
     drop = [f"ply{k}" for k in range(plies + 1, 5)]
@@ -34,7 +36,7 @@ def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -
     n = int(round(300.0 / h))
     shift = [0, -1, 1, 0][4 - plies:]                  # as the deck's, the top ply even
     for k in range(1, plies + 1):
-        m = n + shift[k - 1]
+        m = n + shift[k - 1] if counts is None else counts[k - 1]
         d["parts"][f"ply{k}"]["mesh"]["plate"]["elements"] = [m, m]
     for s in d["sets"].values():
         s["part"] = top if s["part"] in drop + ["ply4"] else s["part"]
@@ -65,6 +67,31 @@ def short_deck(name: str, tmp: Path, plies: int = 2, h: float = 15.0, **extra) -
         cur[keys[-1]] = v
     p = tmp / f"{name}.yaml"
     p.write_text(yaml.safe_dump(d, sort_keys=False))
+    return p
+
+
+def quarter_deck(name: str, full: Path, tmp: Path) -> Path:
+    """The shipped quarter deck `name` (decks/validation) over the deck `full` (a short
+    variant from short_deck, even element counts): its plies (those of `full`) on the quarter
+    x, y >= 0 with half the elements, its sets, mirror conditions and histories, written to
+    tmp/name.yaml."""
+    q = yaml.safe_load((VAL / f"{name}.yaml").read_text())
+    f = yaml.safe_load(full.read_text())
+    q["include"] = [str(full.resolve())]
+    plies = [p for p in f["parts"] if p.startswith("ply")]
+    for p in [p for p in q["parts"] if p.startswith("ply")]:
+        del q["parts"][p]
+    for p in plies:
+        plate = f["parts"][p]["mesh"]["plate"]
+        m = plate["elements"][0]
+        assert m % 2 == 0, "the quarter needs a node row on each mirror plane"
+        q["parts"][p] = {"mesh": {"plate": {"size": [150, 150], "elements": [m // 2, m // 2],
+                                            "origin": [0, 0, plate["origin"][2]]}}}
+    for s in q["sets"].values():
+        if s and s.get("part") == "ply4":
+            s["part"] = plies[-1]
+    p = tmp / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(q, sort_keys=False))
     return p
 
 
@@ -154,6 +181,41 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
                     {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
 
 
+def test_hemisphere_quarter_deck_forms_as_the_full_deck(tmp_path):
+    """hemisphere_quarter.yaml over the short variant (15 and 13.6 mm shells, 2 plies, even
+    counts so that both plies have node rows on the mirror planes), to 70 ms of the 120 (58 %
+    of the stroke): its top ply draws in as far as the full model's along and across the
+    fibres, and its energies are a quarter of the full model's (the full model is mirror
+    symmetric up to the rounding of its sums; the mirror conditions are the only
+    difference). On this coarse mesh the two part later, when the flange wrinkles: the
+    quarter's wrinkles must be mirror symmetric, the full model's need not (at 120 ms the
+    edges across the fibres moved out 3.5 mm in the full model, 10 mm in the quarter; on 5 mm
+    shells both forms agree to the end, docs/validation.md "Quarter model"). The draw-in at
+    the corner of a mirror edge and the free edge is the free edge's (mirror edges are no
+    free boundary)."""
+    full = short_deck("hemisphere", tmp_path, counts=(22, 20), **{"control.end_time": 70})
+    (tmp_path / "q").mkdir()
+    quarter = quarter_deck("hemisphere_quarter", full, tmp_path / "q")
+    out_f = _run(full, tmp_path / "full")
+    out_q = _run(quarter, tmp_path / "quarter")
+    with h5py.File(out_f / "results.h5", "r") as f, h5py.File(out_q / "results.h5", "r") as g:
+        assert g["summary"].attrs["status"] == "completed"
+        assert g["summary"].attrs["energy_error"] < 0.01
+        dx_f = [_series(f, f"nodes/top_{e}/draw_in")[-1].mean() for e in ("xmin", "xmax")]
+        dy_f = [_series(f, f"nodes/top_{e}/draw_in")[-1].mean() for e in ("ymin", "ymax")]
+        dx_q = _series(g, "nodes/top_xmax/draw_in")[-1]
+        dy_q = _series(g, "nodes/top_ymax/draw_in")[-1]
+        ux_q = _series(g, "nodes/top_xmax/displacement")[-1][:, 0]
+        ie_f, ie_q = (_series(h, "energy/internal")[-1] for h in (f, g))
+        we_f, we_q = (_series(h, "energy/external")[-1] for h in (f, g))
+    assert dx_q == pytest.approx(-ux_q, abs=1e-9)          # the corner node too
+    assert np.mean(dx_f) > 8.0
+    assert dx_q.mean() == pytest.approx(np.mean(dx_f), abs=0.5), (dx_q, dx_f)
+    assert dy_q.mean() == pytest.approx(np.mean(dy_f), abs=0.5), (dy_q, dy_f)
+    assert 4 * ie_q == pytest.approx(ie_f, rel=0.05)
+    assert 4 * we_q == pytest.approx(we_f, rel=0.05)
+
+
 def sine_arc(wavelength, amplitude, x):
     """Arc length of the double sine die's centre section z = A cos kx (+ const) from 0 to x."""
     from scipy.integrate import quad
@@ -219,30 +281,40 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
                      "nodes/*/draw_in": {"abs": 2.0}})
 
 
+def _top_draw_in(f, axis: str) -> float:
+    """Mean final draw-in of the top ply's edge-midpoint sets across `axis` (x or y): the
+    two of the full deck, the one of a quarter deck."""
+    names = [k for k in f["histories/nodes"] if k.startswith(f"top_{axis}")]
+    return float(np.mean([_series(f, f"nodes/{k}/draw_in")[-1].mean() for k in names]))
+
+
 @pytest.mark.regress
-def test_full_hemisphere_deck(tmp_path):
-    """The shipped deck (2 mm shells, 4 plies; make regress, about 40 min on 2 threads): the
-    same checks as the short variant against the taut-path draw-in of the top ply (over a
-    stack of four plies at the entry radius), and its stored reference histories."""
-    out = _run(VAL / "hemisphere.yaml", tmp_path / "hemi", threads=2)
+@pytest.mark.parametrize("name", ["hemisphere", "hemisphere_quarter"])
+def test_full_hemisphere_deck(tmp_path, name):
+    """The shipped decks (2 mm shells, 4 plies; make regress; the full model about 70 min on
+    2 threads, the quarter about 30): the same checks as the short variant against the
+    taut-path draw-in of the top ply (over a stack of four plies at the entry radius), and
+    their stored reference histories."""
+    out = _run(VAL / f"{name}.yaml", tmp_path / "hemi", threads=2)
     with h5py.File(out / "results.h5", "r") as f:
         assert f["summary"].attrs["status"] == "completed"
         assert f["summary"].attrs["energy_error"] < 0.01
-        dx = 0.5 * (_series(f, "nodes/top_xmin/draw_in")[-1].mean()
-                    + _series(f, "nodes/top_xmax/draw_in")[-1].mean())
+        dx = _top_draw_in(f, "x")
     ref = taut_path_draw_in(63.5, 0.15, 10.0, 77.5, -10.0, 0.115, 0.115 + 3 * 0.23)
     assert dx == pytest.approx(ref, rel=0.10), (dx, ref)
-    check_reference(out, "hemisphere_full", ["energy/internal", "energy/external",
-                                             "nodes/top_*/draw_in"],
+    check_reference(out, f"{name}_full", ["energy/internal", "energy/external",
+                                          "nodes/top_*/draw_in"],
                     {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
 
 
 @pytest.mark.regress
-def test_full_double_sine_deck(tmp_path):
-    """The shipped Double Sine deck (make regress): energy balance, the centre fibre of the
-    top ply on the die's centre section in the punch zone (within 0.6 mm)."""
+@pytest.mark.parametrize("name", ["double_sine", "double_sine_quarter"])
+def test_full_double_sine_deck(tmp_path, name):
+    """The shipped Double Sine decks (make regress): energy balance, the centre fibre of the
+    top ply on the die's centre section in the punch zone (within 0.6 mm), and their stored
+    reference histories."""
     import meshio
-    out = _run(VAL / "double_sine.yaml", tmp_path / "ds", threads=2)
+    out = _run(VAL / f"{name}.yaml", tmp_path / "ds", threads=2)
     with h5py.File(out / "results.h5", "r") as f:
         assert f["summary"].attrs["status"] == "completed"
         assert f["summary"].attrs["energy_error"] < 0.01
@@ -251,8 +323,11 @@ def test_full_double_sine_deck(tmp_path):
     pid, conn = m.cell_data["part_id"][0], m.cells[0].data
     top = np.unique(conn[pid == 3])
     X = m.points[top] - m.point_data["displacement"][top]
-    line = np.flatnonzero((np.abs(X[:, 1]) < 0.5) & (X[:, 0] > 0) & (X[:, 0] < 106))
+    line = np.flatnonzero((np.abs(X[:, 1]) < 0.5) & (X[:, 0] >= 0) & (X[:, 0] < 106))
     assert len(line) >= 20
     for i in line:
         assert m.points[top[i], 0] == pytest.approx(
             sine_path_position(159.59, 12.7, X[i, 0]), abs=0.6)
+    check_reference(out, f"{name}_full", ["energy/internal", "energy/external",
+                                          "nodes/top_*/draw_in"],
+                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})

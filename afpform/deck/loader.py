@@ -323,14 +323,20 @@ class _Loader:
 
 def _merge(base: dict, bmarks: MarkMap, over: dict, omarks: MarkMap) -> None:
     """Merge `over` into `base` (over wins; mappings recursively, anything else replaced),
-    and the marks likewise."""
+    and the marks likewise. A null over a mapping removes it (as in Helm's values): a deck
+    that includes another can drop one of its sets, parts or contacts' keys."""
     replaced: set = set()
+    removed: list = []
 
     def rec(b: dict, o: dict, path: tuple):
         for k, v in o.items():
             p = path + (k,)
             if k in b and isinstance(b[k], dict) and isinstance(v, dict):
                 rec(b[k], v, p)
+            elif v is None and isinstance(b.get(k), dict):
+                del b[k]
+                replaced.add(p)
+                removed.append(p)
             else:
                 if k in b:
                     replaced.add(p)
@@ -343,6 +349,9 @@ def _merge(base: dict, bmarks: MarkMap, over: dict, omarks: MarkMap) -> None:
             for kp in stale:
                 del d[kp]
     bmarks.update(omarks)
+    for p in removed:
+        for d in (bmarks.key, bmarks.value):
+            d.pop(p, None)
 
 
 # ================================================================================ validation

@@ -1019,15 +1019,20 @@ def _set() -> dict:
 def _boundary() -> dict:
     fix = {
         "description": "Fixed DOFs: a list (any subset of ux, uy, uz, rx, ry, rz) or one of "
-                       "all, translations, rotations.",
+                       "all, translations, rotations, or a mirror plane through the set (as "
+                       "in Abaqus): xsymm (the plane normal to x: ux, ry, rz fixed), ysymm "
+                       "(uy, rx, rz), zsymm (uz, rx, ry). Mirror edges are no free boundary "
+                       "for the draw-in; a DOF fixed by two fix items (the node where two "
+                       "mirror planes meet) keeps the first item's reaction.",
         "oneOf": [
             {"type": "array", "items": {"type": "string", "enum": DOFS, "description": "a DOF"},
              "minItems": 1, "uniqueItems": True, "description": "A list of DOF names."},
-            {"type": "string", "enum": ["all", "translations", "rotations"],
-             "description": "A group of DOFs."},
+            {"type": "string", "enum": ["all", "translations", "rotations", "xsymm", "ysymm",
+                                        "zsymm"],
+             "description": "A group of DOFs or a mirror plane."},
         ],
         "x-expected": "a list of DOFs (ux, uy, uz, rx, ry, rz) or one of all, translations, "
-                      "rotations",
+                      "rotations, xsymm, ysymm, zsymm",
     }
     prescribe = obj(
         "Prescribed motion of one DOF: the DOF follows scale x curve(t).",
@@ -1120,7 +1125,14 @@ def _control() -> dict:
             "mass_scaling": obj(
                 "Mass scaling; null: none.",
                 {"dt_min": quantity("time", "Add mass to elements whose stable step is below "
-                                    "dt_min (> 0).", exclusiveMinimum=0)},
+                                    "dt_min (> 0).", exclusiveMinimum=0),
+                 "dynamic": {"description": "Also during the run: an element whose step "
+                                            "falls below dt_min as it distorts gets the mass "
+                                            "that brings it back (added to its nodes at "
+                                            "constant momentum; the run reports the added "
+                                            "mass, the energy balance counts the kinetic "
+                                            "energy it takes out). false: at the start only.",
+                             "type": "boolean", "default": False}},
                 required=["dt_min"], nullable=True),
             "dt_collapse": number("Stop if the step falls below this fraction of the initial "
                                   "step.", default=1e-3, minimum=0, exclusiveMaximum=1),

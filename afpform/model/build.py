@@ -37,6 +37,12 @@ from ..physics.shell_bt import (
 from .model import Model
 
 DOFS = {"ux": 0, "uy": 1, "uz": 2, "rx": 3, "ry": 4, "rz": 5}
+# fix shorthands; a mirror plane normal to x, y, z fixes the normal translation and the two
+# rotations about the in-plane axes (Model.node_mirror: bit k for the plane normal to axis k)
+MIRRORS = ("xsymm", "ysymm", "zsymm")
+FIX_GROUPS = {"all": list(DOFS), "translations": ["ux", "uy", "uz"],
+              "rotations": ["rx", "ry", "rz"], "xsymm": ["ux", "ry", "rz"],
+              "ysymm": ["uy", "rx", "rz"], "zsymm": ["uz", "rx", "ry"]}
 HG_TYPES = {"stiffness": 0.0, "viscous": 1.0}
 
 
@@ -426,15 +432,23 @@ def _select(deck, name, spec, meshes, offsets, x_all, conn_all):
 
 
 def _reject_double_constraints(deck, bc):
-    """A DOF constrained by two boundary items has no single reaction: a deck error."""
+    """A DOF constrained by two boundary items, one of them a prescribed motion, has no
+    single reaction: a deck error. A DOF fixed by several fix items (where two mirror planes
+    meet) is fixed once, its reaction in the first item's group. Returns the mask (k,) of the
+    constraint entries to keep."""
     if not bc["node"]:
-        return
+        return np.zeros(0, bool)
     node = np.concatenate(bc["node"])
     dof = np.concatenate(bc["dof"])
     item = np.concatenate(bc["item"])
+    fixed = np.concatenate(bc["type"]) == BC_FIXED
     key = node * 6 + dof
     order = np.argsort(key, kind="stable")
     dup = np.flatnonzero(np.diff(key[order]) == 0)
+    both_fixed = fixed[order[dup]] & fixed[order[dup + 1]]
+    keep = np.ones(len(node), bool)
+    keep[order[dup[both_fixed] + 1]] = False
+    dup = dup[~both_fixed]
     if len(dup):
         a, b = order[dup[0]], order[dup[0] + 1]
         dname = list(DOFS)[int(dof[a])]
@@ -442,6 +456,7 @@ def _reject_double_constraints(deck, bc):
                          f"{dname} of node {int(node[a])} is already constrained by boundary item "
                          f"{int(item[a])} ({deck.where(('boundary', int(item[a])))}); a DOF may be "
                          f"constrained once (split the sets)")
+    return keep
 
 
 def build_model(deck) -> Model:
@@ -548,6 +563,7 @@ def build_model(deck) -> Model:
     # constraints
     bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group", "item")}
     tie = {k: [] for k in ("node", "tool", "group", "along")}
+    mirror = np.zeros(n, np.int64)
     groups: list[str] = []
     for i_item, item in enumerate(d["boundary"]):
         sname = item["set"]
@@ -563,8 +579,9 @@ def build_model(deck) -> Model:
             continue
         if "fix" in item:
             fix = item["fix"]
-            dofs = {"all": list(DOFS), "translations": ["ux", "uy", "uz"],
-                    "rotations": ["rx", "ry", "rz"]}.get(fix, fix) if isinstance(fix, str) else fix
+            if fix in MIRRORS:
+                mirror[nodes] |= 1 << MIRRORS.index(fix)
+            dofs = FIX_GROUPS.get(fix, fix) if isinstance(fix, str) else fix
             entries = [(DOFS[dn], BC_FIXED, -1, 0.0) for dn in dofs]
         else:
             pr = item["prescribe"]
@@ -578,10 +595,10 @@ def build_model(deck) -> Model:
             bc["scale"].append(np.full(len(nodes), sc))
             bc["group"].append(np.full(len(nodes), g))
             bc["item"].append(np.full(len(nodes), i_item))
-    _reject_double_constraints(deck, bc)
+    keep = _reject_double_constraints(deck, bc)
 
     def cat(key, dtype):
-        return (np.ascontiguousarray(np.concatenate(bc[key]).astype(dtype)) if bc[key]
+        return (np.ascontiguousarray(np.concatenate(bc[key])[keep].astype(dtype)) if bc[key]
                 else np.zeros(0, dtype))
 
     # loads
@@ -634,7 +651,8 @@ def build_model(deck) -> Model:
         bc_node=cat("node", np.int64), bc_dof=cat("dof", np.int64), bc_type=cat("type", np.int64),
         bc_curve=cat("curve", np.int64), bc_scale=cat("scale", float), bc_group=cat("group", np.int64),
         part_names=part_names, mat_names=row_names, curve_names=curve_names, bc_group_names=groups,
-        sets=sets, control=control, **_ties(tie, core))
+        sets=sets, control=control, node_mirror=mirror,
+        ms_dt=float(ms["dt_min"]) if ms.get("dynamic") else 0.0, **_ties(tie, core))
     # ply on ply: a symmetric pair of node-to-shell contacts; both passes act on the same
     # interface, so each carries half the tack strength (the bond then breaks at tack x area).
     # Self contact is one pass whose nodes lie on both sides of the fold: half the tack too.

@@ -77,6 +77,12 @@ class Model:
     part_mass: np.ndarray       # (npart,) physical mass
     dt_elem0: np.ndarray        # (e,) stable step of each element at build (after mass scaling)
     control: dict = field(default_factory=dict)
+    # mass scaling during the run (physics.mass_scaling): keep dt >= ms_dt (0: off); the
+    # kernels then add to State.mass, State.inertia and eref[:, REF_RHO] in place
+    ms_dt: float = 0.0
+    # mirror planes through the nodes (fix: xsymm / ysymm / zsymm): bit k set for the plane
+    # normal to axis k (n,) int64; empty = none (edges along a plane are no free boundary)
+    node_mirror: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     # nodes tied to rigid tools (physics.contact_rigid.apply_ties); empty = none
     tie_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     tie_tool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -230,6 +236,11 @@ class State:
     tsc: np.ndarray           # (R,NRED) scalar sums
     cs_touch: np.ndarray      # (k,) int64
     sh_touch: np.ndarray      # (k,) int64
+    ms_added: np.ndarray      # (npart,) mass added during the run (physics.mass_scaling)
+    # the nodal masses the integration uses (n,): the model's, plus what mass scaling adds
+    # during the run; the contact penalties keep the model's (build-time) masses
+    mass: np.ndarray
+    inertia: np.ndarray
 
 
 def init_state(model: Model) -> State:
@@ -281,7 +292,8 @@ def init_state(model: Model) -> State:
         tacc=z((nbuf, max(len(model.cp_fric), len(model.sp_fric)) + 1, NTACC)),
         tsc=z((nbuf, NRED)), cs_touch=np.unique(model.cs_node).astype(np.int64),
         sh_touch=np.unique(np.concatenate([model.sh_node, model.sh_tri.reshape(-1)])).astype(
-            np.int64))
+            np.int64), ms_added=z(len(model.part_names)), mass=model.mass.copy(),
+        inertia=model.inertia.copy())
 
 
 def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -311,7 +323,7 @@ def _pow2(n: int) -> int:
 def kernel_args(m: Model, s: State) -> tuple:
     """Arguments of solver.kernels.advance after (t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor)."""
     return (m.conn, m.x0, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, m.node_ptr,
-            m.node_elem, m.node_slot, m.chunk_ptr, m.direct, m.mass, m.mphys, m.inertia,
+            m.node_elem, m.node_slot, m.chunk_ptr, m.direct, s.mass, m.mphys, s.inertia,
             m.cx, m.cy, m.coff, m.grav, m.grav_curve, m.pr_elem, m.pr_val, m.pr_curve,
             m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_curve,
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
@@ -329,7 +341,8 @@ def kernel_args(m: Model, s: State) -> tuple:
             s.st_aux, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc, s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start,
             s.sgrid_facets, s.sfacet_hash,
             m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
-            m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g)
+            m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g, float(m.ms_dt), s.ms_added,
+            m.mass)
 
 
 assert NREF == 16

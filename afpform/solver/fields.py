@@ -107,7 +107,7 @@ def node_field(model, state, name: str) -> np.ndarray:
         from .forming_fields import boundary_normals, draw_in
         bnd = getattr(model, "_boundary", None)
         if bnd is None:
-            bnd = boundary_normals(model.x0, model.conn)
+            bnd = boundary_normals(model.x0, model.conn, model.node_mirror)
             model._boundary = bnd
         return draw_in(model, state.x, bnd)
     raise KeyError(name)

@@ -83,12 +83,13 @@ def wrinkle_indicator(x, conn, rings: int = WRINKLE_RINGS) -> np.ndarray:
     return np.degrees(np.arccos(c))
 
 
-def boundary_normals(x0, conn):
+def boundary_normals(x0, conn, mirror=None):
     """Free-boundary nodes of every part and their outward in-plane normals (reference).
 
     Returns (nodes (b,), normals (b,3)): edges used by one element are boundary edges (parts
-    share no nodes); a node's normal is the sum over its boundary edges of edge x element
-    normal, turned away from the element, normalised."""
+    share no nodes), except those along a mirror plane (mirror (n,) int64: Model.node_mirror,
+    both nodes on the same plane); a node's normal is the sum over its boundary edges of
+    edge x element normal, turned away from the element, normalised."""
     n_e, _ = element_normals_now(x0, conn)
     e = np.concatenate([conn[:, [a, (a + 1) % 4]] for a in range(4)])
     own = np.tile(np.arange(len(conn)), 4)
@@ -97,6 +98,8 @@ def boundary_normals(x0, conn):
     key = np.sort(edges, axis=1)
     _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
     free = cnt[inv.ravel()] == 1
+    if mirror is not None and len(mirror):
+        free &= (mirror[edges[:, 0]] & mirror[edges[:, 1]]) == 0
     fe, fo = edges[free], owner[free]
     t = x0[fe[:, 1]] - x0[fe[:, 0]]
     m = np.cross(t, n_e[fo])                       # outward for counter-clockwise elements
@@ -405,7 +408,7 @@ class FormingFields:
         h = float(np.median(np.linalg.norm(x0[c[:, 1]] - x0[c[:, 0]], axis=1)))
         self.wrinkle_length = 10.0 * h if wrinkle_length is None else float(wrinkle_length)
         self.rings = rings_for(self.wrinkle_length, h)
-        self.boundary = boundary_normals(model.x0, model.conn)
+        self.boundary = boundary_normals(model.x0, model.conn, model.node_mirror)
         self.points = ply_slip_points(model)
         self.delamination = DelaminationSearch(model, delamination_depth)
         self.tows = TowAngles(model, tow_rotation)

@@ -53,8 +53,8 @@ class Integrator:
         if self._initial_energy_pending:
             # kinetic energy of the initial velocities enters the balance as E0
             st = self.state
-            self.state.sc[K.SC_E0] = 0.5 * (np.sum(self.model.mass[:, None] * st.v ** 2)
-                                            + np.sum(self.model.inertia[:, None] * st.w ** 2))
+            self.state.sc[K.SC_E0] = 0.5 * (np.sum(st.mass[:, None] * st.v ** 2)
+                                            + np.sum(st.inertia[:, None] * st.w ** 2))
             self._initial_energy_pending = False
         status, idx = K.advance(float(t_target), int(max_steps), self.state.sc, self.dt_scale,
                                 self.dt_fixed, self.dt_floor, *self._args)
@@ -119,11 +119,13 @@ class Integrator:
     def energies(self) -> dict[str, float]:
         """Energy balance at the current time (deck energy unit, J in mm/ms/kg).
 
-        error = kinetic + internal + hourglass + damping - external work - initial
-        kinetic energy, where the external work includes the work of reactions at
+        error = kinetic + internal + hourglass + damping + mass_scaling - external work -
+        initial kinetic energy, where the external work includes the work of reactions at
         constrained DOFs and of contact forces on the shells; relative_error divides by the
         largest energy term or the gross external work (sum of |work| per node and step).
-        contact_dissipation: friction and contact damping (part of the external work).
+        contact_dissipation: friction and contact damping (part of the external work);
+        mass_scaling: the kinetic energy taken out by mass added during the run (at constant
+        momentum, physics.mass_scaling).
         """
         sc = self.state.sc
         hg = float(sc[K.SC_EHG])
@@ -132,11 +134,13 @@ class Integrator:
         wext = float(sc[K.SC_WEXT] + sc[K.SC_WREAC])
         damp = float(sc[K.SC_WDAMP])
         e0 = float(sc[K.SC_E0])
+        wms = float(sc[K.SC_WMS])
         if self.steps == 0:
             ke = e0
-        err = ke + wint + damp - wext - e0
+        err = ke + wint + damp + wms - wext - e0
         scale = max(abs(wext) + e0, ke + abs(wint) + abs(damp), float(sc[K.SC_WGROSS]), 1e-300)
         return {"kinetic": ke, "internal": wint - hg, "hourglass": hg, "damping": damp,
+                "mass_scaling": wms,
                 "external": wext, "contact_dissipation": float(sc[K.SC_WFRIC]),
                 "cohesive": float(sc[K.SC_WCOH]), "error": err,
                 "relative_error": abs(err) / scale}

@@ -28,6 +28,7 @@ from ..physics.curves import curve_value
 from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
+from ..physics.mass_scaling import add_element_mass
 from ..physics.shell_bt import shell_forces
 from .clock import cycles
 
@@ -41,6 +42,8 @@ SC_CLK = 21
 PH_ELEMENTS, PH_TOOL_SEARCH, PH_TOOL_CONTACT, PH_PLY_SEARCH, PH_PLY_CONTACT, PH_NODES = range(6)
 PHASES = ("elements", "tool_search", "tool_contact", "ply_search", "ply_contact", "nodes")
 SC_CLK_STEP = SC_CLK + len(PHASES)
+# kinetic energy taken out by mass added during the run (physics.mass_scaling)
+SC_WMS = SC_CLK_STEP + 1
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
@@ -257,8 +260,14 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             cbuf, tacc, tsc, st_cand,
             st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
             fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
-            fc_st, fc_vol, fc_vsh, fc_g):
+            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
+
+    ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
+    ms_added (npart,) the mass it added to `mass` (the integration's nodal masses); cmass
+    (n,): the build's nodal masses, which set the contact penalties (k = alpha m / dt^2: a
+    slave node made heavier during the run would otherwise press with a spring too stiff
+    for the master facet's lighter nodes; its 2 mm hemisphere run inverted an element).
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
     (status, index): status ST_*; index is the offending element for
@@ -285,6 +294,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             emin = 0
             dmin = np.inf
             for e in range(dte.shape[0]):
+                if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
+                    sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2, conn,
+                                                   eref, epart, mass, inertia, v, w, ms_added)
+                    dte[e] = ms_dt / dt_scale
                 if dte[e] < dmin:
                     dmin = dte[e]
                     emin = e
@@ -337,7 +350,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 sc[SC_NSEARCH] += 1.0
                 sc[SC_CLK + PH_TOOL_SEARCH] += cycles() - c2
             c2 = cycles()
-            dfric, vmax = contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
+            dfric, vmax = contact_forces(x, v, cmass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
                                          cp_tool, cp_fric, rig_x, rig_tri, rig_n, rig_ftool,
                                          rig_ref,
                                          tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
@@ -360,7 +373,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 sc[SC_NSSEARCH] += 1.0
                 sc[SC_CLK + PH_PLY_SEARCH] += cycles() - c2
             c2 = cycles()
-            dfric, dcoh, vmax = shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area,
+            dfric, dcoh, vmax = shell_contact_forces(x, x0, v, cmass, sh_node, sh_half, sh_area,
                                                      sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric,
                                                      st_cand, st_ncand, st_side, st_bond, st_ft,
                                                      st_fn, st_aux, dt, shell_depth,

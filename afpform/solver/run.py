@@ -29,7 +29,8 @@ from .integrator import Integrator
 
 log = logging.getLogger(__name__)
 
-ENERGY_NAMES = ("kinetic", "internal", "hourglass", "damping", "external", "error")
+ENERGY_NAMES = ("kinetic", "internal", "hourglass", "damping", "mass_scaling", "external",
+                "error")
 
 
 @dataclass
@@ -181,10 +182,11 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
         _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=False)
         raise
     _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=False)
-    if model.added_mass.sum() > 0:
+    added = added_mass(model, integ)
+    if added.sum() > 0:
         warnings.append("mass scaling added " + ", ".join(
             f"{a:.4g} to {p} ({100 * a / max(m, 1e-300):.2f} %)"
-            for p, a, m in zip(model.part_names, model.added_mass, model.part_mass, strict=True) if a > 0))
+            for p, a, m in zip(model.part_names, added, model.part_mass, strict=True) if a > 0))
     return RunResult(status, out, integ.steps, integ.time, time.perf_counter() - t_wall0,
                      integ.energies(), message, warnings,
                      dict(integ.phase_times(), output=series.output_s))
@@ -216,6 +218,11 @@ def _check_fixed_step(model: Model, integ: Integrator) -> list[str]:
     return out
 
 
+def added_mass(model: Model, integ: Integrator) -> np.ndarray:
+    """Mass added by mass scaling per part (npart,): at the build and during the run."""
+    return model.added_mass + integ.state.ms_added
+
+
 def _define_series(hist, model: Model, deck, forming=None) -> list:
     """Register all history series; returns [(name, getter)]."""
     units = deck.units
@@ -227,8 +234,7 @@ def _define_series(hist, model: Model, deck, forming=None) -> list:
     hist.add_series("dt", 1, units.get("time", ""), description="time step")
     series.append(("dt", lambda i: i.dt))
     hist.add_series("added_mass", 1, units.get("mass", ""), description="mass added by mass scaling")
-    added = float(model.added_mass.sum())
-    series.append(("added_mass", lambda i: added))
+    series.append(("added_mass", lambda i: float(added_mass(model, i).sum())))
     # run diagnostics: how fast the run goes and how often the contact searches ran
     hist.add_series("run/steps", 1, "", description="steps taken")
     series.append(("run/steps", lambda i: float(i.steps)))
@@ -397,11 +403,12 @@ def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
                             "time": integ.time, "wall_time_s": time.perf_counter() - t_wall0,
                             "energy_error": en["relative_error"],
                             "dt_min": float(integ.state.sc[9]),
-                            "added_mass": float(model.added_mass.sum()),
+                            "added_mass": float(added_mass(model, integ).sum()),
                             "phase_time_s": json.dumps(dict(integ.phase_times(),
                                                             output=series.output_s)),
                             "added_mass_per_part": json.dumps(
-                                dict(zip(model.part_names, model.added_mass.tolist(), strict=True))),
+                                dict(zip(model.part_names, added_mass(model, integ).tolist(),
+                                         strict=True))),
                             "physical_mass_per_part": json.dumps(
                                 dict(zip(model.part_names, model.part_mass.tolist(), strict=True)))})
     finally:

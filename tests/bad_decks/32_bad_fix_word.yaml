@@ -1,4 +1,4 @@
-# expect: 13:22 or one of all, translations, rotations, found string 'everything'
+# expect: 13:22 or one of all, translations, rotations, xsymm, ysymm, zsymm, found string 'everything'
 afpform: 1
 materials:
   steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
