@@ -5,8 +5,7 @@
 # laminate and process as hemisphere.yaml (read its header): 4 plies 0/0/0/0 of 0.23 mm,
 # 2 mm shells (150, 149, 151, 150 a side), mid-surfaces 0.5 mm apart, friction 0.22 to the
 # tools (PTFE foil), 1.37 / 1.14 ply on ply with tack 1.0e-2 MPa, gravity, fibre modulus
-# 2.5 GPa (the time step without mass scaling at the start; mass added during the run only
-# to elements whose step falls below 1.0e-3 ms), a smooth stroke over 120 ms.
+# 2.5 GPa (the time step without mass scaling), a smooth stroke over 120 ms.
 #
 # Tools (z up), 320 mm squares:
 # - die: the double sine itself (normals up); the bottom ply's mid-surface starts 0.125 mm
@@ -93,7 +92,6 @@ contacts:
      two_way: false}
 control:
   end_time: 120
-  mass_scaling: {dt_min: 1.0e-3, dynamic: true}   # as hemisphere.yaml (see its header)
 output:
   frames: {every: 12, wrinkle_length: 30}
   histories:

@@ -31,12 +31,11 @@
 #   fibre strains stay below 0.6 % (5 mm run: eps1 in the frames), and the
 #   natural step of a 2 mm shell grows to 1.09e-3 ms without added mass;
 # - a smooth stroke (curve 'stroke') over T = 120 ms, 0.62 mm/ms at the peak;
-# - no mass scaling at the start; during the run (control.mass_scaling, dynamic) an element
-#   whose step falls below 1.0e-3 ms (93 % of the natural step) gets the mass that keeps it
-#   there. Without it the step fell to 4.7e-4 ms by 100 ms (the quarter deck, 2 mm): rows of
-#   flange elements sheared past 70 deg, where the tows slide along each other, set it. Those
-#   few elements get mass; the run log and the summary report how much (docs/validation.md,
-#   "Quarter model");
+# - no mass scaling (the run log reports the added mass: none). The step falls late in the
+#   stroke (4.45e-4 ms at the end on the 2 mm quarter deck: flange elements sheared past
+#   70 deg, where the tows slide along each other). Mass scaling during the run
+#   (control.mass_scaling: {dt_min: 1.0e-3, dynamic: true}) would cap that, but on the 2 mm
+#   quarter it inverted an element of ply3 at 66.3 ms (docs/validation.md, "Quarter model");
 # - in-plane compression moduli: fibre 0.25 GPa (0.1 E1; the card's default is 0.01 E1) and
 #   transverse 0.1 GPa (the card: the transverse curve's initial slope, 1 MPa). With the
 #   card's values the flange, compressed around the hoop under the light blankholder, is
@@ -125,7 +124,6 @@ contacts:
      two_way: false}
 control:
   end_time: 120
-  mass_scaling: {dt_min: 1.0e-3, dynamic: true}   # see the header
 output:
   frames: {every: 12, wrinkle_length: 30}
   histories:
