@@ -12,8 +12,9 @@ kinetic energy that this takes out is returned, so that the energy balance can c
 Mass is only ever added (the step of an element that relaxes again grows back to its own).
 
 The contact penalties keep the build's masses (Model.mass; the integration's are
-State.mass): a heavier slave node would otherwise press on lighter master nodes with a
-spring too stiff for them (the 2 mm hemisphere inverted an element at 66 ms that way).
+State.mass), so that a heavier slave node does not press on lighter master nodes with a
+stiffer spring. (This was not why the 2 mm quarter hemisphere inverted an element of ply3
+at 66.3 ms with dt_min 1.0e-3 ms: it did so with either; docs/validation.md.)
 
 Arrays: conn (e,4) int64, eref (e,NREF), epart (e,) int64, mass / inertia (n,) (State's,
 changed in place), v / w (n,3) (changed in place), added (npart,) mass added per part
