@@ -26,7 +26,8 @@ test: $(STAMP)
 regress: $(STAMP)
 	$(BIN)/python -m pytest -q -m regress
 
-# rewrite tests/reference/*.h5 (the short variants' histories) after a deliberate change
+# rewrite tests/reference/*.h5 (the short variants' histories) after a deliberate change;
+# the full decks' references: AFPFORM_UPDATE_REFERENCES=1 make regress
 references: $(STAMP)
 	AFPFORM_UPDATE_REFERENCES=1 $(BIN)/python -m pytest -q tests/test_characterization.py tests/test_validation.py -k "deck or short"
 

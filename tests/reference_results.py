@@ -12,6 +12,7 @@ import os
 from pathlib import Path
 
 import h5py
+import numpy as np
 import pytest
 
 from afpform.post.history_diff import assert_matches
@@ -19,31 +20,51 @@ from afpform.post.history_diff import assert_matches
 REF = Path(__file__).resolve().parent / "reference"
 
 
+def copy_histories(src_path, dst_path, series: list[str], until: float | None = None):
+    """Write dst_path with the file attributes, /histories/time and the histories `series`
+    (names or patterns) of src_path, compressed; only the rows with time <= until when
+    until is given."""
+    with h5py.File(src_path, "r") as src:
+        h = src["histories"]
+        n = int(h.attrs.get("nrows", h["time"].shape[0]))
+        if until is not None:
+            n = int(np.searchsorted(h["time"][:n], until, side="right"))
+        names = []
+        h.visititems(lambda name, obj: names.append(name)
+                     if isinstance(obj, h5py.Dataset) else None)
+        data = {name: (h[name][:n], dict(h[name].attrs)) for name in names
+                if name == "time" or any(fnmatch.fnmatchcase(name, p) for p in series)}
+        attrs, hattrs = dict(src.attrs), dict(h.attrs)
+    with h5py.File(dst_path, "w") as dst:
+        dst.attrs.update(attrs)
+        g = dst.create_group("histories")
+        g.attrs.update(hattrs)
+        if "nrows" in hattrs:
+            g.attrs["nrows"] = n
+        for name, (values, a) in data.items():
+            ds = g.create_dataset(name, data=values, compression="gzip")
+            ds.attrs.update(a)
+
+
 def check_reference(out, name: str, series: list[str], tolerances: dict | None = None,
-                    rtol: float = 0.02):
+                    rtol: float = 0.02, until: float | None = None):
     """Compare the histories `series` (names or patterns) of out/results.h5 with
-    tests/reference/<name>.h5 (or write that file when AFPFORM_UPDATE_REFERENCES is set)."""
+    tests/reference/<name>.h5 (or write that file when AFPFORM_UPDATE_REFERENCES is set).
+
+    until (time): the reference keeps only the rows up to it, and the comparison runs over
+    the common time range, so up to it; for coarse decks whose late motion (a flange
+    snapping through) moves under rounding-level changes of the code."""
     new = Path(out) / "results.h5"
     ref = REF / f"{name}.h5"
     if os.environ.get("AFPFORM_UPDATE_REFERENCES"):
         REF.mkdir(exist_ok=True)
-        with h5py.File(new, "r") as src, h5py.File(ref, "w") as dst:
-            for k, v in src.attrs.items():
-                dst.attrs[k] = v
-            h = src["histories"]
-            g = dst.create_group("histories")
-            for k, v in h.attrs.items():
-                g.attrs[k] = v
-            n = int(h.attrs.get("nrows", h["time"].shape[0]))
-            names = []
-            h.visititems(lambda name, obj: names.append(name)
-                         if isinstance(obj, h5py.Dataset) else None)
-            for name in names:           # only time and the compared series, compressed
-                if name == "time" or any(fnmatch.fnmatchcase(name, p) for p in series):
-                    ds = g.create_dataset(name, data=h[name][:n], compression="gzip")
-                    for k, v in h[name].attrs.items():
-                        ds.attrs[k] = v
+        copy_histories(new, ref, series, until)
         return
     if not ref.exists():
         pytest.fail(f"no reference histories {ref}: run make references")
+    if until is not None:
+        with h5py.File(ref, "r") as f:
+            t = f["histories/time"]
+            last = float(t[int(f["histories"].attrs.get("nrows", t.shape[0])) - 1])
+        assert last <= until * (1 + 1e-9), f"reference {ref} runs past until = {until}"
     assert_matches(new, ref, tolerances=tolerances, series=series, rtol=rtol)

@@ -321,12 +321,23 @@ def test_full_calibrated_picture_frame(tmp_path):
 
 
 @pytest.mark.regress
-@pytest.mark.parametrize("deck", ["friction", "tensile"])
+@pytest.mark.parametrize("deck", ["friction", "tensile", "bending_0", "bending_90"])
 def test_full_characterization_decks(tmp_path, deck):
-    """The full decks of the brief (make regress)."""
+    """The full decks of the brief (make regress), each against an independent value and
+    its stored reference histories (tests/reference/<deck>_full.h5): friction returns the
+    input mu; the tensile strip peaks near the input curve's peak strain and localises;
+    each cantilever's chord angle is the elastica of its w l^3 / B (scipy BVP)."""
     out = _run(CHAR / f"{deck}.yaml", tmp_path / deck)
     c = measure(out)
     if deck == "friction":
         assert c.scalars["mu_mean"] == pytest.approx(0.88, rel=0.01)
-    else:
+        series = ["contact/*/force", "tool/*/displacement", "energy/external"]
+    elif deck == "tensile":
         assert 0.05 < c.scalars["strain_at_peak"] < 0.09
+        series = ["reaction/*/force", "test/eps2_max", "energy/external"]
+    else:
+        length, eb = {"bending_0": (172.96, 1.718), "bending_90": (13.23, 7.69e-4)}[deck]
+        k = 12 * 9.81e-3 * 1.193e-6 * length ** 3 / (eb * 0.23 ** 2)
+        assert c.scalars["chord_angle"] == pytest.approx(elastica_chord_angle(k), abs=0.1)
+        series = ["nodes/*/position", "energy/external"]
+    check_reference(out, f"{deck}_full", series)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -292,3 +293,48 @@ def test_schema_has_rigid_and_contacts():
     assert schema["properties"]["contacts"]["default"] == []
     example = yaml.safe_load(deck())
     assert not list(Draft202012Validator(schema).iter_errors(example))
+
+
+CROP = "      crop: {min: [-20, -20, -10], max: [120, 120, 10]}\n"
+
+
+def test_crop_keeps_the_facets_whose_centres_lie_in_the_box_and_the_plate_feels_no_change(
+        tmp_path):
+    """A punch of 200 x 200 mm (5 mm facets) centred on the 100 x 100 plate's centre, cropped to
+    a box reaching 20 mm past the plate: the model keeps (140 / 5)^2 quads (2 triangles each),
+    and pressing the plate against it gives the same contact force history as the whole
+    punch (the plate never reaches the facets taken away)."""
+    from afpform.model.build import build_model
+    from afpform.solver.integrator import Integrator
+
+    whole = build_model(load_text(tmp_path, deck(), name="whole.yaml"))
+    crop = build_model(load_text(tmp_path, deck(parts=PUNCH + CROP), name="crop.yaml"))
+    assert len(whole.rig_tri) == 2 * 40 * 40
+    assert len(crop.rig_tri) == 2 * 28 * 28
+    c = crop.rig_x0[crop.rig_tri].mean(axis=1)
+    assert c[:, :2].min() > -20 and c[:, :2].max() < 120
+    runs = []
+    for m in (whole, crop):
+        it = Integrator(m)
+        f = []
+        for t in (0.5, 1.0, 1.5):
+            it.advance(t)
+            f.append(it.energies()["external"])
+        runs.append(np.array(f))
+    assert runs[0][-1] > 0
+    assert runs[1] == pytest.approx(runs[0], rel=1e-9, abs=1e-15)
+
+
+@pytest.mark.parametrize("crop, message", [
+    ("{min: [0, 0, 0], max: [100, 0, 10]}", "crop max y = 0 must exceed min y = 0"),
+    ("{min: [500, 500, -10], max: [600, 600, 10]}", "keeps none of the 1600 facets"),
+    ("{min: [0, 0, 0]}", "max"),
+])
+def test_bad_crops(tmp_path, crop, message):
+    text = deck(parts=PUNCH + f"      crop: {crop}\n")
+    p = tmp_path / "deck.yaml"
+    p.write_text(text)
+    from afpform.model.build import build_model
+    with pytest.raises(DeckError) as info:
+        build_model(load_deck(p))
+    assert message in str(info.value), str(info.value)

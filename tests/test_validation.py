@@ -17,6 +17,7 @@ from tests.helpers import run_deck
 from tests.reference_results import check_reference
 
 ROOT = Path(__file__).resolve().parents[1]
+SHORT_UNTIL = 80.0     # ms: the short variants' reference histories end here (see their tests)
 VAL = ROOT / "decks" / "validation"
 
 
@@ -176,9 +177,11 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
         if r.n_elements and (name.endswith("_f0") or name.endswith("_f90")):
             assert abs(r.mean) < 3.0, (name, r.mean)
     assert rows["p54_f45"].mean < rows["p36_f45"].mean < 0.0
+    # compared to 80 ms: after it the coarse flange snaps and this deck moved 4-7 % under
+    # rounding-level changes of the code (2026-12-20; within 2 % to 80 ms)
     check_reference(out, "hemisphere_short", ["energy/internal", "energy/external",
                                               "nodes/top_*/draw_in"],
-                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
+                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}}, until=SHORT_UNTIL)
 
 
 def test_hemisphere_quarter_deck_forms_as_the_full_deck(tmp_path):
@@ -272,13 +275,14 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
     for i in line:
         assert m.points[top[i], 0] == pytest.approx(sine_path_position(lam, A, X[i, 0]),
                                                     abs=0.6)
-    # the external work of this coarse deck moved 5.8 % and 5.9 % under two rounding-level
-    # changes of the code (summation order of element and contact forces; 2026-12-14/15), so
-    # its tolerance is 10 %; the internal energy moved 2.8 %
+    # the external work of this coarse deck moved 5.8 %, 5.9 % and 16.9 % under rounding-level
+    # changes of the code (summation order of element and contact forces, 2026-12-14/15; one
+    # more array argument of the step loop, 2026-12-20), all after 90 ms where its flanges
+    # snap: compared to 80 ms (within 1.8 % there), external work within 10 %
     check_reference(out, "double_sine_short", ["energy/internal", "energy/external",
                                                "nodes/top_*/draw_in"],
                     {"energy/internal": 0.05, "energy/external": 0.10,
-                     "nodes/*/draw_in": {"abs": 2.0}})
+                     "nodes/*/draw_in": {"abs": 2.0}}, until=SHORT_UNTIL)
 
 
 def _top_draw_in(f, axis: str) -> float:

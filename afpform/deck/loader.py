@@ -1274,6 +1274,13 @@ def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:
             raise ld.error(at + ("free", i), f"{ax} is prescribed in motion and cannot be free too")
         if r.get("mass") is None:
             raise ld.error(at + ("free", i), "a tool with free axes needs a 'mass'")
+    crop = r.get("crop")
+    if crop is not None:
+        for i in range(3):
+            if not crop["min"][i] < crop["max"][i]:
+                raise ld.error(at + ("crop", "max", i), f"crop max {'xyz'[i]} = "
+                               f"{_num(crop['max'][i])} must exceed min {'xyz'[i]} = "
+                               f"{_num(crop['min'][i])}")
     surf = r["surface"]
     sat = at + ("surface",)
     if "die" in surf:

@@ -876,7 +876,14 @@ def _rigid() -> dict:
                                  "rotation and of the contact moment in the histories; null: "
                                  "the centroid of the surface's vertices.", nullable=True),
                 "mass": quantity("mass", "Mass of the tool (for free axes).", nullable=True,
-                                 exclusiveMinimum=0)},
+                                 exclusiveMinimum=0),
+                "crop": obj("Keep only the surface's facets whose centres lie in this box "
+                            "(e.g. the quarter of a tool that a quarter model by symmetry "
+                            "touches); null: the whole surface. A default 'centre' is then the centroid "
+                            "of the cropped surface.",
+                            {"min": vector("length", 3, "Lower corner [x, y, z]."),
+                             "max": vector("length", 3, "Upper corner [x, y, z].")},
+                            required=["min", "max"], nullable=True)},
                required=["surface"])
 
 

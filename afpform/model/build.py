@@ -232,9 +232,10 @@ SURFACE_ARGS = {"angle": "angle_deg", "length_angle": "length_angle_deg"}
 
 
 def _rigid_surface(deck, name, spec):
-    """Mesh of a rigid part's surface from a tools.py generator or a mesh file."""
+    """Mesh of a rigid part's surface from a tools.py generator or a mesh file, cropped to
+    spec['crop'] (a box {min, max} of the facet centres) when given."""
     from . import tools
-    from .mesh import Mesh, MeshError, read_mesh
+    from .mesh import Mesh, MeshError, read_mesh, remove_elements
     kind, params = next(iter(spec["surface"].items()))
     kp = ("parts", name, "rigid", "surface", kind)
     try:
@@ -243,11 +244,23 @@ def _rigid_surface(deck, name, spec):
                              translate=tuple(params.get("translate", (0.0, 0.0, 0.0))))
             if params.get("flip_normals"):
                 mesh = Mesh(mesh.x, np.ascontiguousarray(tools._reverse(mesh.conn)))
-            return mesh
-        args = {SURFACE_ARGS.get(k, k): v for k, v in params.items() if v is not None}
-        return getattr(tools, kind)(**args)
+        else:
+            args = {SURFACE_ARGS.get(k, k): v for k, v in params.items() if v is not None}
+            mesh = getattr(tools, kind)(**args)
     except (MeshError, ValueError, TypeError) as exc:
         raise deck.error(kp, str(exc)) from None
+    box = spec.get("crop")
+    if box is None:
+        return mesh
+    centre = mesh.x[mesh.conn].mean(axis=1)
+    inside = np.all((centre >= np.asarray(box["min"], float))
+                    & (centre <= np.asarray(box["max"], float)), axis=1)
+    if not inside.any():
+        raise deck.error(("parts", name, "rigid", "crop"), f"the crop box keeps none of the "
+                         f"{mesh.n_elements} facets of the tool surface (its facet centres span "
+                         f"{np.round(centre.min(axis=0), 3).tolist()} to "
+                         f"{np.round(centre.max(axis=0), 3).tolist()})")
+    return remove_elements(mesh, ~inside)
 
 
 def _triangles(conn):

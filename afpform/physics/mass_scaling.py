@@ -28,26 +28,24 @@ from .shell_bt import REF_A0, REF_RHO, REF_T0
 
 
 @kernel
+def _add_at_constant_momentum(n, dm, mass, v):
+    """Add dm to mass[n] and scale v[n] (3,) so that mass * v stays; the kinetic energy lost."""
+    m0 = mass[n]
+    mass[n] = m0 + dm
+    if m0 <= 0.0:
+        return 0.0
+    r = m0 / (m0 + dm)
+    v2 = v[n, 0] * v[n, 0] + v[n, 1] * v[n, 1] + v[n, 2] * v[n, 2]
+    for d in range(3):
+        v[n, d] *= r
+    return 0.5 * m0 * v2 * (1.0 - r)
+
+
+@kernel
 def _add_node_mass(n, dm, di, mass, inertia, v, w):
     """Add mass dm and inertia di to node n at constant momentum; the kinetic energy lost."""
-    m0 = mass[n]
-    i0 = inertia[n]
-    mass[n] = m0 + dm
-    inertia[n] = i0 + di
-    lost = 0.0
-    if m0 > 0.0:
-        r = m0 / (m0 + dm)
-        v2 = v[n, 0] * v[n, 0] + v[n, 1] * v[n, 1] + v[n, 2] * v[n, 2]
-        lost += 0.5 * m0 * v2 * (1.0 - r)
-        for d in range(3):
-            v[n, d] *= r
-    if i0 > 0.0:
-        r = i0 / (i0 + di)
-        w2 = w[n, 0] * w[n, 0] + w[n, 1] * w[n, 1] + w[n, 2] * w[n, 2]
-        lost += 0.5 * i0 * w2 * (1.0 - r)
-        for d in range(3):
-            w[n, d] *= r
-    return lost
+    return (_add_at_constant_momentum(n, dm, mass, v)
+            + _add_at_constant_momentum(n, di, inertia, w))
 
 
 @kernel

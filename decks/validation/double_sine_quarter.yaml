@@ -29,7 +29,11 @@ parts:
   ply2: {mesh: {plate: {size: [150, 150], elements: [74, 74], origin: [0, 0, 26.025]}}}
   ply3: {mesh: {plate: {size: [150, 150], elements: [76, 76], origin: [0, 0, 26.525]}}}
   ply4: {mesh: {plate: {size: [150, 150], elements: [75, 75], origin: [0, 0, 27.025]}}}
-  blankholder: {rigid: {mass: 1.25 kg}}
+  # the tools' quarter (and a 10 mm strip past the mirror planes): at 10 mm shells the whole
+  # tools' search took 18 % of the run
+  punch: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
+  die: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
+  blankholder: {rigid: {mass: 1.25 kg, crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
 sets:
   top_xmin: null
   top_ymin: null
