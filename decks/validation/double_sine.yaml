@@ -15,8 +15,11 @@
 #   die is the same everywhere), normals down; pushed down by 50.85 mm, from its lowest point
 #   0.1 mm above the top ply to the closed tool.
 # - blankholder: the double sine outside that disc, offset 1.75 mm the same way, 5 kg free in
-#   z, starting with its lowest point 0.1 mm above the top ply: it rides on the laminate's
-#   outer zone and settles as the laminate forms.
+#   z, starting with its lowest point 0.1 mm above the top ply. Meant to ride on the
+#   laminate's outer zone; measured (2026-12-20): it falls freely with the laminate, which
+#   gravity drapes into the die's troughs at the same g (-39.7 mm at 90 ms, contact force 0
+#   to 60 ms), so it holds nothing and the laminate meets the die at 0.6-0.9 mm/ms.
+#   docs/validation.md, "The Double Sine's blankholder does not hold".
 # Quarter model: double_sine_quarter.yaml is this deck on the quarter x, y >= 0 with mirror
 # conditions (a quarter of the cost; docs/validation.md, "Quarter model").
 afpform: 1
