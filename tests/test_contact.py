@@ -235,3 +235,57 @@ def test_phase_timers_add_up_to_the_wall_time_of_the_steps():
     assert sum(d.values()) == pytest.approx(wall, rel=0.05, abs=2e-3), (d, wall)
     assert d["elements"] > 0 and d["tool_contact"] > 0 and d["nodes"] > 0
     assert d["ply_search"] == 0.0 and d["ply_contact"] == 0.0
+
+
+def test_damped_free_tool_falls_at_the_terminal_speed(tmp_path):
+    """A free tool (no contact reached) with mass-proportional damping q under gravity:
+    v(t) = -(g/q)(1 - exp(-q t)), z(t) = -(g/q)(t - (1 - exp(-q t))/q) (the ODE m dv/dt =
+    -m g - m q v in closed form); the damping curve switches it off at t1, after which the
+    tool falls freely (v grows by g per time)."""
+    from afpform.deck import load_deck
+    from afpform.solver.run import run_deck
+    q, t1, t_end = 0.5, 6.0, 8.0
+    text = f"""
+afpform: 1
+curves:
+  settle: {{x: [0, {t1}, {t1 + 1e-6}], y: [1, 1, 0]}}
+materials:
+  ply: {{type: elastic, density: 1.193e-6, E: 20, nu: 0.3}}
+parts:
+  sheet:
+    mesh: {{plate: {{size: [10, 10], elements: [2, 2]}}}}
+    section: {{material: ply, thickness: 0.23}}
+  weight:
+    rigid:
+      surface: {{rectangle: {{size: 8, h: 4, origin: [5, 5, 50], normal: "-z"}}}}
+      free: [uz]
+      mass: "1 g"
+      damping: {{q: {q}, curve: settle}}
+sets:
+  all: {{part: sheet, select: {{all: true}}}}
+boundary:
+  - {{set: all, fix: all}}
+loads:
+  gravity: {{acceleration: [0, 0, "-9.81 m/s^2"]}}
+contacts:
+  - {{slave: sheet, master: weight, friction: 0.2}}
+control: {{end_time: {t_end}}}
+output: {{histories: {{every: 0.5}}, frames: {{every: 0}}}}
+"""
+    p = tmp_path / "fall.yaml"
+    p.write_text(text)
+    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
+    assert res.status == "completed"
+    import h5py
+    with h5py.File(tmp_path / "out" / "results.h5") as f:
+        t = f["histories/time"][:]
+        uz = f["histories/tool/weight/displacement"][:, 2]
+    g = 9.81e-3
+    damped = t <= t1
+    z = -(g / q) * (t - (1.0 - np.exp(-q * t)) / q)
+    # the histories record u^{n+1} at t^n: a lag of about v dt (2e-5 mm here)
+    np.testing.assert_allclose(uz[damped], z[damped], rtol=1e-3, atol=3e-5)
+    z1 = -(g / q) * (t1 - (1.0 - np.exp(-q * t1)) / q)
+    v1 = -(g / q) * (1.0 - np.exp(-q * t1))
+    s = t[-1] - t1
+    assert uz[-1] == pytest.approx(z1 + v1 * s - 0.5 * g * s * s, rel=2e-3)

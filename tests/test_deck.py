@@ -430,11 +430,13 @@ curves:
   lists: {{x: [0, 1, 2], y: [0, 1, 4]}}
   pts: {{points: [[0, 1], [2, 3]], scale: 2, x_scale: 10}}
   table: {{csv: {FIX / 'curve.csv'}, x_scale: 0.5}}
+  late: {{x: [0, 1], y: [0, 1], x_scale: 120, x_shift: 40}}
 """)
     c = d.data["curves"]
     assert c["lists"] == {"x": [0.0, 1.0, 2.0], "y": [0.0, 1.0, 4.0]}
     assert c["pts"] == {"x": [0.0, 20.0], "y": [2.0, 6.0]}
     assert c["table"] == {"x": [0.0, 0.5, 1.0], "y": [0.0, 0.5, 1.0]}
+    assert c["late"] == {"x": [40.0, 160.0], "y": [0.0, 1.0]}          # x * x_scale + x_shift
     assert all(isinstance(v, float) for v in c["lists"]["x"] + c["lists"]["y"])
 
 

@@ -66,7 +66,7 @@ def test_rigid_part_and_contact_normalised(tmp_path):
                                   "normal": "+z"}},
         "motion": {"ux": None, "uy": None, "uz": {"curve": "down", "scale": 20.0},
                    "rotation": None},
-        "free": [], "mass": None, "crop": None}}
+        "free": [], "mass": None, "damping": None, "crop": None}}
     # deformable parts are as before (no rigid key)
     plate = data["parts"]["plate"]
     assert set(plate) == {"mesh", "section", "hourglass", "damping"}
@@ -338,3 +338,15 @@ def test_bad_crops(tmp_path, crop, message):
     with pytest.raises(DeckError) as info:
         build_model(load_deck(p))
     assert message in str(info.value), str(info.value)
+
+
+def test_tool_damping_needs_free_axes_and_a_known_curve(tmp_path):
+    """Damping of a tool without free axes, or with an unknown curve, is an error at its key."""
+    e = raises(tmp_path, deck(parts=PUNCH + "      damping: {q: 0.1}\n"))
+    assert "has none" in str(e) and "parts.punch.rigid.damping" in str(e), str(e)
+    free = PUNCH.replace("      motion:\n        uz: {curve: down, scale: 20}\n",
+                         "      free: [uz]\n      mass: 1\n")
+    e = raises(tmp_path, deck(parts=free + "      damping: {q: 0.1, curve: nope}\n"))
+    assert "parts.punch.rigid.damping.curve" in str(e) and "nope" in str(e), str(e)
+    ok = load_text(tmp_path, deck(parts=free + "      damping: {q: 0.1, curve: down}\n"))
+    assert ok.data["parts"]["punch"]["rigid"]["damping"] == {"q": 0.1, "curve": "down"}

@@ -945,8 +945,9 @@ def _normalise_curve(c: dict, base: tuple, label: str, ld: _Loader) -> dict:
         def locate(i, _b=base):
             return _b + ("csv",)
     xs = float(c.get("x_scale", 1))
+    x0 = float(c.get("x_shift", 0))
     ys = float(c.get("scale", 1))
-    x = [float(v) * xs for v in x]
+    x = [float(v) * xs + x0 for v in x]
     y = [float(v) * ys for v in y]
     for i, (a, b) in enumerate(zip(x, y, strict=True)):
         if not (math.isfinite(a) and math.isfinite(b)):
@@ -1274,6 +1275,14 @@ def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:
             raise ld.error(at + ("free", i), f"{ax} is prescribed in motion and cannot be free too")
         if r.get("mass") is None:
             raise ld.error(at + ("free", i), "a tool with free axes needs a 'mass'")
+    damp = r.get("damping")
+    if damp is not None:
+        if not r.get("free"):
+            raise ld.error(at + ("damping",), "tool damping acts on free axes, and this tool "
+                           "has none (give 'free', e.g. [uz])", at="key")
+        if damp.get("curve") is not None:
+            _require_name(ld, curves, damp["curve"], at + ("damping", "curve"), "curve",
+                          "curves")
     crop = r.get("crop")
     if crop is not None:
         for i in range(3):

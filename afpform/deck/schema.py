@@ -222,7 +222,8 @@ def _curve() -> dict:
     }
     return obj(
         "A tabulated function y(x), linear between points and constant beyond the ends. Give "
-        "exactly one of x/y, points or csv. x must be strictly increasing (after x_scale).",
+        "exactly one of x/y, points or csv. x must be strictly increasing (after x_scale)."
+        " x_shift delays the curve: x -> x * x_scale + x_shift.",
         {
             "x": array("Abscissae (plain numbers, strictly increasing), same length as y.",
                        {"type": "number", "description": "an x value"}, minItems=1),
@@ -233,6 +234,8 @@ def _curve() -> dict:
                           "relative to the deck file.", minLength=1),
             "scale": number("Multiplies y.", default=1),
             "x_scale": number("Multiplies x (> 0).", default=1, exclusiveMinimum=0),
+            "x_shift": number("Added to x after x_scale (e.g. a stroke that starts after a "
+                              "settling stage).", default=0),
         },
         exactly_one=["x", "points", "csv"],
         dependentRequired={"x": ["y"], "y": ["x"]},
@@ -251,7 +254,7 @@ def _curve_ref(description: str, nullable: bool = False) -> dict:
                 "...]}")
     return {
         "description": description + " A curve name (defined under curves) or an inline curve "
-                       "({x, y}, {points} or {csv}, optional scale and x_scale).",
+                       "({x, y}, {points} or {csv}, optional scale, x_scale and x_shift).",
         "type": ["string", "object"] + (["null"] if nullable else []),
         "oneOf": branches,
         "x-curve-ref": True,
@@ -877,6 +880,14 @@ def _rigid() -> dict:
                                  "the centroid of the surface's vertices.", nullable=True),
                 "mass": quantity("mass", "Mass of the tool (for free axes).", nullable=True,
                                  exclusiveMinimum=0),
+                "damping": obj("Mass-proportional damping of the free axes, f = -m q v (e.g. a "
+                               "blankholder lowered onto the laminate in a damped settling "
+                               "stage); null: none.",
+                               {"q": quantity("rate", "Damping rate q (1/time, >= 0).",
+                                              minimum=0),
+                                "curve": name_ref("curve", "Optional multiplier curve of time; "
+                                                  "null: constant.", nullable=True)},
+                               required=["q"], nullable=True),
                 "crop": obj("Keep only the surface's facets whose centres lie in this box "
                             "(e.g. the quarter of a tool that a quarter model by symmetry "
                             "touches); null: the whole surface. A default 'centre' is then the centroid "

@@ -164,17 +164,22 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
 
 
 @kernel
-def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, free_u, free_v):
+def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, free_u, free_v,
+               cx, cy, coff, t):
     """Central-difference update of the free axes of rigid tools: m a = contact forces of this
-    step (cp_force at t^n, summed over the tool's pairs) + m g (the shells' gravity curve).
+    step (cp_force at t^n, summed over the tool's pairs) + m g (the shells' gravity curve)
+    - m q(t) v^{n-1/2} (rig_free (ntool,5): flags of ux, uy, uz, damping rate q, its curve).
     free_u, free_v (ntool,3) hold u^{n+1} and v^{n+1/2}; the loop copies them into the tool
     motion at the start of the next step."""
     dta = 0.5 * (dt + dt_prev)
     for k in range(rig_free.shape[0]):
+        q = rig_free[k, 3]
+        if q > 0.0:
+            q *= curve_value(cx, cy, coff, int(rig_free[k, 4]), t)
         for d in range(3):
             if rig_free[k, d] == 0.0:
                 continue
-            f = rig_mass[k] * gs * grav[d]
+            f = rig_mass[k] * (gs * grav[d] - q * free_v[k, d])
             for p in range(cp_tool.shape[0]):
                 if cp_tool[p] == k:
                     f += cp_force[p, d]
@@ -362,7 +367,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2
             free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
                        curve_value(cx, cy, coff, grav_curve, t), dt, dt_prev, tool_free_u,
-                       tool_free_v)
+                       tool_free_v, cx, cy, coff, t)
         if sh_node.shape[0] > 0:
             if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
