@@ -18,6 +18,7 @@ from tests.reference_results import check_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT_UNTIL = 80.0     # ms: the short variants' reference histories end here (see their tests)
+DS_SETTLE = 100.0      # ms: the Double Sine's settling stage before its stroke
 VAL = ROOT / "decks" / "validation"
 
 
@@ -240,8 +241,9 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
     where an inextensible fibre on the die's centre section would (within 0.6 mm, 4 % of an
     element); the edges draw in about as far as that fibre: from 5 % less (less its
     elongation: a fibre bridging a trough of the outer zone) to 50 % more (a bulge under the
-    5 kg blankholder). Measured 9.09-9.5 mm along x against 9.17 mm, over code changes at the
-    level of rounding (the bound dx > ref failed by 0.9 %)."""
+    blankholder). Measured 9.09-9.5 mm along x against 9.17 mm, over code changes at the
+    level of rounding (the bound dx > ref failed by 0.9 %); 9.27 mm with the settling stage
+    and the blankholder that follows the punch (2026-12-20)."""
     import meshio
     out = _run(short_deck("double_sine", tmp_path), tmp_path / "ds")
     lam, A = 159.59, 12.7
@@ -282,7 +284,7 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
     check_reference(out, "double_sine_short", ["energy/internal", "energy/external",
                                                "nodes/top_*/draw_in"],
                     {"energy/internal": 0.05, "energy/external": 0.10,
-                     "nodes/*/draw_in": {"abs": 2.0}}, until=SHORT_UNTIL)
+                     "nodes/*/draw_in": {"abs": 2.0}}, until=DS_SETTLE + SHORT_UNTIL)
 
 
 def _top_draw_in(f, axis: str) -> float:

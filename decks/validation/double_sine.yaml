@@ -5,7 +5,8 @@
 # laminate and process as hemisphere.yaml (read its header): 4 plies 0/0/0/0 of 0.23 mm,
 # 2 mm shells (150, 149, 151, 150 a side), mid-surfaces 0.5 mm apart, friction 0.22 to the
 # tools (PTFE foil), 1.37 / 1.14 ply on ply with tack 1.0e-2 MPa, gravity, fibre modulus
-# 2.5 GPa (the time step without mass scaling), a smooth stroke over 120 ms.
+# 2.5 GPa (the time step without mass scaling), a smooth stroke over 120 ms after a 100 ms
+# settling stage (below).
 #
 # Tools (z up), 320 mm squares:
 # - die: the double sine itself (normals up); the bottom ply's mid-surface starts 0.125 mm
@@ -14,12 +15,26 @@
 #   up along its exact normal (the modelled stack: 3 x 0.5 mm + 0.23 mm, so the gap to the
 #   die is the same everywhere), normals down; pushed down by 50.85 mm, from its lowest point
 #   0.1 mm above the top ply to the closed tool.
-# - blankholder: the double sine outside that disc, offset 1.75 mm the same way, 5 kg free in
-#   z, starting with its lowest point 0.1 mm above the top ply. Meant to ride on the
-#   laminate's outer zone; measured (2026-12-20): it falls freely with the laminate, which
-#   gravity drapes into the die's troughs at the same g (-39.7 mm at 90 ms, contact force 0
-#   to 60 ms), so it holds nothing and the laminate meets the die at 0.6-0.9 mm/ms.
-#   docs/validation.md, "The Double Sine's blankholder does not hold".
+# - blankholder: the double sine outside that disc, offset 1.75 mm the same way, starting
+#   with its lowest point 0.1 mm above the top ply; it follows the punch (the same stroke
+#   curve), so it closes on the laminate's outer zone with the stack's clearance at the end.
+#
+# Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
+# settling stage, and a blankholder that follows the punch"):
+# - 0-100 ms: the flat laminate lies on the die's crests over troughs 50 mm deep; gravity
+#   drapes it onto the die under mass-proportional damping q = 0.02 /ms (terminal speed
+#   g/q = 0.49 mm/ms; the curve 'settle' ramps it off from 90 to 100 ms). In the trials
+#   (200 mm/min, 15 s a stroke) the laminate has sagged long before the punch arrives; in
+#   the compressed 120 ms stroke without this stage it fell at g during the forming.
+# - 100-220 ms: the punch stroke (curve 'stroke', x_shift 100), no damping.
+# Why not a free blankholder under its weight (the brief's hemisphere process; this deck's
+# until 2026-12-20): on the flat laminate a double-sine ring touches only over the troughs,
+# so it fell freely with the laminate (-39.7 mm at 90 ms, no contact to 60 ms) and then
+# slammed onto it (1 320 N at 105 ms, 10 mm shells); the 5 mm and 2 mm quarters blew up
+# (76 ms; after 90 ms). Free after the settling stage on a 0.02 /ms dashpot it lagged the
+# punch by 16.6 mm and never touched, and the flanges flapped (kinetic 0.03 J at 210 ms,
+# 5 mm quarter); free during the settling stage it pre-formed the outer zone alone (internal
+# energy 0.12 J, 10 mm) and sprang back 11 mm once the damping ended.
 # Quarter model: double_sine_quarter.yaml is this deck on the quarter x, y >= 0 with mirror
 # conditions (a quarter of the cost; docs/validation.md, "Quarter model").
 afpform: 1
@@ -31,9 +46,9 @@ materials:
     transverse: {compression_modulus: "0.1 GPa"}                # hemisphere.yaml
 curves:
   # punch stroke as a fraction of the travel (the scale on uz) over the forming time T
-  # (x_scale = T = control.end_time): the speed rises as (1 - cos) over the first T/8, stays
+  # (x_scale = T = control.end_time - x_shift): the speed rises as (1 - cos) over the first T/8, stays
   # at 8/7 travel/T, and falls the same way over the last T/8 (the punch ends at rest).
-  # Halve the speed with --set curves.stroke.x_scale=240 --set control.end_time=240.
+  # Halve the speed with --set curves.stroke.x_scale=240 --set control.end_time=340.
   # Generator: s(u) = (u - r/pi sin(pi u/r))/2 for u < r = 1/8, r/2 + (u - r) between,
   # mirrored at the end, divided by s(1) = 1 - r.
   stroke:
@@ -44,6 +59,8 @@ curves:
         0.0714286, 0.157143, 0.271429, 0.385714, 0.5, 0.614286, 0.728571, 0.842857, 0.928571,
         0.946201, 0.962506, 0.976363, 0.987022, 0.99422, 0.99822, 0.999772, 1]
     x_scale: 120
+    x_shift: 100                   # after the settling stage
+  settle: {x: [0, 90, 100], y: [1, 1, 0]}   # the laminate's damping during the settling stage
 parts:
   ply1:
     mesh: {plate: {size: [300, 300], elements: [150, 150], origin: [-150, -150, 25.525]}}
@@ -72,8 +89,7 @@ parts:
       surface: {double_sine_blankholder: {wavelength: 159.59, amplitude: 12.7, size: 320, h: 4,
                                           origin: [0, 0, 50.88], peak_at_origin: true,
                                           inner_radius: 112, clearance: 1.75}}
-      free: [uz]
-      mass: 5 kg
+      motion: {uz: {curve: stroke, scale: -50.85}}     # follows the punch (see the header)
 sets:
   top_xmin: {part: ply4, select: {box: {min: [-150.5, -5.5, -100], max: [-149.5, 5.5, 100]}}}
   top_xmax: {part: ply4, select: {box: {min: [149.5, -5.5, -100], max: [150.5, 5.5, 100]}}}
@@ -81,6 +97,7 @@ sets:
   top_ymax: {part: ply4, select: {box: {min: [-5.5, 149.5, -100], max: [5.5, 150.5, 100]}}}
 loads:
   gravity: {acceleration: [0, 0, -9.81e-3]}
+  damping: [{q: 0.02, curve: settle}]              # the settling stage
 contacts:
   - {slave: ply4, master: punch, friction: 0.22}
   - {slave: ply4, master: blankholder, friction: 0.22}
@@ -94,7 +111,7 @@ contacts:
   - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
      two_way: false}
 control:
-  end_time: 120
+  end_time: 220                                    # 100 ms settling + 120 ms stroke
 output:
   frames: {every: 12, wrinkle_length: 30}
   histories:

@@ -9,9 +9,8 @@
 #   plies; adjacent plies share only the node at the crest);
 # - mirror conditions on the planes x = 0 (fix: xsymm, i.e. ux, ry, rz) and y = 0 (ysymm:
 #   uy, rx, rz) for every ply; the mirror edges are no free edges for the draw-in field;
-# - the blankholder weighs a quarter of the full deck's 5 kg: 1.25 kg on a quarter of the
-#   outer zone (the ring and the tools stay whole: only the quarter of them the laminate
-#   touches does any work);
+# - the tools are cropped to the quarter and a 10 mm strip past the mirror planes (the
+#   blankholder follows the punch as in the full deck);
 # - draw-in histories at the two edge midpoints of the quarter (x = 150, y = 0 and x = 0,
 #   y = 150); the full deck's x- and y- edges are their mirror images.
 # Energies, reactions and the tool forces are those of the quarter (a quarter of the full
@@ -33,7 +32,7 @@ parts:
   # tools' search took 18 % of the run
   punch: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
   die: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
-  blankholder: {rigid: {mass: 1.25 kg, crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
+  blankholder: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
 sets:
   top_xmin: null
   top_ymin: null
