@@ -171,11 +171,20 @@ def test_initial_penetration_is_reported():
     assert "up to 0.2 " in lines[0]
 
 
+def _run_deck_text(tmp_path, text: str, name: str):
+    """Run the deck `text` (written to tmp_path/name) to its end; the results.h5 path."""
+    from afpform.deck import load_deck
+    from afpform.solver.run import run_deck
+    p = tmp_path / name
+    p.write_text(text)
+    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
+    assert res.status == "completed"
+    return tmp_path / "out" / "results.h5"
+
+
 def test_free_tool_rests_on_the_ply_under_its_own_weight(tmp_path):
     """A blankholder-like weight (free along z, 1 g) settles on a ply lying on a rigid base:
     the ply carries the weight and the base carries weight + ply."""
-    from afpform.deck import load_deck
-    from afpform.solver.run import run_deck
     text = """
 afpform: 1
 curves:
@@ -206,12 +215,8 @@ contacts:
 control: {end_time: 8}
 output: {histories: {every: 0.1}, frames: {every: 0}}
 """
-    p = tmp_path / "weight.yaml"
-    p.write_text(text)
-    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
-    assert res.status == "completed"
     import h5py
-    with h5py.File(tmp_path / "out" / "results.h5") as f:
+    with h5py.File(_run_deck_text(tmp_path, text, "weight.yaml")) as f:
         on_weight = f["histories/contact/sheet-weight/force"][-1]
         on_base = f["histories/contact/sheet-base/force"][-1]
     g = 9.81e-3
@@ -242,8 +247,6 @@ def test_damped_free_tool_falls_at_the_terminal_speed(tmp_path):
     v(t) = -(g/q)(1 - exp(-q t)), z(t) = -(g/q)(t - (1 - exp(-q t))/q) (the ODE m dv/dt =
     -m g - m q v in closed form); the damping curve switches it off at t1, after which the
     tool falls freely (v grows by g per time)."""
-    from afpform.deck import load_deck
-    from afpform.solver.run import run_deck
     q, t1, t_end = 0.5, 6.0, 8.0
     text = f"""
 afpform: 1
@@ -272,12 +275,8 @@ contacts:
 control: {{end_time: {t_end}}}
 output: {{histories: {{every: 0.5}}, frames: {{every: 0}}}}
 """
-    p = tmp_path / "fall.yaml"
-    p.write_text(text)
-    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
-    assert res.status == "completed"
     import h5py
-    with h5py.File(tmp_path / "out" / "results.h5") as f:
+    with h5py.File(_run_deck_text(tmp_path, text, "fall.yaml")) as f:
         t = f["histories/time"][:]
         uz = f["histories/tool/weight/displacement"][:, 2]
     g = 9.81e-3
