@@ -106,7 +106,7 @@ def test_tie_along_the_fibres_leaves_the_cross_direction_free(tmp_path):
     from afpform.physics.curves import curve_value
     t = part.time
     for k, n in enumerate(m.tie_node):
-        if not m.tie_dir[k].any():
+        if not m.tie_dir[k, :3].any():
             continue                                      # hinge nodes: tied fully
         tk = m.tie_tool[k]
         ax = m.rig_rot[tk, :3]
@@ -116,11 +116,69 @@ def test_tie_along_the_fibres_leaves_the_cross_direction_free(tmp_path):
         K = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
         R = np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
         target = m.rig_ref[tk] + u + R @ (m.x0[n] - m.rig_ref[tk])
-        e = R @ m.tie_dir[k]                              # the free direction
-        assert abs(m.tie_dir[k][2]) < 1e-12               # in the plate's plane (z normal)
+        e = R @ m.tie_dir[k, :3]                          # the free direction
+        assert abs(m.tie_dir[k, 2]) < 1e-12               # in the plate's plane (z normal)
         gap = s.x[n] - target
         worst_along = max(worst_along, np.linalg.norm(gap - (gap @ e) * e))
         worst_across = max(worst_across, abs(gap @ e))
     assert worst_along < 1e-6 * L
     assert worst_across > 1e-3 * L
     assert part.energies()["internal"] <= full.energies()["internal"] * 1.01
+
+
+def test_gripped_tie_holds_to_its_grip_then_slips_along_the_fibre(tmp_path):
+    """A strip (E = 1 GPa, nu = 0, 50 x 10 x 1 mm, fibres along x) tied at x = 0 to a fixed
+    bar with a grip of 0.1 N/mm and pulled at x = 50 at 1e-3 mm/ms: the pull force is the
+    elastic E b t u / L until it reaches the grip times the tied width, g b = 1 N, and stays
+    there while the tied edge slips along the fibre; the slip is the pull less the strip's
+    stretch at that force, u - g L / (E t). The tied edge's shares of the width sum to b."""
+    import h5py
+
+    from afpform.solver.run import run_deck
+    Es, b, t, Ls, g, v = 1.0, 10.0, 1.0, 50.0, 1e-4, 1e-3
+    text = f"""afpform: 1
+curves:
+  one: {{x: [0, 1], y: [1, 1]}}
+materials:
+  soft: {{type: elastic, density: 1.0e-6, E: {Es}, nu: 0}}
+parts:
+  strip:
+    mesh: {{plate: {{size: [{Ls}, {b}], elements: [10, 2]}}}}
+    section: {{material: soft, thickness: {t}, fibre_angle: 0}}
+  bar: {{rigid: {{surface: {{rectangle: {{size: 2, h: 2, origin: [0, 5, -5]}}}}}}}}
+sets:
+  held: {{part: strip, select: {{edge: xmin}}}}
+  pulled: {{part: strip, select: {{edge: xmax}}}}
+boundary:
+  - {{set: held, tie: {{tool: bar, grip: "0.1 N/mm"}}}}
+  - {{set: pulled, prescribe: {{dof: ux, type: velocity, curve: one, scale: {v}}}}}
+  - {{set: pulled, fix: [uy, uz, rx, ry, rz]}}
+loads:
+  damping: [{{q: 1.0}}]
+control: {{end_time: 20}}
+output:
+  histories: {{every: 0.5, nodes: [{{set: held, fields: [displacement]}}]}}
+  frames: {{every: 0}}
+"""
+    p = tmp_path / "grip.yaml"
+    p.write_text(text)
+    m = build_model(load_deck(p))
+    assert m.tie_dir[:, 6].sum() == pytest.approx(g * b, rel=1e-12)     # the shares: b
+    assert np.allclose(np.abs(m.tie_dir[:, 3]), 1.0)                       # slip along x
+    res = run_deck(load_deck(p), tmp_path / "out", progress=False)
+    assert res.status == "completed"
+    with h5py.File(tmp_path / "out" / "results.h5") as f:
+        tt = f["histories/time"][:]
+        pull = f["histories/reaction/pulled/force"][:, 0]
+        held = f["histories/reaction/held/force"][:, 0]
+        ux = f["histories/nodes/held/displacement"][:, :, 0]
+    u = v * tt
+    elastic = u < 0.8 * g * Ls / (Es * t)            # before the grip is reached
+    late = u > 2.0 * g * Ls / (Es * t)
+    assert elastic.sum() > 5 and late.sum() > 5
+    np.testing.assert_allclose(pull[elastic][2:], (Es * b * t * u / Ls)[elastic][2:], rtol=0.03)
+    np.testing.assert_allclose(pull[late], g * b, rtol=0.02)
+    np.testing.assert_allclose(-held[late], g * b, rtol=0.02)
+    np.testing.assert_allclose(ux[elastic], 0.0, atol=1e-9)
+    slip = u[late] - g * Ls / (Es * t)
+    np.testing.assert_allclose(ux[late].mean(axis=1), slip, rtol=0.03, atol=2e-5)

@@ -1079,7 +1079,12 @@ def _boundary() -> dict:
          "along": enum(["all", "fibre"], "all: every translation; fibre: all but the in-plane "
                        "component across the ply's fibres at the node (rotating with the "
                        "tool): held along the fibre and out of plane, free to slide across.",
-                       default="all")},
+                       default="all"),
+         "grip": quantity("force_per_length", "Clamp grip (> 0): along the ply's fibre at "
+                          "the node the tie holds up to this force per length of the tied "
+                          "edge (the node's share of it), and the node slips along the fibre "
+                          "above it (rigid-plastic, in the tool's frame); null: held rigidly.",
+                          nullable=True, exclusiveMinimum=0)},
         required=["tool"])
     item = obj(
         "A boundary condition on a node set: exactly one of fix, prescribe or tie.",

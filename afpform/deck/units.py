@@ -37,6 +37,7 @@ DIMENSIONS: dict[str, tuple[int, int, int]] = {
     "viscosity": (-1, -1, 1),   # stress * time
     "volume": (3, 0, 0),
     "mass_rate": (0, -1, 1),
+    "force_per_length": (0, -2, 1),   # a line load, a clamp's grip
     # per kelvin: energy / (mass * temperature); temperature itself is always kelvin
     "gas_constant": (2, -2, 0),
     "temperature": (0, 0, 0),
@@ -61,6 +62,7 @@ EXAMPLES = {
     "viscosity": "Pa*s, MPa*s",
     "volume": "mm^3, l, m^3",
     "mass_rate": "kg/s, g/ms",
+    "force_per_length": "N/mm, kN/m",
     "gas_constant": "J/(kg*K)",
     "temperature": "K, degC",
     "angle": "deg, rad",

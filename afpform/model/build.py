@@ -372,26 +372,52 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
                 pair_names=pnames)
 
 
+def _edge_shares(nodes: np.ndarray, x0: np.ndarray, conn: np.ndarray) -> np.ndarray:
+    """Each node's share of the free-boundary edges that join two nodes of `nodes`: half the
+    length of each such edge (the tied length a node's grip stands for) (len(nodes),)."""
+    e = np.stack([conn, np.roll(conn, -1, axis=1)], axis=2).reshape(-1, 2)
+    e = np.sort(e[e[:, 0] != e[:, 1]], axis=1)          # the collapsed edge of a triangle
+    edges, count = np.unique(e, axis=0, return_counts=True)
+    edges = edges[count == 1]
+    inset = np.zeros(len(x0), bool)
+    inset[nodes] = True
+    edges = edges[inset[edges[:, 0]] & inset[edges[:, 1]]]
+    share = np.zeros(len(x0))
+    half = 0.5 * np.linalg.norm(x0[edges[:, 1]] - x0[edges[:, 0]], axis=1)
+    np.add.at(share, edges[:, 0], half)
+    np.add.at(share, edges[:, 1], half)
+    return share[nodes]
+
+
 def _ties(tie: dict, core: dict) -> dict:
-    """Tie arrays: nodes, tool, reaction group and the free direction (for 'fibre' ties the
-    in-plane direction across the fibres, n x a with a the mean reference fibre direction and
-    n the mean normal of the node's elements: the node follows the tool along the fibre and
-    out of plane, as in the clamps of a picture frame, and slides across; zero for 'all')."""
+    """Tie arrays: nodes, tool, reaction group and tie_dir (nt,7): the free direction (0..2;
+    for 'fibre' ties the in-plane direction across the fibres, n x a with a the mean
+    reference fibre direction and n the mean normal of the node's elements: the node follows
+    the tool along the fibre and out of plane, as in the clamps of a picture frame, and
+    slides across; zero for 'all'), the slip direction of a gripped tie (3..5: a) and the grip
+    force (6: grip per length x the node's share of the tied edge; 0: held rigidly)."""
     from .mesh import element_normals
     if not tie["node"]:
         return {}
     node = np.concatenate(tie["node"]).astype(np.int64)
     along = np.concatenate(tie["along"])
+    grip = np.concatenate([g * _edge_shares(nd, core["x0"], core["conn"]) if g > 0.0
+                           else np.zeros(len(nd)) for nd, g in zip(tie["node"], tie["grip"])])
     fib = core["fibre0"]
     ptr, elem = core["node_ptr"], core["node_elem"]
-    dirs = np.zeros((len(node), 3))
-    for k in np.flatnonzero(along):
+    dirs = np.zeros((len(node), 7))
+    for k in np.flatnonzero(along | (grip > 0.0)):
         es = elem[ptr[node[k]]:ptr[node[k] + 1]]
         f = fib[es]
         f = f * np.sign(f @ f[0])[:, None]          # a fibre has no sign
-        nrm = element_normals(core["x0"], core["conn"][es]).sum(axis=0)
-        b = np.cross(nrm, f.sum(axis=0))
-        dirs[k] = b / np.linalg.norm(b)
+        a = f.sum(axis=0)
+        if along[k]:
+            nrm = element_normals(core["x0"], core["conn"][es]).sum(axis=0)
+            b = np.cross(nrm, a)
+            dirs[k, :3] = b / np.linalg.norm(b)
+        if grip[k] > 0.0:
+            dirs[k, 3:6] = a / np.linalg.norm(a)
+            dirs[k, 6] = grip[k]
     # a node tied to two tools (a hinge, where both bars meet) keeps its first tie, made
     # full: two ties on one node fight (their targets agree only to the curves' sampling)
     # and each one's reaction work would be counted with the other's velocity
@@ -577,7 +603,7 @@ def build_model(deck) -> Model:
             for name, spec in d["sets"].items()}
     # constraints
     bc = {k: [] for k in ("node", "dof", "type", "curve", "scale", "group", "item")}
-    tie = {k: [] for k in ("node", "tool", "group", "along")}
+    tie = {k: [] for k in ("node", "tool", "group", "along", "grip")}
     mirror = np.zeros(n, np.int64)
     groups: list[str] = []
     for i_item, item in enumerate(d["boundary"]):
@@ -591,6 +617,7 @@ def build_model(deck) -> Model:
             tie["tool"].append(np.full(len(nodes), list(rigid).index(item["tie"]["tool"])))
             tie["group"].append(np.full(len(nodes), g))
             tie["along"].append(np.full(len(nodes), item["tie"].get("along") == "fibre"))
+            tie["grip"].append(float(item["tie"].get("grip") or 0.0))
             continue
         if "fix" in item:
             fix = item["fix"]

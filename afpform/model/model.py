@@ -87,7 +87,9 @@ class Model:
     tie_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     tie_tool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     tie_group: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    tie_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))   # 0: all translations
+    # free direction (0..2; 0: all translations), slip direction (3..5) and grip force (6; 0:
+    # held rigidly) of each tie (model.build._ties)
+    tie_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 7)))
     # rigid tools and contact (physics.contact_rigid); empty = no contact
     rig_x0: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     rig_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
@@ -265,7 +267,7 @@ def init_state(model: Model) -> State:
         tool_u=z(model.rig_curve.shape), tool_v=z(model.rig_curve.shape),
         tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
         tool_th=z(len(model.rig_curve)), tool_w=z(model.rig_curve.shape),
-        tie_vprev=z((len(model.tie_node), 3)),
+        tie_vprev=z((len(model.tie_node), 4)),
         rig_x=model.rig_x0.copy(), rig_n=facet_unit_normals(model.rig_x0, model.rig_tri),
         ct_aux=_aux(len(model.cs_node), NAUX),
         cp_acc=z((len(model.cp_fric), NACC)), st_aux=_aux(len(model.sh_node), NAUX),

@@ -202,11 +202,15 @@ def place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, th, rig_x):
 def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_rot, rig_curve,
                rig_scale, cx, cy, coff, t, dt, dt_prev, mass, qnode, x0, x, v, reac):
     """Nodes tied to a rigid tool: after the velocity update, the velocity that carries each
-    node onto its tool position at t + dt, x = c + u + R (X0 - c) (all components, or all
-    but the one along the free direction tie_dir (nt,3) rotated with the tool; a zero row
-    ties all). The
-    reaction m dv (1 + q dt/2) / dt is summed into reac[tie_group] (force, columns 0..2) as
-    for constraints. Returns the work of the reactions in the step."""
+    node onto its tool position at t + dt, x = c + u + R (X0 + s a0 - c) (all components, or
+    all but the one along the free direction tie_dir[:, 0:3] rotated with the tool; a zero
+    free direction ties all). A gripped tie (grip force tie_dir[:, 6] > 0) holds along its
+    slip direction a0 = tie_dir[:, 3:6] (rotated with the tool) only up to the grip: a
+    larger reaction along it is capped there, and the node's slip s (tie_vprev[:, 3], length
+    along a0 in the tool's frame) takes up the difference (rigid-plastic). The reaction
+    m dv (1 + q dt/2) / dt is summed into reac[tie_group] (force, columns 0..2) as for
+    constraints. tie_vprev[:, 0:3]: the node velocity of the previous step. Returns the work
+    of the reactions in the step."""
     dta = 0.5 * (dt + dt_prev)
     work = 0.0
     tn = t + dt
@@ -225,8 +229,10 @@ def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_r
         a = 0.0
         if rig_rot[tk, 3] >= 0.0:
             a = rig_rot[tk, 4] * curve_value(cx, cy, coff, int(rig_rot[tk, 3]), tn)
-        rx, ry, rz = rotate(rig_rot, tk, a, x0[n, 0] - rig_ref[tk, 0], x0[n, 1] - rig_ref[tk, 1],
-                            x0[n, 2] - rig_ref[tk, 2])
+        sl = tie_vprev[k, 3]
+        rx, ry, rz = rotate(rig_rot, tk, a, x0[n, 0] + sl * tie_dir[k, 3] - rig_ref[tk, 0],
+                            x0[n, 1] + sl * tie_dir[k, 4] - rig_ref[tk, 1],
+                            x0[n, 2] + sl * tie_dir[k, 5] - rig_ref[tk, 2])
         d0 = (rig_ref[tk, 0] + u0 + rx - x[n, 0]) / dt - v[n, 0]
         d1 = (rig_ref[tk, 1] + u1 + ry - x[n, 1]) / dt - v[n, 1]
         d2 = (rig_ref[tk, 2] + u2 + rz - x[n, 2]) / dt - v[n, 2]
@@ -236,10 +242,20 @@ def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_r
             d0 -= p * ex
             d1 -= p * ey
             d2 -= p * ez
+        f = mass[n] * (1.0 + 0.5 * qnode[n] * dta) / dta if dta > 0.0 else 0.0
+        if tie_dir[k, 6] > 0.0 and f > 0.0:
+            ax, ay, az = rotate(rig_rot, tk, a, tie_dir[k, 3], tie_dir[k, 4], tie_dir[k, 5])
+            p = d0 * ax + d1 * ay + d2 * az
+            cap = tie_dir[k, 6] / f
+            if abs(p) > cap:
+                pc = cap if p > 0.0 else -cap
+                d0 -= (p - pc) * ax
+                d1 -= (p - pc) * ay
+                d2 -= (p - pc) * az
+                tie_vprev[k, 3] = sl - (p - pc) * dt
         v[n, 0] += d0
         v[n, 1] += d1
         v[n, 2] += d2
-        f = mass[n] * (1.0 + 0.5 * qnode[n] * dta) / dta if dta > 0.0 else 0.0
         g = tie_group[k]
         reac[g, 0] += f * d0
         reac[g, 1] += f * d1
