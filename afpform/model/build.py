@@ -402,7 +402,7 @@ def _ties(tie: dict, core: dict) -> dict:
     node = np.concatenate(tie["node"]).astype(np.int64)
     along = np.concatenate(tie["along"])
     grip = np.concatenate([g * _edge_shares(nd, core["x0"], core["conn"]) if g > 0.0
-                           else np.zeros(len(nd)) for nd, g in zip(tie["node"], tie["grip"])])
+                           else np.zeros(len(nd)) for nd, g in zip(tie["node"], tie["grip"], strict=True)])
     fib = core["fibre0"]
     ptr, elem = core["node_ptr"], core["node_elem"]
     dirs = np.zeros((len(node), 7))
