@@ -375,10 +375,8 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
 def _edge_shares(nodes: np.ndarray, x0: np.ndarray, conn: np.ndarray) -> np.ndarray:
     """Each node's share of the free-boundary edges that join two nodes of `nodes`: half the
     length of each such edge (the tied length a node's grip stands for) (len(nodes),)."""
-    e = np.stack([conn, np.roll(conn, -1, axis=1)], axis=2).reshape(-1, 2)
-    e = np.sort(e[e[:, 0] != e[:, 1]], axis=1)          # the collapsed edge of a triangle
-    edges, count = np.unique(e, axis=0, return_counts=True)
-    edges = edges[count == 1]
+    from .selectors import free_edges
+    edges = free_edges(conn)
     inset = np.zeros(len(x0), bool)
     inset[nodes] = True
     edges = edges[inset[edges[:, 0]] & inset[edges[:, 1]]]

@@ -202,7 +202,7 @@ def plate_edge_elements(mesh: Mesh, which: str, *, allow_empty: bool = False) ->
 
 # --------------------------------------------------------------------------- ids
 
-def _free_edges(conn) -> np.ndarray:
+def free_edges(conn) -> np.ndarray:
     """(k,2) edges (sorted node pairs) used by one element only."""
     c = np.asarray(conn, dtype=np.int64)
     e = np.concatenate([c[:, [0, 1]], c[:, [1, 2]], c[:, [2, 3]], c[:, [3, 0]]])
@@ -213,7 +213,7 @@ def _free_edges(conn) -> np.ndarray:
 
 def boundary_nodes(conn, *, allow_empty: bool = False) -> np.ndarray:
     """Nodes on the free boundary of the mesh (edges used by one element only)."""
-    out = np.unique(_free_edges(conn))
+    out = np.unique(free_edges(conn))
     if not len(out) and not allow_empty:
         raise SelectionError("the mesh has no free boundary (it is closed)")
     return out.astype(np.int64)
