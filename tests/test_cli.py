@@ -688,6 +688,34 @@ def test_ctrl_c_exits_130_with_readable_results(tmp_path):
         assert cell_array(m, "stress").shape == (N_SHELLS, 3)
 
 
+
+@pytest.mark.parametrize("nth", [2, 3])
+def test_ctrl_c_between_a_frames_vtu_and_its_h5_row_keeps_them_in_step(tmp_path, monkeypatch,
+                                                                          nth):
+    """The race the test above once hit: a SIGINT right after a frame's .pvd entry and before
+    its results.h5 /frames row. The interrupt now waits for the row (solver/interrupts.py),
+    so the .pvd and /frames list the same frames, and the final frame is not written twice."""
+    from afpform.output.vtu import FrameWriter
+    real, calls = FrameWriter._write_pvd, []
+
+    def pvd_then_sigint(self):
+        real(self)
+        calls.append(len(self.frames))
+        if len(calls) == nth:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(FrameWriter, "_write_pvd", pvd_then_sigint)
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)   # as in a terminal
+    try:
+        res = run_example(tmp_path / "out", threads=1)
+    finally:
+        signal.signal(signal.SIGINT, old)
+    assert_exit(res, 130)
+    frames = check_frames_readable(tmp_path / "out", tmp_path / "out" / "cantilever_plate.pvd")
+    # the interrupted frame is the last one: no frame after it, none twice
+    assert len(frames) == nth and len(calls) == nth
+    assert h5_status(tmp_path / "out" / "results.h5")["status"] == "interrupted"
+
 # ================================================================================ 8. threads
 
 def test_threads_1_same_answer(example_run, tmp_path):

@@ -26,6 +26,7 @@ from ..model.model import Model
 from . import fields
 from . import kernels as K
 from .integrator import Integrator
+from .interrupts import deferred_interrupt
 
 log = logging.getLogger(__name__)
 
@@ -146,25 +147,9 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                 if done:
                     break
             o0 = time.perf_counter()
-            if np.any(np.isclose(tgt, h_times, rtol=0, atol=1e-9 * end)):
-                _write_history(hist, integ, series)
-                en = integ.energies()
-                if integ.time > 0.05 * end and en["relative_error"] > energy_limit:
-                    raise SolverError(f"energy balance error {en['relative_error']:.3g} exceeds the limit "
-                                      f"{energy_limit:g} (control.energy_error_limit)", integ.steps,
-                                      integ.time, integ.hot_spot())
-                # stored energy can't be negative: if it is, the scheme is feeding energy
-                # into some mode (a step above the true stability limit)
-                scale = max(abs(en["external"]), en["kinetic"] + abs(en["internal"]) + en["damping"])
-                if (integ.time > 0.05 * end and scale > 0
-                        and en["internal"] + en["hourglass"] < -energy_limit * scale):
-                    raise SolverError(f"internal energy {en['internal']:.3g} is negative: numerical "
-                                      f"instability (reduce control.dt_scale)", integ.steps,
-                                      integ.time, integ.hot_spot())
-            if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-9 * end)):
-                fname = frames.write(integ.time, integ.state.x,
-                                     *fields.frame_fields(model, integ.state, forming))
-                hist.add_frame(integ.time, fname)
+            with deferred_interrupt():   # a Ctrl-C here waits for whole rows and frames
+                _write_outputs(tgt, hist, frames, integ, model, series, forming, h_times,
+                               f_times, end, energy_limit)
             series.output_s += time.perf_counter() - o0
         prog.update(integ.time, integ.steps, integ.dt, force=True)
     except SolverError as exc:
@@ -190,6 +175,39 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     return RunResult(status, out, integ.steps, integ.time, time.perf_counter() - t_wall0,
                      integ.energies(), message, warnings,
                      dict(integ.phase_times(), output=series.output_s))
+
+
+
+def _write_outputs(tgt, hist, frames, integ, model, series, forming, h_times, f_times, end,
+                   energy_limit):
+    """The history row and/or frame due at output time tgt; the energy checks after a row."""
+    if np.any(np.isclose(tgt, h_times, rtol=0, atol=1e-9 * end)):
+        _write_history(hist, integ, series)
+        en = integ.energies()
+        if integ.time > 0.05 * end and en["relative_error"] > energy_limit:
+            raise SolverError(f"energy balance error {en['relative_error']:.3g} exceeds the limit "
+                              f"{energy_limit:g} (control.energy_error_limit)", integ.steps,
+                              integ.time, integ.hot_spot())
+        # stored energy can't be negative: if it is, the scheme is feeding energy
+        # into some mode (a step above the true stability limit)
+        scale = max(abs(en["external"]), en["kinetic"] + abs(en["internal"]) + en["damping"])
+        if (integ.time > 0.05 * end and scale > 0
+                and en["internal"] + en["hourglass"] < -energy_limit * scale):
+            raise SolverError(f"internal energy {en['internal']:.3g} is negative: numerical "
+                              f"instability (reduce control.dt_scale)", integ.steps,
+                              integ.time, integ.hot_spot())
+    if np.any(np.isclose(tgt, f_times, rtol=0, atol=1e-9 * end)):
+        _write_frame(hist, frames, integ, model, series, forming)
+
+
+def _write_frame(hist, frames, integ, model, series, forming):
+    """One frame at the current time: its VTU and .pvd entry, then its /frames row (never
+    twice for the same step)."""
+    if series.last_frame_step == integ.steps:
+        return
+    fname = frames.write(integ.time, integ.state.x, *fields.frame_fields(model, integ.state, forming))
+    hist.add_frame(integ.time, fname)
+    series.last_frame_step = integ.steps
 
 
 def _merge_times(a, b, tol):
@@ -382,22 +400,22 @@ def _write_history(hist, integ: Integrator, series):
 
 
 class _Series(list):
-    """[(name, getter)] of the history series, remembering the step of the last row and the
-    wall time spent writing outputs so far (output_s)."""
+    """[(name, getter)] of the history series, remembering the step of the last row and of
+    the last frame, and the wall time spent writing outputs so far (output_s)."""
 
     last_step = -1
+    last_frame_step = -1
     output_s = 0.0
 
 
 def _final_outputs(hist, frames, integ, model, series, status, message, t_wall0, frame=True,
                    forming=None):
     try:
-        if frame and integ.steps > 0 and np.isfinite(integ.state.x).all():
-            fname = frames.write(integ.time, integ.state.x,
-                                 *fields.frame_fields(model, integ.state, forming))
-            hist.add_frame(integ.time, fname)
-        if status != "completed" and np.isfinite(integ.state.x).all():
-            _write_history(hist, integ, series)
+        with deferred_interrupt():   # a second Ctrl-C waits for the last frame and row
+            if frame and integ.steps > 0 and np.isfinite(integ.state.x).all():
+                _write_frame(hist, frames, integ, model, series, forming)
+            if status != "completed" and np.isfinite(integ.state.x).all():
+                _write_history(hist, integ, series)
         en = integ.energies()
         hist.write_summary({"status": status, "message": message, "steps": integ.steps,
                             "time": integ.time, "wall_time_s": time.perf_counter() - t_wall0,
