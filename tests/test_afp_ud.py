@@ -358,6 +358,38 @@ def test_step_holds_when_the_fibre_modulus_is_near_the_transverse_shear(factor):
     assert e["kinetic"] + e["internal"] + e["hourglass"] < 1.01 * e0, (e, e0)
 
 
+@pytest.mark.parametrize("spread", [3.0, 5.0])
+def test_a_spread_ply_stays_stable_as_its_rotational_inertia_follows_its_area(spread):
+    """A UD plate (10 x 10 mm, 1 mm shells, a transverse curve scaled to nothing) whose tows
+    are spread apart to 3x and 5x their width at the start, kicked with random out-of-plane
+    and rotational velocities: its transverse-shear rotation mode stiffens with the area
+    (kappa G t0 A), so the inertias follow the area (mass_scaling.follow_area) and the run
+    keeps its energy at dt_scale 0.9. Before, with the inertias of the reference area and the
+    altitude estimate, the 3x plate ran away to 128 J from 1.6e-11 J within 3000 steps (it
+    held at dt_scale 0.6)."""
+    m = plate_mesh((10.0, 10.0), elements=(10, 10))
+    card = afp_card(fibre={"E1": 2.5, "compression_modulus": 0.25}, transverse={"scale": 1e-6})
+    model = shell_model(m.x, m.conn, card, 0.23)
+    it = Integrator(model, dt_scale=0.9)
+    it.state.x[:, 1] *= spread
+    rng = np.random.default_rng(11)
+    it.state.v[:, 2] = rng.normal(0.0, 0.001, len(m.x))
+    it.state.w[:] = rng.normal(0.0, 0.001, it.state.w.shape)
+    e0 = 0.5 * (np.sum(model.mass[:, None] * it.state.v ** 2)
+                + np.sum(model.inertia[:, None] * it.state.w ** 2))
+    it.advance(1e9, 3000)
+    e = it.energies()
+    assert e["kinetic"] + e["internal"] + e["hourglass"] < 1.01 * e0, (e, e0)
+    # every element's inertia share follows its area, A = spread A0 (to the thickness law)
+    np.testing.assert_allclose(it.state.ai, spread * model.eref[:, 8], rtol=1e-3)
+    a0 = model.eref[0, 8]
+    interior = np.flatnonzero((m.x[:, 0] > 0.5) & (m.x[:, 0] < 9.5) & (m.x[:, 1] > 0.5)
+                              & (m.x[:, 1] < 9.5))
+    np.testing.assert_allclose(it.state.inertia[interior],
+                               model.mass[interior] * (spread * a0 / 8.0 + 0.23 ** 2 / 12.0),
+                               rtol=1e-3)
+
+
 def _critical_step(model, s, x, dt=1e-3, eps=1e-7):
     """2 / omega_max of one element at positions x: its tangent stiffness by finite
     differences of the internal forces (membrane: positions moved by eps; bending, transverse
@@ -400,19 +432,35 @@ def _critical_step(model, s, x, dt=1e-3, eps=1e-7):
     return 2.0 / np.sqrt(omega2)
 
 
-@pytest.mark.parametrize("gamma", [0.0, 40.0, 71.0])
-def test_step_of_a_ply_element_sheared_along_its_fibres_holds_its_modes(gamma):
-    """A square UD element (E1 2.5 GPa, bimodular, as the forming decks) sheared along its
-    fibres (the tows slide, the fibre length stays): the element's stable-step estimate
-    against 2 / omega_max of the element computed from its finite-difference stiffness and
-    lumped masses. With the 0.9 the solver applies it must never exceed it (stable).
-    Measured: 0.81, 0.74 and 0.54 of it at 0, 40 and 71 deg (the altitude estimate falls as
-    cos(gamma), the element's true step only to 0.49 of the square's at 71 deg)."""
+# (F11, F12, F22) of x = F x0, fibres along x: tows sheared along the fibres, spread apart and
+# pressed together across them, both at once
+PLY_STATES = {"square": (1.0, 0.0, 1.0), "shear_40": (1.0, np.tan(np.radians(40.0)), 1.0),
+              "shear_63": (1.0, np.tan(np.radians(63.0)), 1.0),
+              "shear_71": (1.0, np.tan(np.radians(71.0)), 1.0), "spread_2": (1.0, 0.0, 2.0),
+              "spread_5": (1.0, 0.0, 5.0), "pressed_0.5": (1.0, 0.0, 0.5),
+              "shear_27_spread_3": (1.0, 0.5, 3.0)}
+
+
+@pytest.mark.parametrize("state", list(PLY_STATES))
+def test_step_of_a_deformed_ply_element_holds_its_modes(state):
+    """A square UD element (E1 2.5 GPa, bimodular, as the forming decks) in a deformed state:
+    its stable-step estimate (the directional one of slots.CWIN) against 2 / omega_max of the
+    element computed from its finite-difference stiffness and lumped masses. With the 0.9 the
+    solver applies it must never exceed it (stable), and it should not throw much away.
+    Measured est / crit: square 0.80 (the bimodular factor), shear 40 / 63 / 71 deg 0.89 /
+    0.94 / 0.96, spread 2x / 5x 0.92 / 0.96, pressed 0.73, shear and spread 0.94. The altitude
+    estimate lc / c of before gave 0.74 and 0.54 at 40 and 71 deg (it falls as cos(gamma),
+    the element's true step only to 0.49 of the square's at 71 deg), and 1.14 and 1.80 for
+    the tow spread to 2x and 5x its width: unstable at 0.9."""
     card = afp_card(fibre={"E1": 2.5, "compression_modulus": 0.25})
     model, x0, s = _square(card)
+    f11, f12, f22 = PLY_STATES[state]
     x = x0.copy()
-    x[:, 0] += np.tan(np.radians(gamma)) * x0[:, 1]           # simple shear along x
+    x[:, 0] = f11 * x0[:, 0] + f12 * x0[:, 1]
+    x[:, 1] = f22 * x0[:, 1]
     crit = _critical_step(model, s, x)
     est = float(s.dte[0])
-    assert 0.9 * est <= crit, (est, crit)
-    assert est >= 0.5 * crit, (est, crit)
+    assert est <= crit, (est, crit)
+    assert est >= 0.7 * crit, (est, crit)
+    if state == "square":      # the build's estimate is the kernel's in the reference state
+        assert model.dt_elem0[0] == pytest.approx(est, rel=1e-3)

@@ -21,7 +21,7 @@ from ..errors import DeckError
 from ..physics.curves import pack_curves
 from ..physics.loads import BC_DISPLACEMENT, BC_FIXED, BC_VELOCITY
 from ..physics.materials import CWAVE, RHO, PackContext, get_law
-from ..physics.materials.slots import CFAC0
+from ..physics.materials.slots import CFAC0, CWIN, CWOUT
 from ..physics.shell_bt import (
     NREF,
     REF_A0,
@@ -46,15 +46,32 @@ FIX_GROUPS = {"all": list(DOFS), "translations": ["ux", "uy", "uz"],
 HG_TYPES = {"stiffness": 0.0, "viscous": 1.0}
 
 
-def element_time_steps(x0, conn, rho, cwave):
-    """Stable step of each element: lc / c, lc = A / max edge (2A / max edge for triangles)."""
+def element_time_steps(x0, conn, rho, cwave, cwin=None, cwout=None, ca=None, sa=None,
+                       kappa=None):
+    """Stable step of each element (e,) as the shell kernel gives it in the reference state.
+
+    lc / c, lc = A / max edge (2A / max edge for triangles); for the quads of a law with one
+    stiff direction (cwout > 0, see physics.materials.slots.CWIN) 1 / sqrt(max(X_in, X_out) /
+    rho) with X_in = cwave S_f + cwin / lc^2, S_f = sum_I (b_I . a)^2, a = (ca, sa) the fibre
+    direction in each element frame, and X_out = cwout kappa (lambda_max(sum_I b_I b_I^T) +
+    2 / A). The kernel adds a membrane-hourglass term to X_in, below 0.1 % for the shipped
+    cards' coefficients, that this build-time estimate leaves out."""
     bx, by, area, e1, e2, e3 = reference_frame_data(x0, conn)
     xs = x0[conn]                                   # (e,4,3)
     edges = np.linalg.norm(np.roll(xs, -1, axis=1) - xs, axis=2)
     lmax = edges.max(axis=1)
     tri = conn[:, 3] == conn[:, 2]
     lc = np.where(tri, 2.0 * area, area) / lmax
-    return lc * np.sqrt(rho / cwave)
+    dte = lc * np.sqrt(rho / cwave)
+    if cwout is not None:
+        d = (~tri) & (cwout > 0.0)
+        sf = np.sum((bx * ca[:, None] + by * sa[:, None]) ** 2, axis=1)
+        sxx, syy, sxy = np.sum(bx * bx, 1), np.sum(by * by, 1), np.sum(bx * by, 1)
+        lw = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
+        xin = cwave * sf + cwin / lc ** 2
+        xout = cwout * kappa * (lw + 3.0 / area)
+        dte[d] = np.sqrt(rho[d] / np.maximum(xin, xout)[d])
+    return dte
 
 
 SERIAL_ELEMENTS = 1024
@@ -106,14 +123,6 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
     if np.any(~(area > 0.0)):
         bad = int(np.flatnonzero(~(area > 0.0))[0])
         raise ValueError(f"element {bad} has zero or negative area (nodes {conn[bad].tolist()})")
-    rho = mprops[emat, RHO]
-    cwave = mprops[emat, CWAVE] * np.maximum(mprops[emat, CFAC0], 1.0)
-    dte = element_time_steps(x0, conn, rho, cwave)
-    factor = np.ones(ne)
-    if dt_min > 0.0:
-        low = dt_scale * dte < dt_min
-        factor[low] = (dt_min / (dt_scale * dte[low])) ** 2
-    rho_eff = rho * factor
     # fibre direction in each reference element frame
     f = np.asarray(fibre_dir, dtype=np.float64)
     ca = np.sum(f * e1, axis=1)
@@ -123,6 +132,15 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
         bad = int(np.flatnonzero(fn < 1e-8)[0])
         raise ValueError(f"fibre direction is normal to element {bad}")
     ca, sa = ca / fn, sa / fn
+    rho = mprops[emat, RHO]
+    cwave = mprops[emat, CWAVE] * np.maximum(mprops[emat, CFAC0], 1.0)
+    dte = element_time_steps(x0, conn, rho, cwave, mprops[emat, CWIN], mprops[emat, CWOUT], ca, sa,
+                             np.broadcast_to(np.asarray(shear_factor, float), (ne,)))
+    factor = np.ones(ne)
+    if dt_min > 0.0:
+        low = dt_scale * dte < dt_min
+        factor[low] = (dt_min / (dt_scale * dte[low])) ** 2
+    rho_eff = rho * factor
     eref = np.zeros((ne, NREF))
     eref[:, REF_B0X:REF_B0X + 4] = bx
     eref[:, REF_B0Y:REF_B0Y + 4] = by

@@ -244,6 +244,9 @@ class State:
     # during the run; the contact penalties keep the model's (build-time) masses
     mass: np.ndarray
     inertia: np.ndarray
+    # (e,) the area each element's share of the nodal rotational inertia was made for: A0 at
+    # the build; a UD ply element that spreads past it adds inertia (solver.kernels.advance)
+    ai: np.ndarray
 
 
 def init_state(model: Model) -> State:
@@ -296,7 +299,7 @@ def init_state(model: Model) -> State:
         tsc=z((nbuf, NRED)), cs_touch=np.unique(model.cs_node).astype(np.int64),
         sh_touch=np.unique(np.concatenate([model.sh_node, model.sh_tri.reshape(-1)])).astype(
             np.int64), ms_added=z(len(model.part_names)), mass=model.mass.copy(),
-        inertia=model.inertia.copy())
+        inertia=model.inertia.copy(), ai=model.eref[:, 8].copy())
 
 
 def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -345,7 +348,7 @@ def kernel_args(m: Model, s: State) -> tuple:
             s.sgrid_facets, s.sfacet_hash,
             m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
             m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g, float(m.ms_dt), s.ms_added,
-            m.mass)
+            m.mass, s.ai)
 
 
 assert NREF == 16
@@ -373,4 +376,4 @@ def shell_force_args(m: Model, s: State, dt_prev: float, direct: bool = False) -
     element forces in s.fe, or (direct, where the model's chunks allow it) summed into s.fint."""
     return (m.conn, s.x, s.v, s.w, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, s.hist,
             float(dt_prev), m.cx, m.cy, m.coff, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
-            m.chunk_ptr, s.fint, bool(direct and m.direct))
+            m.chunk_ptr, s.fint, bool(direct and m.direct), s.ai)

@@ -18,7 +18,11 @@ at 66.3 ms with dt_min 1.0e-3 ms: it did so with either; docs/validation.md.)
 
 Arrays: conn (e,4) int64, eref (e,NREF), epart (e,) int64, mass / inertia (n,) (State's,
 changed in place), v / w (n,3) (changed in place), added (npart,) mass added per part
-(accumulated).
+(accumulated), ai (e,) the area of each element's rotational-inertia share (State.ai).
+
+`follow_area` (always on for the laws with a directional step, physics.materials.slots.CWIN)
+raises the rotational inertia of an element that spreads, so that its rotation mode does not
+outrun the step.
 """
 
 from __future__ import annotations
@@ -49,9 +53,10 @@ def _add_node_mass(n, dm, di, mass, inertia, v, w):
 
 
 @kernel
-def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added):
+def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, ai):
     """Scale element e's density by factor (> 1) and add the extra mass to its nodes (see the
-    module docstring); returns the kinetic energy taken out at constant momentum."""
+    module docstring; the rotational inertia with the arm ai[e] / 8 + t0^2 / 12, ai the area
+    of follow_area); returns the kinetic energy taken out at constant momentum."""
     rho = eref[e, REF_RHO]
     t0 = eref[e, REF_T0]
     area = eref[e, REF_A0]
@@ -60,8 +65,33 @@ def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added):
     added[epart[e]] += dm
     tri = conn[e, 3] == conn[e, 2]
     share = 1.0 / 3.0 if tri else 0.25
-    arm = 0.125 * area + t0 * t0 / 12.0
+    arm = 0.125 * ai[e] + t0 * t0 / 12.0
     lost = 0.0
     for a in range(3 if tri else 4):
         lost += _add_node_mass(conn[e, a], share * dm, share * dm * arm, mass, inertia, v, w)
+    return lost
+
+
+@kernel
+def follow_area(e, ratio, conn, eref, inertia, w, ai):
+    """The rotational inertia of a spreading element follows its area: when its area A0 ratio
+    (ratio = A / A0, from the thickness law) exceeds ai[e], its nodes get the inertia
+    share m (A - ai) / 8 (m = rho t0 A0, the shares of the build) at constant angular momentum,
+    and ai[e] = A. Returns the rotational kinetic energy taken out (a term of the balance).
+
+    Why: the nodal rotational inertia m (A/8 + t0^2/12) of the Belytschko-Tsay shell is a
+    numerical one, set for the element's size so that the rotation modes do not limit the
+    step. Its transverse-shear rotation mode has the stiffness kappa G t0 A of the current
+    area; a tow spread to 3x its width over inertias of the reference area needs a step 0.58
+    of the square's (the 5 mm quarter hemisphere blew up at its pole at 106 ms with the step
+    of the fibres). Only raised, never lowered (an element pressed together keeps its own).
+    Quads only (triangles keep the altitude estimate, which has no rotation term)."""
+    area = ratio * eref[e, REF_A0]
+    if not area > ai[e] or conn[e, 3] == conn[e, 2]:
+        return 0.0
+    di = 0.25 * eref[e, REF_RHO] * eref[e, REF_T0] * eref[e, REF_A0] * 0.125 * (area - ai[e])
+    ai[e] = area
+    lost = 0.0
+    for a in range(4):
+        lost += _add_at_constant_momentum(conn[e, a], di, inertia, w)
     return lost

@@ -22,7 +22,8 @@ Arrays (e elements, n nodes), units of the deck system:
   eref (e,NREF) reference data (REF_* slots below); emat (e,) material index;
   mprops (nmat,NPROP); mlaw (nmat,) law ids; epart (e,) part index; hist (e,k)
   material history (slot 0: element status, 2 = eroded); cx, cy, coff packed curves;
-  phg (npart,4): hourglass type (0 stiffness, 1 viscous), membrane, bending, rotation coefficients.
+  phg (npart,4): hourglass type (0 stiffness, 1 viscous), membrane, bending, rotation coefficients;
+  ai (e,) the area the element's share of the rotational inertia was made for (State.ai).
   State written: Nm (e,3) membrane force/length (xx,yy,xy, current element frame);
   mom (e,3) moment/length; qs (e,2) shear force/length; hgq (e,5); Fst (e,4) F11,F12,F21,F22;
   thick (e,) current thickness; fe (e,4,6) internal nodal forces and moments (global);
@@ -34,7 +35,20 @@ from numba import prange
 
 from .jit import kernel
 from .materials import membrane_resultant
-from .materials.slots import CWAVE, DB11, DB12, DB22, DB66, EHG, EHG1, G13, G23, ST_ERODED
+from .materials.slots import (
+    CWAVE,
+    CWIN,
+    CWOUT,
+    DB11,
+    DB12,
+    DB22,
+    DB66,
+    EHG,
+    EHG1,
+    G13,
+    G23,
+    ST_ERODED,
+)
 
 # reference data slots in eref
 REF_B0X = 0      # 0..3 dN/dX at the centre, reference element frame
@@ -70,7 +84,7 @@ def reference_frame_data(x0, conn):
 
 @kernel(parallel=True)
 def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
-                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, chunk_ptr, fint, direct):
+                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, chunk_ptr, fint, direct, ai):
     """Internal forces of all shells at the current configuration.
 
     Rates (bending, shear, hourglass) use v, w (the half-step velocities that
@@ -376,7 +390,27 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                 l4 = xl4 * xl4 + yl4 * yl4
                 lmax = np.sqrt(max(max(l1, l2), max(l3, l4)))
                 lc = a2 / lmax if tri else area / lmax
-                dte[e] = lc * np.sqrt(eref[e, REF_RHO] / (props[CWAVE] * cfac))
+                if tri or props[CWOUT] <= 0.0:
+                    dte[e] = lc * np.sqrt(eref[e, REF_RHO] / (props[CWAVE] * cfac))
+                else:
+                    # one stiff direction: the fibre term's own eigenvalue, which a shear of
+                    # the tows along the fibres leaves as it is (see slots.CWIN)
+                    sf = ((bx1 * c + by1 * s) ** 2 + (bx2 * c + by2 * s) ** 2
+                          + (bx3 * c + by3 * s) ** 2 + (bx4 * c + by4 * s) ** 2)
+                    # out of plane, the transverse shear: a w mode (kappa G lambda_max(sum b b^T))
+                    # and the rotation mode (2 kappa G A / (A0 ai): its stiffness kappa G t0 A
+                    # grows with the current area, its nodal inertias m ai / 8 with ai, which
+                    # advance raises as the element spreads), which add up in the mode that
+                    # moves both (measured up to 2.7: the 3)
+                    sxx = bx1 * bx1 + bx2 * bx2 + bx3 * bx3 + bx4 * bx4
+                    syy = by1 * by1 + by2 * by2 + by3 * by3 + by4 * by4
+                    sxy = bx1 * by1 + bx2 * by2 + bx3 * by3 + bx4 * by4
+                    lw = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+                    xout = props[CWOUT] * eref[e, REF_SHEAR] * (
+                        lw + 3.0 * area / (eref[e, REF_A0] * ai[e]))
+                    xin = (props[CWAVE] * cfac * sf + props[CWIN] / (lc * lc)
+                           + phg[epart[e], 1] * max(props[EHG1], props[EHG]) * (sxx + syy) * 0.03125)
+                    dte[e] = np.sqrt(eref[e, REF_RHO] / max(xin, xout))
     return dehg, nbad
 
 

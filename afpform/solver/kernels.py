@@ -28,8 +28,9 @@ from ..physics.curves import curve_value
 from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
-from ..physics.mass_scaling import add_element_mass
-from ..physics.shell_bt import shell_forces
+from ..physics.mass_scaling import add_element_mass, follow_area
+from ..physics.materials.slots import CWOUT, TEXP
+from ..physics.shell_bt import REF_T0, shell_forces
 from .clock import cycles
 
 (SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0,
@@ -265,7 +266,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             cbuf, tacc, tsc, st_cand,
             st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
             fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
-            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass):
+            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
@@ -273,6 +274,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
     (n,): the build's nodal masses, which set the contact penalties (k = alpha m / dt^2: a
     slave node made heavier during the run would otherwise press with a spring too stiff
     for the master facet's lighter nodes; its 2 mm hemisphere run inverted an element).
+    ai (e,): the area of each element's share of the rotational inertia (physics.mass_scaling.
+    follow_area).
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
     (status, index): status ST_*; index is the offending element for
@@ -287,7 +290,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         c0 = cycles()
         dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
                                   dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte,
-                                  chunk_ptr, fint, direct)
+                                  chunk_ptr, fint, direct, ai)
         sc[SC_EHG] += dehg
         if nbad > 0:
             for e in range(dte.shape[0]):
@@ -299,9 +302,14 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             emin = 0
             dmin = np.inf
             for e in range(dte.shape[0]):
+                mt = emat[e]
+                if mprops[mt, CWOUT] > 0.0 and thick[e] > 0.0 and mprops[mt, TEXP] > 0.0:
+                    # the rotational inertia follows a spreading element's area (J from t)
+                    j = (eref[e, REF_T0] / thick[e]) ** (1.0 / mprops[mt, TEXP])
+                    sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai)
                 if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
                     sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2, conn,
-                                                   eref, epart, mass, inertia, v, w, ms_added)
+                                                   eref, epart, mass, inertia, v, w, ms_added, ai)
                     dte[e] = ms_dt / dt_scale
                 if dte[e] < dmin:
                     dmin = dte[e]

@@ -11,3 +11,10 @@ EHG1 = NPROP - 2
 
 # history slot 0 is the element status for every law
 ST_INTACT, ST_SEPARATED, ST_ERODED = 0.0, 1.0, 2.0
+# directional stable step (laws with one stiff direction, the fibre): the element's step is
+# 1 / sqrt(max(CWAVE cfac S_f + CWIN / lc^2, CWOUT / lc^2) / rho), S_f = sum_I (b_I . a)^2 the
+# fibre-term eigenvalue factor (a the current fibre direction). CWIN: the in-plane moduli
+# but the fibre's; CWOUT: the out-of-plane (transverse shear / rotation) guard. CWOUT = 0: the
+# isotropic estimate lc sqrt(rho / (CWAVE cfac)).
+CWIN = NPROP - 3
+CWOUT = NPROP - 4
