@@ -168,8 +168,12 @@ def test_flange_short_variant(tmp_path, name):
     for ply in (2, 3):
         a = np.abs(tow[pid == ply])
         assert np.percentile(a, 5) > 40.0 and np.percentile(a, 95) < 50.0
+    # the short L's bladder snaps over the coarse laminate at 11 ms in some runs and not in
+    # others, a fragile event (since eb2d060 at dt_scale 0.88 and 0.9 but not 0.85 or 0.92;
+    # before it at 0.85 only, of 0.8-0.95): its histories are compared up to 10.5 ms
     check_reference(out, f"{name}_short", ["fluid/bladder/pressure", "fluid/bladder/volume",
-                                           "energy/internal"], {"energy/*": 0.05})
+                                           "energy/internal"], {"energy/*": 0.05},
+                    until=10.5 if name == "l_flange" else None)
 
 
 @pytest.mark.regress
