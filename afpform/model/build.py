@@ -54,7 +54,7 @@ def element_time_steps(x0, conn, rho, cwave, cwin=None, cwout=None, ca=None, sa=
     stiff direction (cwout > 0, see physics.materials.slots.CWIN) 1 / sqrt(max(X_in, X_out) /
     rho) with X_in = cwave S_f + cwin / lc^2, S_f = sum_I (b_I . a)^2, a = (ca, sa) the fibre
     direction in each element frame, and X_out = cwout kappa (lambda_max(sum_I b_I b_I^T) +
-    2 / A). The kernel adds a membrane-hourglass term to X_in, below 0.1 % for the shipped
+    3 / A). The kernel adds a membrane-hourglass term to X_in, below 0.1 % for the shipped
     cards' coefficients, that this build-time estimate leaves out."""
     bx, by, area, e1, e2, e3 = reference_frame_data(x0, conn)
     xs = x0[conn]                                   # (e,4,3)

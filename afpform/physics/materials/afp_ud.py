@@ -191,9 +191,9 @@ def pack(card: dict, ctx) -> np.ndarray:
     # the decks' 2.5 GPa are above 2 G13: their step is unchanged
     row[CWAVE] = max(row[CWAVE], 2.0 * max(row[sG13], row[sG23]))
     # directional step (slots.CWIN): the fibre term apart from the rest, whose in-plane moduli
-    # are the matrix's and whose out-of-plane guard is the 2 G13 above. The fibre term keeps
-    # its length when the tows shear along the fibres; the altitude estimate of CWAVE alone
-    # fell as cos(gamma) (tests/test_afp_ud.py)
+    # are the matrix's and whose out-of-plane modes are the transverse shear's. The fibre term
+    # keeps its eigenvalue when the tows shear along the fibres; the altitude estimate of
+    # CWAVE alone fell as cos(gamma) (tests/test_afp_ud.py)
     row[CWIN] = max(e2max, row[P_E2C], G0, 2.0 * G0 * (1 + row[P_NU]) if row[P_COUPLED] else 0.0)
     row[CWOUT] = max(row[sG13], row[sG23], np.finfo(float).tiny)   # > 0: directional
     row[TEXP] = 1.0                      # incompressible: t = t0 / det F

@@ -11,10 +11,12 @@ EHG1 = NPROP - 2
 
 # history slot 0 is the element status for every law
 ST_INTACT, ST_SEPARATED, ST_ERODED = 0.0, 1.0, 2.0
-# directional stable step (laws with one stiff direction, the fibre): the element's step is
-# 1 / sqrt(max(CWAVE cfac S_f + CWIN / lc^2, CWOUT / lc^2) / rho), S_f = sum_I (b_I . a)^2 the
-# fibre-term eigenvalue factor (a the current fibre direction). CWIN: the in-plane moduli
-# but the fibre's; CWOUT: the out-of-plane (transverse shear / rotation) guard. CWOUT = 0: the
-# isotropic estimate lc sqrt(rho / (CWAVE cfac)).
+# directional stable step of a quad (laws with one stiff direction, the fibre): the step is
+# 1 / sqrt(max(X_in, X_out) / rho), X_in = CWAVE cfac S_f + CWIN / lc^2 (+ the membrane
+# hourglass), S_f = sum_I (b_I . a)^2 the fibre term's eigenvalue factor (a the current fibre
+# direction), X_out = CWOUT kappa (lambda_max(sum_I b_I b_I^T) + 3 A / (A0 A_I)) the transverse
+# shear's w and rotation modes (A_I the area of the rotational inertia, State.ai). CWIN: the
+# in-plane moduli but the fibre's; CWOUT: max(G13, G23). CWOUT = 0: the altitude estimate
+# lc sqrt(rho / (CWAVE cfac)). See docs/model.md, "Directional stable step".
 CWIN = NPROP - 3
 CWOUT = NPROP - 4
