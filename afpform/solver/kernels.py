@@ -305,7 +305,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 mt = emat[e]
                 if mprops[mt, CWOUT] > 0.0 and thick[e] > 0.0 and mprops[mt, TEXP] > 0.0:
                     # the rotational inertia follows a spreading element's area (J from t)
-                    j = (eref[e, REF_T0] / thick[e]) ** (1.0 / mprops[mt, TEXP])
+                    j = eref[e, REF_T0] / thick[e]
+                    if mprops[mt, TEXP] != 1.0:          # (afp_ud: 1; no pow in the loop)
+                        j = j ** (1.0 / mprops[mt, TEXP])
                     sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai)
                 if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
                     sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2, conn,
