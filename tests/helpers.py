@@ -35,9 +35,11 @@ def strip(length, width, nx, ny, card, thickness, **kw):
     return model, m, root, tip
 
 
-def set_damping(model, q, curve=-1):
+def set_damping(model, q, curve=-1, dofs=0):
+    """One mass-proportional damping item of rate q on every node (dofs: physics.loads.DQ_*)."""
     model.dq = np.full((model.n_nodes, 1), float(q))
     model.dq_curve = np.array([curve], dtype=np.int64)
+    model.dq_dof = np.array([dofs], dtype=np.int64)
 
 
 def set_point_loads(model, nodes, values, curve=-1):

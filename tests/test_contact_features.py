@@ -132,6 +132,7 @@ def test_contact_moment_about_the_tool_reference_point():
     from afpform.solver.kernels import SC_STEP
     model.dq = np.full((model.n_nodes, 1), 2.0)           # settle quickly
     model.dq_curve = np.array([-1], np.int64)
+    model.dq_dof = np.zeros(1, np.int64)        # DQ_ALL
     it.advance(4.0)
     assert it.state.sc[SC_STEP] > 0
     W = model.mphys.sum() * G
@@ -196,6 +197,7 @@ def test_stiffening_penalty_follows_its_force_law():
     model.pr_curve = np.full(model.n_elems, -1, np.int64)
     model.dq = np.full((model.n_nodes, 1), 5.0)
     model.dq_curve = np.array([-1], np.int64)
+    model.dq_dof = np.zeros(1, np.int64)        # DQ_ALL
     rx, rtri = _plane(60.0, 6, np.eye(3))
     dref = 1e-3
     add_rigid_contact(model, rx, rtri, np.arange(model.n_nodes),
@@ -248,6 +250,7 @@ def test_ignored_initial_penetration_stays_put_and_resists_deeper():
     model.pr_curve = np.full(model.n_elems, -1, np.int64)
     model.dq = np.full((model.n_nodes, 1), 5.0)
     model.dq_curve = np.array([-1], np.int64)
+    model.dq_dof = np.zeros(1, np.int64)        # DQ_ALL
     it = Integrator(model)
     it.advance(3.0)
     assert it.state.ct_fn.sum() == pytest.approx(p * 100.0, rel=0.01)
@@ -332,6 +335,7 @@ def test_self_contact_stops_a_folded_strip_from_passing_through_itself(self_cont
     model.pr_curve = np.zeros(len(topel), np.int64)
     model.dq = np.full((model.n_nodes, 1), 3.0)
     model.dq_curve = np.array([-1], np.int64)
+    model.dq_dof = np.zeros(1, np.int64)        # DQ_ALL
     add_constraints(model, np.flatnonzero(s <= leg - 2.0), ["ux", "uy", "uz", "rx", "ry", "rz"],
                     group="base")
     if self_contact:

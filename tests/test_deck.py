@@ -383,7 +383,7 @@ def test_defaults_filled(tmp_path):
     assert out["progress"] is True
     loads = data["loads"]
     assert loads["gravity"] is None and loads["pressure"] == [] and loads["point"] == []
-    assert loads["damping"] == [{"q": 0.1, "curve": None, "parts": ["plate"]}]
+    assert loads["damping"] == [{"q": 0.1, "curve": None, "dofs": "all", "parts": ["plate"]}]
 
 
 def test_empty_sections_and_integer_floats(tmp_path):

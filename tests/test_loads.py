@@ -232,3 +232,78 @@ def test_hourglass_mode_stiffness_conserves_viscous_dissipates():
     v = out["viscous"]
     assert v["kinetic"] < 0.5 * e0 and v["hourglass"] > 0.5 * e0   # energy dissipated by the damper
     assert v["relative_error"] < 1e-3
+
+
+@pytest.mark.parametrize("dofs", ["translations", "rotations"])
+def test_damping_of_the_translations_or_of_the_rotations_alone(dofs):
+    """A free plate ringing about a rigid translation (random velocities and spins), damped on
+    one kind of DOF (loads.damping[].dofs). The internal forces sum to zero, so the linear
+    momentum P = sum m v follows the scalar recursion of the damped update: with the
+    translations damped P_N = P_0 r(dt/2) r(dt)^(N-1), r(d) = (1 - q d/2) / (1 + q d/2) (the
+    first step spans half a step; -> exp(-q t)); with only the
+    rotations damped P stays P_0 (no drag on the laminate's motion). Either way the ringing
+    decays, into the damping term of a balance that closes."""
+    from afpform.physics.loads import DQ_ROTATIONS, DQ_TRANSLATIONS
+    m = plate_mesh((40.0, 40.0), elements=(8, 8))
+    model = shell_model(m.x, m.conn, STEEL, 1.0)
+    q = 1.0
+    set_damping(model, q, dofs=DQ_TRANSLATIONS if dofs == "translations" else DQ_ROTATIONS)
+    dt = 0.8 * 0.9 * float(model.dt_elem0.min())
+    it = Integrator(model, dt_fixed=dt)
+    rng = np.random.default_rng(3)
+    s = it.state
+    v0 = np.array([0.3, -0.2, 0.1])
+    s.v[:] = v0
+    s.v[:, 2] += 1e-3 * rng.standard_normal(len(s.v))          # bending: v_z and spins
+    s.w[:, :2] = 1e-4 * rng.standard_normal((len(s.w), 2))
+    P0 = (s.mass[:, None] * s.v).sum(0)
+    ring0 = 0.5 * (np.sum(s.mass[:, None] * (s.v - P0 / s.mass.sum()) ** 2)
+                   + np.sum(s.inertia[:, None] * s.w ** 2))
+    steps = 4000
+    it.advance(1e30, steps)
+    P = (s.mass[:, None] * s.v).sum(0)
+    if dofs == "translations":
+        def r(d):
+            return (1 - 0.5 * q * d) / (1 + 0.5 * q * d)
+        expected = P0 * r(0.5 * dt) * r(dt) ** (steps - 1)
+        assert P == pytest.approx(expected, rel=1e-9)
+        assert np.exp(-q * (it.time - 0.5 * dt)) == pytest.approx(r(dt) ** steps, rel=1e-3)
+        assert np.linalg.norm(P) < 0.5 * np.linalg.norm(P0)        # the test can fail
+    else:
+        assert P == pytest.approx(P0, rel=1e-9)
+    ring = 0.5 * (np.sum(s.mass[:, None] * (s.v - P / s.mass.sum()) ** 2)
+                  + np.sum(s.inertia[:, None] * s.w ** 2))
+    e = it.energies()
+    assert ring + e["internal"] + e["hourglass"] < 0.5 * ring0
+    # the damping term is what the motion lost: the ringing's energy and the rigid one's
+    M = s.mass.sum()
+    lost = ring0 - ring - e["internal"] - e["hourglass"] + 0.5 * (P0 @ P0 - P @ P) / M
+    assert e["damping"] == pytest.approx(lost, rel=1e-3)
+
+
+def test_deck_damping_items_name_the_dofs_they_damp(tmp_path):
+    """loads.damping[].dofs and parts.<p>.damping.dofs reach the model as physics.loads.DQ_*
+    per item (default all), with the rate on the nodes of the named parts."""
+    from afpform.deck import load_deck
+    from afpform.model.build import build_model
+    from afpform.physics.loads import DQ_ALL, DQ_ROTATIONS
+    p = tmp_path / "deck.yaml"
+    p.write_text("""afpform: 1
+materials:
+  steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}
+parts:
+  a:
+    mesh: {plate: {size: [10, 10], elements: [2, 2]}}
+    section: {material: steel, thickness: 1.0}
+    damping: {q: 0.1}
+  b:
+    mesh: {plate: {size: [10, 10], elements: [2, 2], origin: [0, 0, 5]}}
+    section: {material: steel, thickness: 1.0}
+control: {end_time: 1}
+loads:
+  damping: [{q: 0.2, dofs: rotations, parts: [b]}]
+""")
+    model = build_model(load_deck(p))
+    assert model.dq_dof.tolist() == [DQ_ROTATIONS, DQ_ALL]
+    a = model.node_part == model.part_names.index("a")
+    assert np.all(model.dq[a] == [0.0, 0.1]) and np.all(model.dq[~a] == [0.2, 0.0])

@@ -646,6 +646,7 @@ def _part() -> dict:
             "q": quantity("rate", "Damping rate q (1/time, >= 0).", minimum=0),
             "curve": name_ref("curve", "Optional multiplier curve of time; null: constant.",
                               nullable=True),
+            "dofs": _damping_dofs(),
         },
         required=["q"],
         nullable=True,
@@ -1123,6 +1124,7 @@ def _loads() -> dict:
         "Mass-proportional damping f = -m q v.",
         {"q": quantity("rate", "Damping rate q (1/time, >= 0).", minimum=0),
          "curve": name_ref("curve", "Optional multiplier curve; null: constant.", nullable=True),
+         "dofs": _damping_dofs(),
          "parts": array("Damped parts (default: all parts).",
                         name_ref("part", "a part name"), minItems=1)},
         required=["q"],
@@ -1134,6 +1136,14 @@ def _loads() -> dict:
          "point": array("Point loads.", point, default=[]),
          "damping": array("Global mass-proportional damping.", damping, default=[])},
     )
+
+
+def _damping_dofs() -> dict:
+    return enum(["all", "translations", "rotations"],
+                "The nodal DOFs damped: all; the translations (f = -m q v); or the rotations only "
+                "(M = -I q w: the shells' rotational inertia is a numerical one, so this damps "
+                "their rotational ringing without a drag on the laminate's motion).",
+                default="all")
 
 
 def _control() -> dict:

@@ -19,7 +19,14 @@ import numpy as np
 
 from ..errors import DeckError
 from ..physics.curves import pack_curves
-from ..physics.loads import BC_DISPLACEMENT, BC_FIXED, BC_VELOCITY
+from ..physics.loads import (
+    BC_DISPLACEMENT,
+    BC_FIXED,
+    BC_VELOCITY,
+    DQ_ALL,
+    DQ_ROTATIONS,
+    DQ_TRANSLATIONS,
+)
 from ..physics.materials import CWAVE, RHO, PackContext, get_law
 from ..physics.materials.slots import CFAC0, CWIN, CWOUT
 from ..physics.shell_bt import (
@@ -35,6 +42,9 @@ from ..physics.shell_bt import (
     reference_frame_data,
 )
 from .model import Model
+
+# loads.damping[].dofs / parts.<p>.damping.dofs -> physics.loads.DQ_*
+DQ_DOFS = {"all": DQ_ALL, "translations": DQ_TRANSLATIONS, "rotations": DQ_ROTATIONS}
 
 DOFS = {"ux": 0, "uy": 1, "uz": 2, "rx": 3, "ry": 4, "rz": 5}
 # fix shorthands; a mirror plane normal to x, y, z fixes the normal translation and the two
@@ -688,6 +698,7 @@ def build_model(deck) -> Model:
     node_part = np.concatenate(nparts)
     dq = np.zeros((n, len(damp)))
     dq_curve = np.zeros(len(damp), dtype=np.int64)
+    dq_dof = np.array([DQ_DOFS[item.get("dofs") or "all"] for item in damp], dtype=np.int64)
     for j, item in enumerate(damp):
         parts = item.get("parts") or part_names
         mask = np.isin(node_part, [part_names.index(p) for p in parts])
@@ -705,7 +716,7 @@ def build_model(deck) -> Model:
         phg=np.asarray(phg, dtype=float), cx=cx, cy=cy, coff=coff, grav=grav, grav_curve=gcurve,
         pr_elem=cat1(pr_elem, np.int64), pr_val=cat1(pr_val, float), pr_curve=cat1(pr_curve, np.int64),
         pl_node=cat1(pl_node, np.int64), pl_val=cat1(pl_val, float, (0, 6)),
-        pl_curve=cat1(pl_curve, np.int64), dq=np.ascontiguousarray(dq), dq_curve=dq_curve,
+        pl_curve=cat1(pl_curve, np.int64), dq=np.ascontiguousarray(dq), dq_dof=dq_dof, dq_curve=dq_curve,
         bc_node=cat("node", np.int64), bc_dof=cat("dof", np.int64), bc_type=cat("type", np.int64),
         bc_curve=cat("curve", np.int64), bc_scale=cat("scale", float), bc_group=cat("group", np.int64),
         part_names=part_names, mat_names=row_names, curve_names=curve_names, bc_group_names=groups,
@@ -763,7 +774,7 @@ def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 
                  phg=np.array([[HG_TYPES[hourglass[0]], *hourglass[1:]]], float),
                  cx=cx, cy=cy, coff=coff, grav=np.zeros(3), grav_curve=-1,
                  pr_elem=zi, pr_val=zf, pr_curve=zi, pl_node=zi, pl_val=np.zeros((0, 6)),
-                 pl_curve=zi, dq=np.zeros((n, 0)), dq_curve=zi, bc_node=zi, bc_dof=zi, bc_type=zi,
+                 pl_curve=zi, dq=np.zeros((n, 0)), dq_dof=zi, dq_curve=zi, bc_node=zi, bc_dof=zi, bc_type=zi,
                  bc_curve=zi, bc_scale=zf, bc_group=zi, part_names=["part"],
                  mat_names=["material"], curve_names=[f"c{i}" for i in range(len(curves))],
                  bc_group_names=[], sets={}, control={"dt_scale": dt_scale})

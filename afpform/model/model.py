@@ -58,7 +58,8 @@ class Model:
     pl_node: np.ndarray
     pl_val: np.ndarray        # (k,6)
     pl_curve: np.ndarray
-    dq: np.ndarray            # (n, nd)
+    dq: np.ndarray            # (n, nd) damping rates of the items
+    dq_dof: np.ndarray        # (nd,) int64: the DOFs each acts on (physics.loads.DQ_*)
     dq_curve: np.ndarray      # (nd,)
     # constraints
     bc_node: np.ndarray
@@ -247,6 +248,8 @@ class State:
     # (e,) the area each element's share of the nodal rotational inertia was made for: A0 at
     # the build; a UD ply element that spreads past it adds inertia (solver.kernels.advance)
     ai: np.ndarray
+    ecand: np.ndarray         # (e,) int64: the element loop's candidates for the serial pass
+    chunk_red: np.ndarray     # (chunks,3): their number, the smallest step, its element
 
 
 def init_state(model: Model) -> State:
@@ -265,7 +268,7 @@ def init_state(model: Model) -> State:
         x=model.x0.copy(), v=z((n, 3)), w=z((n, 3)), rot=z((n, 3)),
         hist=z((e, max(model.nhist, 1))), Nm=z((e, 3)), mom=z((e, 3)), qs=z((e, 2)),
         hgq=z((e, 5)), Fst=eye, thick=model.eref[:, 11].copy(), fe=z((e, 4, 6)), dte=z(e),
-        fext=z((n, 6)), fint=z((n, 6)), vold=z((n, 3)), wold=z((n, 3)), qnode=z(n),
+        fext=z((n, 6)), fint=z((n, 6)), vold=z((n, 3)), wold=z((n, 3)), qnode=z((n, 2)),
         reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC),
         tool_u=z(model.rig_curve.shape), tool_v=z(model.rig_curve.shape),
         tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
@@ -299,7 +302,8 @@ def init_state(model: Model) -> State:
         tsc=z((nbuf, NRED)), cs_touch=np.unique(model.cs_node).astype(np.int64),
         sh_touch=np.unique(np.concatenate([model.sh_node, model.sh_tri.reshape(-1)])).astype(
             np.int64), ms_added=z(len(model.part_names)), mass=model.mass.copy(),
-        inertia=model.inertia.copy(), ai=model.eref[:, 8].copy())
+        inertia=model.inertia.copy(), ai=model.eref[:, 8].copy(), ecand=np.zeros(e, np.int64),
+        chunk_red=z((len(model.chunk_ptr) - 1, 3)))
 
 
 def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -331,7 +335,7 @@ def kernel_args(m: Model, s: State) -> tuple:
     return (m.conn, m.x0, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, m.node_ptr,
             m.node_elem, m.node_slot, m.chunk_ptr, m.direct, s.mass, m.mphys, s.inertia,
             m.cx, m.cy, m.coff, m.grav, m.grav_curve, m.pr_elem, m.pr_val, m.pr_curve,
-            m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_curve,
+            m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_dof, m.dq_curve,
             m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
             m.tie_node, m.tie_tool, m.tie_dir, m.tie_group, s.tie_vprev,
             s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
@@ -348,7 +352,7 @@ def kernel_args(m: Model, s: State) -> tuple:
             s.sgrid_facets, s.sfacet_hash,
             m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
             m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g, float(m.ms_dt), s.ms_added,
-            m.mass, s.ai)
+            m.mass, s.ai, s.ecand, s.chunk_red)
 
 
 assert NREF == 16
@@ -376,4 +380,5 @@ def shell_force_args(m: Model, s: State, dt_prev: float, direct: bool = False) -
     element forces in s.fe, or (direct, where the model's chunks allow it) summed into s.fint."""
     return (m.conn, s.x, s.v, s.w, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, s.hist,
             float(dt_prev), m.cx, m.cy, m.coff, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
-            m.chunk_ptr, s.fint, bool(direct and m.direct), s.ai)
+            m.chunk_ptr, s.fint, bool(direct and m.direct), s.ai, 0.0, 1.0, s.ecand,
+            s.chunk_red)

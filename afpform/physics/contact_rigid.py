@@ -242,7 +242,7 @@ def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_r
             d0 -= p * ex
             d1 -= p * ey
             d2 -= p * ez
-        f = mass[n] * (1.0 + 0.5 * qnode[n] * dta) / dta if dta > 0.0 else 0.0
+        f = mass[n] * (1.0 + 0.5 * qnode[n, 0] * dta) / dta if dta > 0.0 else 0.0
         if tie_dir[k, 6] > 0.0 and f > 0.0:
             ax, ay, az = rotate(rig_rot, tk, a, tie_dir[k, 3], tie_dir[k, 4], tie_dir[k, 5])
             p = d0 * ax + d1 * ay + d2 * az

@@ -104,25 +104,33 @@ def apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc
             v[n, d] = vt
         else:
             w[n, d - 3] = vt
-        r = m * dv * (1.0 + 0.5 * qnode[n] * dta) / dta if dta > 0.0 else 0.0
+        r = m * dv * (1.0 + 0.5 * qnode[n, 0 if d < 3 else 1] * dta) / dta if dta > 0.0 else 0.0
         reac[bc_group[k], d] += r
         work += r * 0.5 * (dt_prev * bc_vprev[k] + dt * vt)
         bc_vprev[k] = vt
     return work
 
 
+DQ_ALL, DQ_TRANSLATIONS, DQ_ROTATIONS = 0, 1, 2     # dq_dof: the DOFs a damping item acts on
+
+
 @kernel
-def damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode):
-    """qnode (n,) = sum_j dq[:, j] * curve_j(t): mass-proportional damping coefficient [1/time]."""
+def damping_per_node(dq, dq_dof, dq_curve, cx, cy, coff, t, qnode):
+    """qnode (n,2) = sum_j dq[:, j] * curve_j(t) over the items j that act on the translations
+    (column 0) and on the rotations (column 1) (dq_dof (nd,): DQ_*): mass-proportional damping
+    rates [1/time] of the nodal velocities v and spins w."""
     nd = dq.shape[1]
     if nd == 0:
         return
     for n in range(dq.shape[0]):
-        qnode[n] = 0.0
+        qnode[n, 0] = 0.0
+        qnode[n, 1] = 0.0
     for j in range(nd):
         s = curve_value(cx, cy, coff, dq_curve[j], t)
-        for n in range(dq.shape[0]):
-            qnode[n] += dq[n, j] * s
+        for c in range(2):
+            if dq_dof[j] == DQ_ALL or dq_dof[j] == (DQ_TRANSLATIONS if c == 0 else DQ_ROTATIONS):
+                for n in range(dq.shape[0]):
+                    qnode[n, c] += dq[n, j] * s
 
 
 def zeros_like_loads():

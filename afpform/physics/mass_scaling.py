@@ -28,7 +28,7 @@ outrun the step.
 from __future__ import annotations
 
 from .jit import kernel
-from .shell_bt import REF_A0, REF_RHO, REF_T0
+from .shell_bt import AREA_FOLLOW_STEP, REF_A0, REF_RHO, REF_T0
 
 
 @kernel
@@ -75,7 +75,7 @@ def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, a
 @kernel
 def follow_area(e, ratio, conn, eref, inertia, w, ai):
     """The rotational inertia of a spreading element follows its area: when its area A0 ratio
-    (ratio = A / A0, from the thickness law) exceeds ai[e], its nodes get the inertia
+    (ratio = A / A0, from the thickness law) exceeds ai[e] (by AREA_FOLLOW_STEP), its nodes get the inertia
     share m (A - ai) / 8 (m = rho t0 A0, the shares of the build) at constant angular momentum,
     and ai[e] = A. Returns the rotational kinetic energy taken out (a term of the balance).
 
@@ -87,7 +87,7 @@ def follow_area(e, ratio, conn, eref, inertia, w, ai):
     of the fibres). Only raised, never lowered (an element pressed together keeps its own).
     Quads only (triangles keep the altitude estimate, which has no rotation term)."""
     area = ratio * eref[e, REF_A0]
-    if not area > ai[e] or conn[e, 3] == conn[e, 2]:
+    if not area > ai[e] * (1.0 + AREA_FOLLOW_STEP) or conn[e, 3] == conn[e, 2]:
         return 0.0
     di = 0.25 * eref[e, REF_RHO] * eref[e, REF_T0] * eref[e, REF_A0] * 0.125 * (area - ai[e])
     ai[e] = area

@@ -48,6 +48,7 @@ from .materials.slots import (
     G13,
     G23,
     ST_ERODED,
+    TEXP,
 )
 
 # reference data slots in eref
@@ -60,6 +61,13 @@ REF_T0 = 11      # reference thickness
 REF_RHO = 12     # density used for the time step (mass scaled)
 REF_SHEAR = 13   # transverse shear factor
 NREF = 16
+
+# physics.mass_scaling.follow_area acts when an element's area has grown by this fraction since
+# its last update: without it the rounding-level breathing of every element (A/A0 - 1 ~ 1e-8)
+# ratcheted ai up at a third of the elements in each step, with four node updates each, which
+# cost 30 % of an afp_ud step (make bench, 2026-12-21). The step estimate uses A / ai, so the
+# lag is in the stable step.
+AREA_FOLLOW_STEP = 1e-4
 
 
 def reference_frame_data(x0, conn):
@@ -84,7 +92,8 @@ def reference_frame_data(x0, conn):
 
 @kernel(parallel=True)
 def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_prev,
-                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, chunk_ptr, fint, direct, ai):
+                 cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte, chunk_ptr, fint, direct, ai,
+                 ms_dt, dt_scale, ecand, chunk_red):
     """Internal forces of all shells at the current configuration.
 
     Rates (bending, shear, hourglass) use v, w (the half-step velocities that
@@ -95,6 +104,13 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
     because chunks of one parity share no node, see model.build.element_chunks);
     otherwise they go to fe (e,4,6), summed per node by the gather. Returns (hourglass
     energy increment, number of inverted elements; their dte is 0).
+
+    The step's serial pass (solver.kernels.advance) gets its work from here, so that it need
+    not visit every element: per chunk k, chunk_red[k] = (number of candidates, smallest
+    element step, its element) and ecand[chunk_ptr[k]:][:number] the candidates in element
+    order: elements whose step dt_scale dte falls below ms_dt (> 0: mass scaling during the
+    run; they count with the step ms_dt / dt_scale it gives them) and quads of a directional
+    law whose area (from the thickness law) passed ai (1 + AREA_FOLLOW_STEP).
     """
     nck = chunk_ptr.shape[0] - 1
     dehg = 0.0
@@ -111,6 +127,9 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
     for parity in range(2 if nck > 1 else 1):
         for ci in prange((nck - parity + 1) // 2):
             k = 2 * ci + parity
+            nk = 0
+            dk = np.inf
+            ek = -1
             for e in range(chunk_ptr[k], chunk_ptr[k + 1]):
                 if hist[e, 0] >= ST_ERODED:
                     # eroded by the material law: no forces, never limits the time step
@@ -411,6 +430,27 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                     xin = (props[CWAVE] * cfac * sf + props[CWIN] / (lc * lc)
                            + phg[epart[e], 1] * max(props[EHG1], props[EHG]) * (sxx + syy) * 0.03125)
                     dte[e] = np.sqrt(eref[e, REF_RHO] / max(xin, xout))
+                # ---- the serial pass's candidates (see the docstring) and the chunk's step
+                de = dte[e]
+                cand = False
+                if ms_dt > 0.0 and dt_scale * de < ms_dt:
+                    cand = True
+                    de = ms_dt / dt_scale
+                if not tri and props[CWOUT] > 0.0 and tcur > 0.0 and props[TEXP] > 0.0:
+                    j = t0 / tcur
+                    if props[TEXP] != 1.0:          # (afp_ud: 1; no pow in the loop)
+                        j = j ** (1.0 / props[TEXP])
+                    if j * eref[e, REF_A0] > ai[e] * (1.0 + AREA_FOLLOW_STEP):
+                        cand = True
+                if cand:
+                    ecand[chunk_ptr[k] + nk] = e
+                    nk += 1
+                if de < dk:
+                    dk = de
+                    ek = e
+            chunk_red[k, 0] = nk
+            chunk_red[k, 1] = dk
+            chunk_red[k, 2] = ek
     return dehg, nbad
 
 

@@ -92,7 +92,7 @@ def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, m
     for n in prange(nn):
         if not gathered:
             _gather_node(node_ptr, node_elem, node_slot, fe, fint, n)
-        hq = 0.5 * qnode[n] * dta
+        hq = 0.5 * qnode[n, 0] * dta
         den = 1.0 / (1.0 + hq)
         m = mass[n]
         if m > 0.0:
@@ -104,6 +104,8 @@ def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, m
                 v[n, d] = ((1.0 - hq) * vo + im * (fext[n, d] + gm * grav[d] - fint[n, d])) * den
         ii = inertia[n]
         if ii > 0.0:
+            hq = 0.5 * qnode[n, 1] * dta
+            den = 1.0 / (1.0 + hq)
             im = dta / ii
             for d in range(3):
                 wo = w[n, d]
@@ -128,7 +130,8 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
     for n in prange(nn):
         m = mass[n]
         ii = inertia[n]
-        q = qnode[n]
+        q = qnode[n, 0]
+        qr = qnode[n, 1]
         gm = mphys[n] * gs
         wi = 0.0
         we = 0.0
@@ -150,7 +153,7 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
             rot[n, d] += dt * wn
             wi += fint[n, 3 + d] * dr
             we += fext[n, 3 + d] * dr
-            wd += ii * q * 0.5 * (wo + wn) * dr
+            wd += ii * qr * 0.5 * (wo + wn) * dr
             kn += 0.5 * ii * wo * wn
             if not (np.isfinite(vn) and np.isfinite(wn)):
                 bad = 1
@@ -251,7 +254,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             conn, x0, eref, emat, mprops, mlaw, epart, phg, node_ptr, node_elem, node_slot,
             chunk_ptr, direct, mass, mphys, inertia,
             cx, cy, coff, grav, grav_curve, pr_elem, pr_val, pr_curve, pl_node, pl_val, pl_curve,
-            dq, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
+            dq, dq_dof, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
             tie_node, tie_tool, tie_dir, tie_group, tie_vprev,
             x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
             qnode, reac,
@@ -266,7 +269,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             cbuf, tacc, tsc, st_cand,
             st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
             fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
-            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai):
+            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai, ecand, chunk_red):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
@@ -275,7 +278,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
     slave node made heavier during the run would otherwise press with a spring too stiff
     for the master facet's lighter nodes; its 2 mm hemisphere run inverted an element).
     ai (e,): the area of each element's share of the rotational inertia (physics.mass_scaling.
-    follow_area).
+    follow_area). ecand (e,) int64, chunk_red (chunks,3): the element loop's candidates for
+    the serial pass of the step and its smallest step per chunk (physics.shell_bt.shell_forces).
 
     reac (ngroups,6) holds the reaction forces of the last step. Returns
     (status, index): status ST_*; index is the offending element for
@@ -290,7 +294,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         c0 = cycles()
         dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
                                   dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte,
-                                  chunk_ptr, fint, direct, ai)
+                                  chunk_ptr, fint, direct, ai, ms_dt, dt_scale, ecand, chunk_red)
         sc[SC_EHG] += dehg
         if nbad > 0:
             for e in range(dte.shape[0]):
@@ -299,23 +303,28 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         if dt_fixed > 0.0:
             dt = dt_fixed
         else:
+            # the serial pass: only the candidates that the element loop listed, per chunk in
+            # element order (the same updates, in the same order, as a pass over every element)
             emin = 0
             dmin = np.inf
-            for e in range(dte.shape[0]):
-                mt = emat[e]
-                if mprops[mt, CWOUT] > 0.0 and thick[e] > 0.0 and mprops[mt, TEXP] > 0.0:
-                    # the rotational inertia follows a spreading element's area (J from t)
-                    j = eref[e, REF_T0] / thick[e]
-                    if mprops[mt, TEXP] != 1.0:          # (afp_ud: 1; no pow in the loop)
-                        j = j ** (1.0 / mprops[mt, TEXP])
-                    sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai)
-                if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
-                    sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2, conn,
-                                                   eref, epart, mass, inertia, v, w, ms_added, ai)
-                    dte[e] = ms_dt / dt_scale
-                if dte[e] < dmin:
-                    dmin = dte[e]
-                    emin = e
+            for k in range(chunk_ptr.shape[0] - 1):
+                for i in range(chunk_ptr[k], chunk_ptr[k] + int(chunk_red[k, 0])):
+                    e = ecand[i]
+                    mt = emat[e]
+                    if mprops[mt, CWOUT] > 0.0 and thick[e] > 0.0 and mprops[mt, TEXP] > 0.0:
+                        # the rotational inertia follows a spreading element's area (J from t)
+                        j = eref[e, REF_T0] / thick[e]
+                        if mprops[mt, TEXP] != 1.0:          # (afp_ud: 1)
+                            j = j ** (1.0 / mprops[mt, TEXP])
+                        sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai)
+                    if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
+                        sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2,
+                                                       conn, eref, epart, mass, inertia, v, w,
+                                                       ms_added, ai)
+                        dte[e] = ms_dt / dt_scale
+                if chunk_red[k, 1] < dmin:
+                    dmin = chunk_red[k, 1]
+                    emin = int(chunk_red[k, 2])
             # a gas stiffens the shells: 1/dt^2 = 1/dt_elem^2 + omega_gas^2/4 (the sum of
             # the stiffnesses bounds the highest frequency)
             for c in range(fc_par.shape[0]):
@@ -401,7 +410,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             # no slaves)
             sc[SC_STRAVEL] += 2.0 * max(vmax, sc[SC_VMAX]) * dt
             sc[SC_CLK + PH_PLY_CONTACT] += cycles() - c2
-        damping_per_node(dq, dq_curve, cx, cy, coff, t, qnode)
+        damping_per_node(dq, dq_dof, dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
                                    grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, direct)

@@ -97,7 +97,12 @@ sets:
   top_ymax: {part: ply4, select: {box: {min: [-5.5, 149.5, -100], max: [5.5, 150.5, 100]}}}
 loads:
   gravity: {acceleration: [0, 0, -9.81e-3]}
-  damping: [{q: 0.02, curve: settle}]              # the settling stage
+  damping:
+    - {q: 0.02, curve: settle}                       # the settling stage
+    # the shells' rotations (their inertia is numerical), as in hemisphere.yaml: on the 5 mm
+    # quarter the kinetic energy at the end 1.0e-4 J against 2.1e-3 undamped; fibre angles on
+    # the top ply within a median 0.29 deg (docs/validation.md, "Where the kinetic energy is")
+    - {q: 0.5, dofs: rotations}
 contacts:
   - {slave: ply4, master: punch, friction: 0.22}
   - {slave: ply4, master: blankholder, friction: 0.22}

@@ -44,6 +44,11 @@
 #   and the step collapsed. A compacted laminate cannot shorten in plane; it wrinkles.
 #   (A fibre compression modulus equal to E1 went unstable at 14 ms on 10 mm shells: without
 #   the bimodular law's 1.3 step factor the nominal step is too long; left for later.)
+# - the rotations damped (loads.damping, dofs: rotations, q = 0.5 /ms: a decay time of 2 ms
+#   against the 120 ms stroke). The shells' rotational inertia is numerical, and their rotations
+#   rang: on the 5 mm quarter the rotational kinetic energy rose to 2.2e-3 J, 96 % of all the
+#   kinetic energy with the punch at rest. Damped, KE/IE is at most 0.031 from half the
+#   stroke on (0.07-0.09 undamped); the damping takes 0.011 J of the 0.070 J external work.
 # The acceptance (kinetic below 5 % of internal energy through the forming, fibre angles
 # within 1 deg at half the speed) is measured in docs/validation.md.
 #
@@ -108,6 +113,10 @@ sets:
   top_ymax: {part: ply4, select: {box: {min: [-5.5, 149.5, -100], max: [5.5, 150.5, 100]}}}
 loads:
   gravity: {acceleration: [0, 0, -9.81e-3]}
+  # damping of the shells' rotations only (their nodal inertia m (A/8 + t^2/12) is a numerical
+  # one): undamped, 96 % of the kinetic energy at the end of the stroke was the ringing of the
+  # rotations (docs/validation.md, "Where the kinetic energy is"); no drag on the laminate
+  damping: [{q: 0.5, dofs: rotations}]
 contacts:
   - {slave: ply4, master: punch, friction: 0.22}
   - {slave: ply4, master: blankholder, friction: 0.22}
