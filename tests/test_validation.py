@@ -297,8 +297,8 @@ def _top_draw_in(f, axis: str) -> float:
 @pytest.mark.regress
 @pytest.mark.parametrize("name", ["hemisphere", "hemisphere_quarter"])
 def test_full_hemisphere_deck(tmp_path, name):
-    """The shipped decks (2 mm shells, 4 plies; make regress; the quarter 127 487 steps, 62 min
-    on 1 thread on a shared machine, about 41 min on 2 threads; the full model 4x that): the
+    """The shipped decks (2 mm shells, 4 plies; make regress; the quarter 131 440 steps, 35 min
+    on 2 threads; the full model 4x that): the
     same checks as the short variant against the
     taut-path draw-in of the top ply (over a stack of four plies at the entry radius), and
     their stored reference histories."""

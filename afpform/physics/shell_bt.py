@@ -437,10 +437,8 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                     cand = True
                     de = ms_dt / dt_scale
                 if not tri and props[CWOUT] > 0.0 and tcur > 0.0 and props[TEXP] > 0.0:
-                    j = t0 / tcur
-                    if props[TEXP] != 1.0:          # (afp_ud: 1; no pow in the loop)
-                        j = j ** (1.0 / props[TEXP])
-                    if j * eref[e, REF_A0] > ai[e] * (1.0 + AREA_FOLLOW_STEP):
+                    if (area_ratio(t0, tcur, props[TEXP]) * eref[e, REF_A0]
+                            > ai[e] * (1.0 + AREA_FOLLOW_STEP)):
                         cand = True
                 if cand:
                     ecand[chunk_ptr[k] + nk] = e
@@ -452,6 +450,15 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
             chunk_red[k, 1] = dk
             chunk_red[k, 2] = ek
     return dehg, nbad
+
+
+@kernel
+def area_ratio(t0, t, texp):
+    """A / A0 of an element from its thickness t by the law t = t0 (A / A0)^-texp (texp > 0)."""
+    j = t0 / t
+    if texp != 1.0:          # (afp_ud: 1; no pow in the time loop)
+        j = j ** (1.0 / texp)
+    return j
 
 
 @kernel

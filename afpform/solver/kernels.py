@@ -30,7 +30,7 @@ from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.mass_scaling import add_element_mass, follow_area
 from ..physics.materials.slots import CWOUT, TEXP
-from ..physics.shell_bt import REF_T0, shell_forces
+from ..physics.shell_bt import REF_T0, area_ratio, shell_forces
 from .clock import cycles
 
 (SC_T, SC_DTP, SC_WINT, SC_WEXT, SC_WDAMP, SC_EHG, SC_KE, SC_STEP, SC_DT0, SC_DTMIN, SC_WREAC, SC_E0,
@@ -312,10 +312,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                     e = ecand[i]
                     mt = emat[e]
                     if mprops[mt, CWOUT] > 0.0 and thick[e] > 0.0 and mprops[mt, TEXP] > 0.0:
-                        # the rotational inertia follows a spreading element's area (J from t)
-                        j = eref[e, REF_T0] / thick[e]
-                        if mprops[mt, TEXP] != 1.0:          # (afp_ud: 1)
-                            j = j ** (1.0 / mprops[mt, TEXP])
+                        # the rotational inertia follows a spreading element's area
+                        j = area_ratio(eref[e, REF_T0], thick[e], mprops[mt, TEXP])
                         sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai)
                     if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
                         sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2,

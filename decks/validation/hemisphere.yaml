@@ -47,8 +47,9 @@
 # - the rotations damped (loads.damping, dofs: rotations, q = 0.5 /ms: a decay time of 2 ms
 #   against the 120 ms stroke). The shells' rotational inertia is numerical, and their rotations
 #   rang: on the 5 mm quarter the rotational kinetic energy rose to 2.2e-3 J, 96 % of all the
-#   kinetic energy with the punch at rest. Damped, KE/IE is at most 0.031 from half the
-#   stroke on (0.07-0.09 undamped); the damping takes 0.011 J of the 0.070 J external work.
+#   kinetic energy with the punch at rest. Damped, KE/IE from half the stroke on is at most
+#   0.076 (undamped 0.104), at the end 0.003 (0.042); the damping takes 0.011 J of the 0.070 J
+#   external work.
 # The acceptance (kinetic below 5 % of internal energy through the forming, fibre angles
 # within 1 deg at half the speed) is measured in docs/validation.md.
 #
