@@ -75,9 +75,10 @@ def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, a
 @kernel
 def follow_area(e, ratio, conn, eref, inertia, w, ai):
     """The rotational inertia of a spreading element follows its area: when its area A0 ratio
-    (ratio = A / A0, from the thickness law) exceeds ai[e] (by AREA_FOLLOW_STEP), its nodes get the inertia
-    share m (A - ai) / 8 (m = rho t0 A0, the shares of the build) at constant angular momentum,
-    and ai[e] = A. Returns the rotational kinetic energy taken out (a term of the balance).
+    (ratio = A / A0, from the thickness law) exceeds ai[e] (1 + AREA_FOLLOW_STEP), its nodes get
+    the inertia share m (A - ai) / 8 (m = rho t0 A0, the shares of the build) at constant
+    angular momentum, and ai[e] = A. Returns the rotational kinetic energy taken out (a term
+    of the balance).
 
     Why: the nodal rotational inertia m (A/8 + t0^2/12) of the Belytschko-Tsay shell is a
     numerical one, set for the element's size so that the rotation modes do not limit the

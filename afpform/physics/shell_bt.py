@@ -65,7 +65,7 @@ NREF = 16
 # physics.mass_scaling.follow_area acts when an element's area has grown by this fraction since
 # its last update: without it the rounding-level breathing of every element (A/A0 - 1 ~ 1e-8)
 # ratcheted ai up at a third of the elements in each step, with four node updates each, which
-# cost 30 % of an afp_ud step (make bench, 2026-12-21). The step estimate uses A / ai, so the
+# cost 30 % of a step of the bench's afp_ud plate (2026-12-21). The step estimate uses A / ai, so the
 # lag is in the stable step.
 AREA_FOLLOW_STEP = 1e-4
 
