@@ -90,6 +90,29 @@ def test_fibre_tension_and_compression_moduli():
         assert abs(h[afp_ud.H_S2]) < 1e-12 and abs(h[afp_ud.H_TAU]) < 1e-12
 
 
+@pytest.mark.parametrize("limit", [None, 2e-5])
+def test_transverse_compression_modulus_and_limit(limit):
+    """Transverse compression of one element (fibres along x, spacing closed by exp(eps2)):
+    sigma2 = Ec2 eps2, or with a compression limit sc the closed form sc tanh(Ec2 eps2 / sc);
+    the law is a function of the strain alone, so the work of a load-unload cycle is zero."""
+    Ec2 = 1e-2
+    model, x0, s = _square(afp_card(transverse={"compression_modulus": Ec2,
+                                                "compression_limit": limit}))
+    eps = np.concatenate([np.linspace(0.0, -0.3, 301), np.linspace(-0.3, 0.0, 301)[1:]])
+    sig = []
+    for e in eps:
+        _apply(model, s, x0, [[1.0, 0.0], [0.0, np.exp(e)]])
+        sig.append(s.hist[0, afp_ud.H_S2])
+    sig = np.array(sig)
+    ref = Ec2 * eps if limit is None else limit * np.tanh(Ec2 * eps / limit)
+    far = eps < -0.01        # past the smoothed tension/compression joint (E2_BAND = 1e-3)
+    assert np.abs(sig[far] - ref[far]).max() < 1e-9 * np.abs(ref[far]).max()
+    if limit is not None:
+        assert np.abs(sig).max() <= limit
+    work = np.sum(0.5 * (sig[1:] + sig[:-1]) * np.diff(eps))
+    assert abs(work) < 1e-12 * np.abs(sig).max()
+
+
 def _power_tau(model, s, x0, Fs, gam, dt=1e-3):
     """Shear stress from the power balance sigma : d / (d gamma / dt) along a path of F."""
     out = []

@@ -242,7 +242,8 @@ def frame_force_by_virtual_work(d, card, L=200.0, t0=0.956, speed=0.08):
     card alone (not the solver): F = V (tau + tau_v + s_c) dgamma/dd, with tau = G(gamma)
     tan(gamma) (G piecewise linear in gamma through the card's (cos phi, G cos phi) table),
     the viscous tau_v = eta dgamma/dt, and the fibre spacing's compression (lambda2 =
-    cos gamma, sigma2 = Ec2 ln cos gamma) working through s_c = -sigma2 tan(gamma)."""
+    cos gamma, sigma2 = Ec2 ln cos gamma, or sc tanh(Ec2 ln cos gamma / sc) with a
+    compression limit sc) working through s_c = -sigma2 tan(gamma)."""
     rt = card["shear"]["reference_table"]
     c, gc = np.asarray(rt["cos_phi"]), np.asarray(rt["G_cos_phi"])
     G = np.where(c > 0, gc / np.where(c > 0, c, 1.0), gc[1] / c[1])
@@ -251,7 +252,12 @@ def frame_force_by_virtual_work(d, card, L=200.0, t0=0.956, speed=0.08):
     dgdd = 1.0 / (L * np.sqrt(1 - cos_a ** 2))
     tau = np.interp(gam, np.arcsin(c), G) * np.tan(gam)
     tau_v = card["shear"]["viscosity"]["eta"] * dgdd * speed
-    s_c = -card["transverse"]["compression_modulus"] * np.log(np.cos(gam)) * np.tan(gam)
+    tr = card["transverse"]
+    e2 = np.log(np.cos(gam))
+    s2 = tr["compression_modulus"] * e2
+    if tr.get("compression_limit"):
+        s2 = tr["compression_limit"] * np.tanh(s2 / tr["compression_limit"])
+    s_c = -s2 * np.tan(gam)
     return L * L * t0 * (tau + tau_v + s_c) * dgdd, np.degrees(gam)
 
 
@@ -306,10 +312,13 @@ def test_calibrated_picture_frame_follows_the_measured_force(tmp_path):
 
 
 def test_gripping_clamps_hold_a_uniformly_sheared_frame_short(tmp_path):
-    """picture_frame_wrinkles.yaml (clamps with a grip of 0.02 N/mm, Ec2 = 3e-4 GPa) on the
-    coarse short mesh to 24 mm, which does not wrinkle: the clamps hold the uniform shear,
-    so the machine force is the virtual work of that shear from the deck's card (as for the
-    rigid clamps, within 3 %; measured 0.5 %), against the stored reference."""
+    """picture_frame_wrinkles.yaml (clamps with a grip of 0.02 N/mm; fibre-spacing
+    compression 3e-2 GPa saturating at its limit of 6e-6 GPa) on the coarse short mesh to
+    24 mm, whose 20 mm shells do not wrinkle (the 0.25 mm imperfection grows to 0.4 mm): the
+    clamps hold the uniform shear, so the machine force is the virtual work of that shear
+    from the deck's card, the limited compression sc tanh(Ec2 ln cos theta / sc) included
+    (within 3 %; measured 1.6 %; without the limit the compression alone would be 15 N at
+    20 mm), against the stored reference."""
     from afpform.deck import load_deck
     deck = CHAR / "picture_frame_wrinkles.yaml"
     out = _run(deck, tmp_path / "pfw", PF_SHORT)
@@ -343,18 +352,19 @@ def _out_of_plane_by_frame(out, L=200.0, speed=0.08):
 @pytest.mark.regress
 def test_full_picture_frame_with_gripping_clamps_wrinkles_at_the_measured_force(tmp_path):
     """picture_frame_wrinkles.yaml (make regress), with its calibrated shear card: the
-    specimen stays flat (the 0.05 mm imperfection) to 12 deg of frame shear and wrinkles
-    out of plane past 25 deg, as in the test, while the machine force follows the measured
-    F_m(d) within 10 % from 5 to 64 mm (calibrated: 6.7 %; not to the issue's 70 mm: past
-    64 mm the wrinkled sheet's compression carries 3.6 N where the tearing test falls to
-    2.8, docs/characterization.md)."""
+    specimen wrinkles from a few degrees of frame shear, as the test does from 2-4 deg
+    (its out-of-plane range at most 1.2x the 0.25 mm imperfection's to 2 deg, at least 4x
+    from 7 deg, more than 10 mm past 25 deg; measured 2x at 6.7 deg), while the machine
+    force follows the measured F_m(d) within 10 % from 5 to 70 mm (calibrated: 7.4 %,
+    docs/characterization.md)."""
     out = _run(CHAR / "picture_frame_wrinkles.yaml", tmp_path / "pfw")
     c = measure(out)
-    sel = (c.x >= 5.0) & (c.x <= 64.0)
+    sel = (c.x >= 5.0) & (c.x <= 70.0)
     assert np.abs(c.y[sel] / c.experiment[sel] - 1).max() < 0.10
     theta, zr = _out_of_plane_by_frame(out)
-    assert zr[theta < 12.0].max() < 0.3
-    assert zr[theta > 25.0].min() > 2.0
+    assert zr[theta <= 2.0].max() < 1.2 * zr[0]
+    assert zr[theta >= 7.0].min() > 4.0 * zr[0]
+    assert zr[theta > 25.0].min() > 10.0
     check_reference(out, "picture_frame_wrinkles_full", ["reaction/*/force", "energy/external",
                                                          "energy/internal"])
 

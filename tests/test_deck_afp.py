@@ -70,7 +70,7 @@ def _raises(path, overrides=()) -> DeckError:
 CARD_KEYS = ["type", "density", "kinematics", "coupled", "rupture_strain",
              "transverse_shear_factor", "fibre", "transverse", "shear", "bending", "separation"]
 FIBRE_KEYS = ["E1", "curve", "compression_modulus"]
-TRANSVERSE_KEYS = ["curve", "scale", "compression_modulus"]
+TRANSVERSE_KEYS = ["curve", "scale", "compression_modulus", "compression_limit"]
 SHEAR_KEYS = ["curve", "reference_table", "bilinear", "scale", "poisson", "viscosity"]
 VISCOSITY_KEYS = ["model", "eta", "K", "n", "lambda", "eta_inf", "modulus"]
 BENDING_KEYS = ["E1", "E2", "B1", "B2", "G12", "nu12"]
@@ -101,7 +101,7 @@ def test_material_deck_loads_through_include(tmp_path):
     assert m["fibre"] == {"E1": pytest.approx(20.0), "curve": None, "compression_modulus": None}
     # the transverse curve is a named deck curve: the name stays, the curve is normalised
     assert m["transverse"] == {"curve": "t800_3900_2_transverse", "scale": 1.0,
-                               "compression_modulus": None}
+                               "compression_modulus": None, "compression_limit": None}
     c = d.data["curves"]["t800_3900_2_transverse"]
     assert c["x"] == pytest.approx([p[0] for p in TRANSVERSE])
     assert c["y"] == pytest.approx([p[1] for p in TRANSVERSE])
@@ -199,7 +199,8 @@ def test_minimal_card_defaults(tmp_path):
         "type": "afp_ud", "density": 1.193e-6, "kinematics": "ud", "coupled": False,
         "rupture_strain": 0.1, "transverse_shear_factor": 1.0,
         "fibre": {"E1": 20.0, "curve": None, "compression_modulus": None},
-        "transverse": {"curve": "trans", "scale": 1.0, "compression_modulus": None},
+        "transverse": {"curve": "trans", "scale": 1.0, "compression_modulus": None,
+                       "compression_limit": None},
         "shear": {"curve": None, "reference_table": None,
                   "bilinear": {"G": 1.5e-5, "G_lock": 1.5e-4, "gamma_lock": 30.0},
                   "scale": 1.0, "poisson": 0.3,
@@ -233,7 +234,8 @@ def test_given_values_are_kept(tmp_path):
     assert m["transverse_shear_factor"] == 0.5
     assert m["separation"] == {"mode": "zero_transverse", "strain": 0.3}
     assert m["fibre"]["compression_modulus"] == 0.2
-    assert m["transverse"] == {"curve": "trans", "scale": 2.0, "compression_modulus": 1e-4}
+    assert m["transverse"] == {"curve": "trans", "scale": 2.0, "compression_modulus": 1e-4,
+                               "compression_limit": None}
     assert m["bending"]["G12"] == 3e-4 and m["bending"]["nu12"] == 0.1
 
 

@@ -291,6 +291,10 @@ def _afp_ud() -> dict:
             "compression_modulus": quantity("stress", "Modulus in transverse compression "
                                             "(> 0); null: the initial slope of the curve.",
                                             nullable=True, exclusiveMinimum=0),
+            "compression_limit": quantity("stress", "Largest transverse compressive stress "
+                                          "(> 0): sigma2 = s tanh(Ec2 eps2 / s); null: "
+                                          "none (linear Ec2).", nullable=True,
+                                          exclusiveMinimum=0),
         },
         required=["curve"],
     )

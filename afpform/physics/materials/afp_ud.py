@@ -15,7 +15,9 @@ form (no locking at any shear angle, no drift away from the input curves):
 Cauchy stresses in the fibre frame:
   sigma1 = E1 eps1 (or the fibre curve) in tension, Ec1 eps1 in compression
   sigma2 = curve(eps2) in tension (secant unloading to the origin once past the
-           peak: damage of the tow bond), Ec2 eps2 in compression
+           peak: damage of the tow bond), Ec2 eps2 in compression, or with a
+           compression limit sc: sc tanh(Ec2 eps2 / sc) (the sheet wrinkles below the
+           mesh scale instead of carrying more, docs/model.md)
   tau    = G(gamma) tan(gamma) [+ Maxwell viscous part]: the shear stress *work-conjugate
            to the shear angle* (power tau dgamma/dt per volume, the picture-frame
            definition F_m dd/dt = F_s l cos(gamma) dgamma/dt, tau = F_s / (l t)); the
@@ -73,7 +75,7 @@ H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX = range
 # law slots
 (P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
  P_GAMLOCK, P_COUPLED, P_NU, P_G0, P_VMODEL, P_ETA, P_N, P_LAMBDA, P_ETAINF, P_GV, P_SEPMODE,
- P_SEPSTRAIN, P_BIMOD, P_E2T) = range(12, 39)
+ P_SEPSTRAIN, P_BIMOD, P_E2T, P_E2CLIM) = range(12, 40)
 VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}
 SEP = {"none": 0, "zero_transverse": 1, "erode": 2}
 
@@ -125,6 +127,7 @@ def pack(card: dict, ctx) -> np.ndarray:
         y2[0] / x2[0] if x2[0] > 0 else 0.0)
     row[P_E2C] = float(tr.get("compression_modulus") or slope0)
     row[P_E2T] = slope0
+    row[P_E2CLIM] = float(tr.get("compression_limit") or 0.0)
     row[P_E2PEAK] = float(x2[int(np.argmax(y2))])
     # shear
     gscale = float(sh.get("scale", 1.0))
@@ -212,6 +215,17 @@ def _shear_modulus(props, cx, cy, coff, gam):
 
 
 @kernel
+def _transverse_compression(props, e2):
+    """Compressive sigma2 [stress] of the log strain e2 < 0: Ec2 e2, or with a compression
+    limit sc > 0 the saturating sc tanh(Ec2 e2 / sc) (slope Ec2 at 0, |sigma2| < sc; a
+    function of e2 alone, so conservative)."""
+    sc = props[P_E2CLIM]
+    if sc > 0.0:
+        return sc * np.tanh(props[P_E2C] * e2 / sc)
+    return props[P_E2C] * e2
+
+
+@kernel
 def _viscosity(props, rate):
     """Shear viscosity eta(rate) of the Maxwell branch [stress * time]."""
     m = props[P_VMODEL]
@@ -296,7 +310,7 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         # one feeds energy into plies whose matrix strain chatters about zero); with the
         # default compression modulus (that slope) nothing changes
         wgt = 0.5 * (1.0 + np.tanh(e2 / E2_BAND))
-        s2 = wgt * s2 + (1.0 - wgt) * props[P_E2C] * e2
+        s2 = wgt * s2 + (1.0 - wgt) * _transverse_compression(props, e2)
     # shear: elastic part from the total angle, Maxwell viscous part from its rate
     tau = _shear_modulus(props, cx, cy, coff, gam) * tg
     tv = h[H_TAUV]
