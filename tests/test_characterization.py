@@ -314,11 +314,11 @@ def test_calibrated_picture_frame_follows_the_measured_force(tmp_path):
 def test_gripping_clamps_hold_a_uniformly_sheared_frame_short(tmp_path):
     """picture_frame_wrinkles.yaml (clamps with a grip of 0.02 N/mm; fibre-spacing
     compression 3e-2 GPa saturating at its limit of 6e-6 GPa) on the coarse short mesh to
-    24 mm, whose 20 mm shells do not wrinkle (the 0.25 mm imperfection grows to 0.4 mm): the
-    clamps hold the uniform shear, so the machine force is the virtual work of that shear
-    from the deck's card, the limited compression sc tanh(Ec2 ln cos theta / sc) included
-    (within 3 %; measured 1.6 %; without the limit the compression alone would be 15 N at
-    20 mm), against the stored reference."""
+    24 mm, whose 20 mm shells do not wrinkle (the out-of-plane range of the 0.25 mm
+    imperfection grows from 0.47 to 0.71 mm): the clamps hold the uniform shear, so the
+    machine force is the virtual work of that shear from the deck's card, the limited
+    compression sc tanh(Ec2 ln cos theta / sc) included (within 3 %; measured 1.3 %; at
+    20 mm 4.6 N, 18.4 N without the limit), against the stored reference."""
     from afpform.deck import load_deck
     deck = CHAR / "picture_frame_wrinkles.yaml"
     out = _run(deck, tmp_path / "pfw", PF_SHORT)

@@ -12,8 +12,8 @@
 #   3e-2 GPa, limited to 6e-6 GPa (compression_limit: sigma2 = sc tanh(Ec2 eps2 / sc)). The
 #   limit is the sheet's buckling stress across the fibres at the mesh scale: a clamped
 #   strip of the measured bending modulus E_b2 = 7.19e-4 GPa buckles at
-#   pi^2 E_b2 t^2 / (3 l^2) = 6e-6 GPa for l = 19 mm, about four 5 mm shells; shorter waves
-#   the mesh cannot form, so the sheet carries no more. The stress reaches the limit after
+#   pi^2 E_b2 t^2 / (3 l^2) = 6e-6 GPa for l = 19 mm, about four 5 mm shells: the mesh
+#   cannot form shorter waves, so the sheet carries no more. The stress reaches the limit after
 #   about 1.2 deg of frame shear, and the waves the shells can form then grow: +24 % at
 #   3.3 deg, twice the imperfection's range at 6.7 deg (the test: wrinkles after 2-4 deg).
 #   8e-6 GPa doubled it at 5.0 deg, but left the calibrated force at 70 mm between +9.3 and
