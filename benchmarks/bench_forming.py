@@ -112,7 +112,8 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
         s.ct_cand, s.ct_ncand), 3)
     ssearch = _best_ms(lambda: CS.shell_search(
         s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell, 2.0 * m.shell_margin,
-        s.sgrid_count, s.sgrid_start, s.sgrid_facets, s.sfacet_hash, s.st_cand, s.st_ncand), 3)
+        s.sgrid_count, s.sgrid_start, s.sgrid_facets, s.sfacet_hash, s.st_cand, s.st_ncand,
+        s.st_aux), 3)
     row["tool_search"] = search * s.sc[K.SC_NSEARCH] / steps
     row["ply_search"] = ssearch * s.sc[K.SC_NSSEARCH] / steps
     row["rest"] = full - sum(row.values())

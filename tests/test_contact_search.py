@@ -5,7 +5,7 @@ however many other groups share the cells."""
 
 import numpy as np
 
-from afpform.physics.contact_rigid import KMAX, search
+from afpform.physics.contact_rigid import AUX_SKIP, KMAX, NAUX, search
 from afpform.physics.contact_shell import shell_search
 
 
@@ -61,7 +61,9 @@ def test_shell_search_returns_the_own_pairs_facets_only():
     pair = node_sheet - 1
     margin = 0.3
     cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
-    shell_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand)
+    aux = np.zeros((len(nodes), NAUX))
+    shell_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand, aux)
+    assert (aux[:, AUX_SKIP] < 0).all()           # every entry is evaluated after a search
     assert ncand.max() < KMAX
     assert ncand.sum() > len(nodes)              # the sheets are in reach of each other
     for s in range(len(nodes)):

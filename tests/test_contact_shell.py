@@ -188,3 +188,38 @@ def test_tack_deck_two_plies_release_at_tack_times_area(tmp_path):
         coh = f["histories/energy/cohesive"][-1]
     assert total.min() == pytest.approx(-1e-5 * 36.0, rel=0.05)
     assert total[-1] == 0.0 and coh > 0.0
+
+
+def _run_approach(full, t_end=3.0):
+    """Two plies, the lower one coming up at 1 mm/ms from 1 mm below and waving (its nodes'
+    speeds vary across it), the upper one free; pairs both ways with friction and tack. Returns
+    (states at 40 times, skipped entry evaluations, the upper ply's mean speed at the end)."""
+    from afpform.solver import kernels as K
+    model, nodes, elems = _stack(2, gap=1.0 - T)
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.3, tack=1e-6), name="upper-lower")
+    add_shell_contact(model, nodes[0], elems[1], friction_row(0.3, tack=1e-6), name="lower-upper")
+    it = Integrator(model)
+    x0 = model.x0[nodes[0]]
+    it.state.v[nodes[0], 2] = 1.0 + 0.3 * np.sin(x0[:, 0]) * np.cos(0.7 * x0[:, 1])
+    it.state.v[nodes[0], 0] = 0.05 * np.sin(x0[:, 1])
+    it.state.sc[K.SC_FULL_CONTACT] = 1.0 if full else 0.0
+    out = []
+    for tt in np.linspace(t_end / 40, t_end, 40):
+        it.advance(tt)
+        out.append((it.state.x.copy(), it.state.v.copy(), it.state.w.copy(), it.state.st_fn.copy()))
+    return out, it.state.sc[K.SC_NSKIP], float(it.state.v[nodes[1], 2].mean())
+
+
+def test_far_ply_contact_entries_wait_and_the_run_is_the_same_to_the_bit():
+    """Entries too far to touch are not evaluated (physics.contact_shell, "far entries") until
+    the search travel has covered half their clearance: the plies approach over 0.77 mm,
+    touch, bond and bounce, and every position, velocity and contact force is bit-identical to
+    the run that evaluates every entry in every step."""
+    ref, nskip_ref, vup = _run_approach(True)
+    got, nskip, _ = _run_approach(False)
+    assert nskip_ref == 0.0
+    assert vup > 0.3                                 # they touched: the upper ply was pushed up
+    assert nskip > 0.0                               # and entries waited on the way
+    for a, b in zip(ref, got, strict=True):
+        for u, w in zip(a, b, strict=True):
+            assert np.array_equal(u, w)

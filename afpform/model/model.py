@@ -368,11 +368,12 @@ def tool_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarra
 
 
 def ply_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
-    """Arguments of physics.contact_shell.shell_contact_forces (penetration check, benchmarks)."""
+    """Arguments of physics.contact_shell.shell_contact_forces (penetration check, benchmarks):
+    every entry evaluated (no far-entry skip)."""
     return (s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair, s.sh_fib,
             m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand, s.st_side, s.st_bond,
             s.st_ft, s.st_fn, s.st_aux, float(dt), m.shell_depth, bool(init), m.cx, m.cy,
-            m.coff, fext, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc)
+            m.coff, fext, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc, -1.0, 0.0)
 
 
 def shell_force_args(m: Model, s: State, dt_prev: float, direct: bool = False) -> tuple:

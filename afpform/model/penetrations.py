@@ -42,7 +42,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
     if len(m.sh_node):
         shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
                      2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
-                     s.sfacet_hash, s.st_cand, s.st_ncand)
+                     s.sfacet_hash, s.st_cand, s.st_ncand, s.st_aux)
         shell_contact_forces(*ply_contact_args(m, s, dt, True, scratch))
         s.st_fn[:] = 0.0
         s.st_ft[:] = 0.0

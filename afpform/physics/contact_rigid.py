@@ -56,9 +56,11 @@ HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
  FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE) = range(15)
 NFRIC = 16
-# per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3)
-AUX_GAP, AUX_SLIP, AUX_P0, AUX_N = 0, 1, 2, 3
-NAUX = 6
+# per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3),
+# and (ply contact) the search travel up to which the entry is too far to touch (AUX_SKIP,
+# contact_shell: such entries are not evaluated; < 0: evaluate)
+AUX_GAP, AUX_SLIP, AUX_P0, AUX_N, AUX_SKIP = 0, 1, 2, 3, 6
+NAUX = 7
 # per-pair accumulators: sum f_n, sum friction force (3), dissipation, moment (3)
 ACC_FN, ACC_FT, ACC_DISS, ACC_M = 0, 1, 4, 5
 NACC = 8
@@ -67,8 +69,9 @@ NACC = 8
 # buffers, so no two threads write one place and the sums do not depend on the scheduling:
 # cbuf (R,n,3) nodal forces, tacc (R,npair+1,NTACC) pair sums (ACC_* and, for the tools, the
 # force on the tool at NACC..NACC+2; the spare row and the padding keep two ranges' rows off
-# one cache line), tsc (R,NRED) scalars (dissipation, released cohesive energy, speed)
-RED_DISS, RED_COH, RED_VMAX = 0, 1, 2
+# one cache line), tsc (R,NRED) scalars (dissipation, released cohesive energy, speed, entries
+# skipped as too far to touch)
+RED_DISS, RED_COH, RED_VMAX, RED_SKIP = 0, 1, 2, 3
 NRED = 4
 NTACC = 16
 RMAX = 16

@@ -29,6 +29,15 @@ that goes round the ply's edge changes side.
 The force on the slave is balanced by forces on the facet's three nodes with the
 barycentric weights of c, so momentum is conserved exactly.
 
+  far entries  an entry that does not touch, is not bonded and whose nearest candidate lies
+           D > R = (h_s + largest h_m of its candidates) from it is not evaluated again until
+           the search travel (the bound on the relative motion of any two nodes since the
+           last search, solver.kernels) has grown by half of D - R (D is 1-Lipschitz in the
+           positions of the node and of the facet's nodes, and touching needs D < R). The
+           forces are exactly those of evaluating every entry in every step (tests); only
+           the gap of such an entry (AUX_GAP, the frames' contact gap) is the one of its last
+           evaluation. The search resets it (its candidates change there).
+
 Arrays: sh_node (ns,) slave nodes, sh_half (ns,) slave half thickness, sh_area (ns,),
 sh_pair (ns,), sh_tri (nf,3) master facets (node ids), sh_fhalf (nf,) master half
 thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,NFRIC) as
@@ -48,6 +57,7 @@ from .contact_rigid import (
     AUX_GAP,
     AUX_N,
     AUX_P0,
+    AUX_SKIP,
     AUX_SLIP,
     FR_ALPHA,
     FR_IGNORE,
@@ -60,6 +70,7 @@ from .contact_rigid import (
     NACC,
     RED_COH,
     RED_DISS,
+    RED_SKIP,
     RED_VMAX,
     _closest_on_triangle,
     _offset_from,
@@ -78,24 +89,29 @@ SELF_RATIO = 0.5
 
 @kernel(parallel=True)
 def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_count, grid_start,
-                 grid_facets, facet_hash, st_cand, st_ncand):
+                 grid_facets, facet_hash, st_cand, st_ncand, st_aux):
     """Candidate facets of each slave node (same pair, not containing the node), hashed grid
-    (the entries in parallel: each writes only its own candidate row)."""
+    (the entries in parallel: each writes only its own candidate row); every entry is
+    evaluated again at the next force call (st_aux[:, AUX_SKIP] = -1)."""
     hash_facets(x, sh_tri, sh_fpair, cell_h, facet_hash, grid_count, grid_start, grid_facets)
     T = grid_count.shape[0]
     for s in prange(sh_node.shape[0]):
         st_ncand[s] = gather_candidates(x, sh_node[s], sh_node[s], sh_pair[s], sh_fpair, x, sh_tri,
                                         cell_h, margin, grid_start, grid_facets, T, st_cand, s)
+        st_aux[s, AUX_SKIP] = -1.0
 
 
 @kernel(parallel=True)
 def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
                          sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
                          st_aux, dt, depth, init, cx, cy, coff, fext, sp_acc, sh_touch, cbuf,
-                         tacc, tsc):
+                         tacc, tsc, travel, tstep):
     """Contact forces between shells, added to fext on slaves and masters.
 
-    Returns (friction + damping dissipation, cohesive energy released, largest speed).
+    travel: the search travel now (>= 0; < 0 evaluates every entry), tstep: the bound on the
+    relative motion of the step (2 v_max dt), see "far entries" above.
+    Returns (friction + damping dissipation, cohesive energy released, largest speed,
+    entries skipped as too far to touch).
     The entries run in parallel in R contiguous ranges (R = cbuf.shape[0]); range t adds its nodal forces into its own buffer cbuf[t] (R,n,3) and its
     pair sums into tacc[t] (R,npair,NACC), tsc[t] (R,NRED), so there are no races and the
     result does not depend on the scheduling; then the buffers of the nodes that can take a
@@ -107,13 +123,13 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
     if nr == 1:
         _shell_range(0, ns, 0, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
                      sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
-                     st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc)
+                     st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep)
     else:
         for t in prange(nr):
             _shell_range(t * ns // nr, (t + 1) * ns // nr, t, x, x0, v, mass, sh_node, sh_half,
                          sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand,
                          st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff,
-                         cbuf, tacc, tsc)
+                         cbuf, tacc, tsc, travel, tstep)
     add_node_buffers(sh_touch, cbuf, nr, fext)
     for p in range(sp_acc.shape[0]):
         sp_acc[p, ACC_FN] = 0.0
@@ -126,25 +142,31 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
     diss = 0.0
     coh = 0.0
     vmax = 0.0
+    nskip = 0.0
     for t in range(nr):
         diss += tsc[t, RED_DISS]
         coh += tsc[t, RED_COH]
         vmax = max(vmax, tsc[t, RED_VMAX])
-    return diss, coh, vmax
+        nskip += tsc[t, RED_SKIP]
+    return diss, coh, vmax, nskip
 
 
 @kernel
 def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
                  sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux,
-                 dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
+                 dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep):
     """Contact entries lo <= s < hi of shell_contact_forces, their forces into the buffers of range t
     (the speed and energy sums into tsc[t] at the end)."""
     vmax = 0.0
     diss = 0.0
     coh = 0.0
+    nskip = 0
     for s in range(lo, hi):
         n = sh_node[s]
         vmax = max(vmax, np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2))
+        if travel >= 0.0 and travel + tstep < st_aux[s, AUX_SKIP]:
+            nskip += 1          # too far to touch (see "far entries"): its st_fn, st_ft are 0
+            continue
         pr = sh_pair[s]
         selfc = sp_fric[pr, FR_SELF] > 0.0
         best = -1
@@ -152,6 +174,8 @@ def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         bqx = 0.0
         bqy = 0.0
         bqz = 0.0
+        dmin = np.inf            # the nearest candidate, any (before the self-contact filter)
+        hfmax = 0.0              # the thickest candidate's half thickness
         for r in range(st_ncand[s]):
             f = st_cand[s, r]
             a = sh_tri[f, 0]
@@ -163,6 +187,8 @@ def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             ry = x[n, 1] - qy
             rz = x[n, 2] - qz
             dist = np.sqrt(rx * rx + ry * ry + rz * rz)
+            dmin = min(dmin, dist)
+            hfmax = max(hfmax, sh_fhalf[f])
             if selfc and dist < bdist:
                 # a fold: the sheets came together compared with the reference configuration
                 px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0],
@@ -186,6 +212,8 @@ def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             st_ft[s, 2] = 0.0
             st_aux[s, AUX_GAP] = np.inf
             st_aux[s, AUX_P0] = 0.0
+            if travel >= 0.0:
+                st_aux[s, AUX_SKIP] = _skip_until(travel, dmin, sh_half[s] + hfmax)
             continue
         f = best
         a = sh_tri[f, 0]
@@ -268,6 +296,8 @@ def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             st_ft[s, 0] = 0.0
             st_ft[s, 1] = 0.0
             st_ft[s, 2] = 0.0
+            if travel >= 0.0 and st_bond[s] != 1.0 and sp_fric[pr, FR_IGNORE] == 0.0:
+                st_aux[s, AUX_SKIP] = _skip_until(travel, dmin, sh_half[s] + hfmax)
             continue
         k = sp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
         # velocity of the slave relative to the facet point
@@ -324,3 +354,15 @@ def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
     tsc[t, RED_VMAX] = vmax
     tsc[t, RED_DISS] = diss
     tsc[t, RED_COH] = coh
+    tsc[t, RED_SKIP] = nskip
+
+
+@kernel
+def _skip_until(travel, dmin, hsum):
+    """The search travel up to which an entry whose nearest candidate is dmin away cannot touch
+    (touching needs a distance below hsum, 1 + 1e-6 for the normal branch's rounding): half
+    of the clearance on top of the travel now (-1: evaluate it next step)."""
+    clear = dmin - hsum * (1.0 + 1e-6)
+    if clear > 0.0:
+        return travel + 0.5 * clear
+    return -1.0

@@ -45,6 +45,11 @@ PHASES = ("elements", "tool_search", "tool_contact", "ply_search", "ply_contact"
 SC_CLK_STEP = SC_CLK + len(PHASES)
 # kinetic energy taken out by mass added during the run (physics.mass_scaling)
 SC_WMS = SC_CLK_STEP + 1
+# SC_FULL_CONTACT: 1 evaluates every ply-contact entry in every step (0, the default: entries
+# too far to touch wait, physics.contact_shell "far entries"; tests compare the two);
+# SC_NSKIP: ply-contact entry evaluations skipped so far (diagnostics)
+SC_FULL_CONTACT = SC_WMS + 1
+SC_NSKIP = SC_WMS + 2
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
@@ -389,18 +394,22 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
                 shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, shell_cell, 2.0 * shell_margin,
-                             sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand)
+                             sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand,
+                             st_aux)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, sh_node, sh_fib)
                 sc[SC_STRAVEL] = 0.0
                 sc[SC_NSSEARCH] += 1.0
                 sc[SC_CLK + PH_PLY_SEARCH] += cycles() - c2
             c2 = cycles()
-            dfric, dcoh, vmax = shell_contact_forces(x, x0, v, cmass, sh_node, sh_half, sh_area,
-                                                     sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric,
-                                                     st_cand, st_ncand, st_side, st_bond, st_ft,
-                                                     st_fn, st_aux, dt, shell_depth,
-                                                     sc[SC_STEP] == 0.0, cx, cy, coff, fext,
-                                                     sp_acc, sh_touch, cbuf, tacc, tsc)
+            travel = sc[SC_STRAVEL]
+            if sc[SC_FULL_CONTACT] != 0.0:
+                travel = -1.0
+            dfric, dcoh, vmax, nskip = shell_contact_forces(
+                x, x0, v, cmass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf,
+                sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux, dt,
+                shell_depth, sc[SC_STEP] == 0.0, cx, cy, coff, fext, sp_acc, sh_touch, cbuf, tacc,
+                tsc, travel, 2.0 * sc[SC_VMAX] * dt)
+            sc[SC_NSKIP] += nskip
             sc[SC_WFRIC] += dfric
             sc[SC_WCOH] += dcoh
             # relative motion of two plies is at most twice the largest speed: of the slave

@@ -264,6 +264,11 @@ def _define_series(hist, model: Model, deck, forming=None) -> list:
                     description="contact searches run so far (tool and shell contacts)")
     series.append(("run/searches", lambda i: np.array([i.state.sc[K.SC_NSEARCH],
                                                        i.state.sc[K.SC_NSSEARCH]])))
+    if len(model.sh_node):
+        hist.add_series("run/ply_entries_skipped", 1, "",
+                        description="ply-contact entry evaluations skipped so far as too far to "
+                                    "touch (of steps x entries; physics.contact_shell)")
+        series.append(("run/ply_entries_skipped", lambda i: float(i.state.sc[K.SC_NSKIP])))
     hist.add_series("run/phase_time", len(K.PHASES) + 1, "s", list(K.PHASES) + ["output"],
                     description="wall time spent so far in each phase of the steps and in "
                                 "writing histories and frames")
