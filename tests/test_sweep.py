@@ -294,3 +294,130 @@ def test_extract_summary_reductions(tmp_path):
     assert vals["d"] == 2.0 and vals["e"] == 2.5 and vals["f"] == 4.0 and vals["i"] == 7.0
     assert math.isnan(vals["g"]) and math.isnan(vals["h"])
     assert len(problems) == 2 and "series 'nope' not in results.h5" in problems[0]
+
+
+# ================================================================================ cells above a threshold
+
+def _grid(nx, ny, dx, dy, z=0.0):
+    """Points (rotated out of the xy plane about the x axis by 30 deg, so areas are checked in
+    3-D) and quads of an nx x ny cell grid; cell (i, j) is number j * nx + i."""
+    i, j = np.meshgrid(np.arange(nx + 1), np.arange(ny + 1), indexing="xy")
+    c, s = np.cos(np.radians(30)), np.sin(np.radians(30))
+    y = j.ravel() * dy
+    pts = np.stack([i.ravel() * dx, c * y - s * z, s * y + c * z], axis=1)
+    n = lambda a, b: b * (nx + 1) + a  # noqa: E731
+    ci, cj = np.meshgrid(np.arange(nx), np.arange(ny), indexing="xy")
+    ci, cj = ci.ravel(), cj.ravel()
+    conn = np.stack([n(ci, cj), n(ci + 1, cj), n(ci + 1, cj + 1), n(ci, cj + 1)], axis=1)
+    return pts, conn
+
+
+def _results_with_frame(folder: Path, parts: list[str], pts, conn, cell: dict, point: dict):
+    from afpform.output import FrameWriter
+    fw = FrameWriter(folder, "f", conn)
+    rel = fw.write(1.0, pts, point, cell)
+    with HistoryWriter(folder / "results.h5", {"parts": json.dumps(parts)}) as w:
+        w.add_series("energy/kinetic")
+        w.append(1.0, {"energy/kinetic": 0.0})
+        w.add_frame(1.0, rel)
+        w.write_summary({"status": "completed"})
+
+
+def test_cells_above_threshold_count_area_and_regions(tmp_path):
+    """count_above, area_above, regions_above (with part and min_cells) against the cell
+    count, the cells' area dx dy (a grid tilted out of plane), and scipy's labelling of the
+    same mask on the grid with 8-connectivity (cells sharing a node)."""
+    ndimage = pytest.importorskip("scipy.ndimage")
+    nx, ny, dx, dy = 24, 18, 1.5, 0.8
+    pa, ca = _grid(nx, ny, dx, dy)
+    pb, cb = _grid(nx, ny, dx, dy, z=5.0)
+    pts = np.concatenate([pa, pb])
+    conn = np.concatenate([ca, cb + len(pa)])
+    rng = np.random.default_rng(7)
+    wa = rng.uniform(0.0, 20.0, nx * ny)
+    # a diagonal chain of cells that touch at corners only: one region by node sharing
+    for k in range(6):
+        wa[(2 + k) * nx + 3 + k] = 30.0
+    wb = np.full(nx * ny, 1.0)
+    wb[[5, 40, 41]] = 50.0              # ply "b": one lone cell, one pair
+    wr = np.concatenate([wa, wb])
+    wr[3] = np.nan                      # NaN is never above
+    part_id = np.repeat([0, 1], nx * ny).astype(np.int32)
+    _results_with_frame(tmp_path, ["a", "b"], pts, conn,
+                        {"wrinkle": wr, "part_id": part_id,
+                         "pair": np.stack([wr, -wr], axis=1)},
+                        {"h": pts[:, 2]})
+    th = 17.0
+    items = [
+        SummaryItem("n_all", "count_above", frame_field="wrinkle", threshold=th),
+        SummaryItem("n_a", "count_above", frame_field="wrinkle", threshold=th, part="a"),
+        SummaryItem("area_a", "area_above", frame_field="wrinkle", threshold=th, part="a"),
+        SummaryItem("reg_a", "regions_above", frame_field="wrinkle", threshold=th, part="a"),
+        SummaryItem("reg_a3", "regions_above", frame_field="wrinkle", threshold=th, part="a",
+                    min_cells=3),
+        SummaryItem("reg_b", "regions_above", frame_field="wrinkle", threshold=th, part="b"),
+        SummaryItem("reg_b2", "regions_above", frame_field="wrinkle", threshold=th, part="b",
+                    min_cells=2),
+        SummaryItem("max_b", "max", frame_field="wrinkle", part="b"),
+        SummaryItem("chain", "regions_above", frame_field="wrinkle", threshold=25.0, part="a"),
+        SummaryItem("pts_b", "count_above", frame_field="h", threshold=0.0, part="b"),
+        SummaryItem("comp", "count_above", frame_field="pair", threshold=th, component=1),
+        SummaryItem("no_comp", "count_above", frame_field="pair", threshold=th),
+        SummaryItem("no_part", "max", frame_field="wrinkle", part="c"),
+        SummaryItem("pt_area", "area_above", frame_field="h", threshold=0.0),
+    ]
+    vals, problems = extract_summary(tmp_path, items)
+    mask = np.nan_to_num(wa, nan=0.0) > th
+    mask[3] = False
+    lab_a, n_a = ndimage.label(mask.reshape(ny, nx), structure=np.ones((3, 3)))
+    sizes = np.bincount(lab_a.ravel())[1:]
+    assert vals["n_a"] == mask.sum() and vals["n_all"] == mask.sum() + 3
+    assert vals["area_a"] == pytest.approx(mask.sum() * dx * dy, rel=1e-12)
+    assert vals["reg_a"] == n_a and n_a > 5
+    assert vals["reg_a3"] == np.count_nonzero(sizes >= 3) < n_a
+    assert vals["reg_b"] == 2 and vals["reg_b2"] == 1 and vals["max_b"] == 50.0
+    assert vals["chain"] == 1
+    # the points of part b's cells: all lie above z = 0 (its grid sits 5 above a's)
+    assert vals["pts_b"] == (nx + 1) * (ny + 1)
+    assert vals["comp"] == 0
+    for k in ("no_comp", "no_part", "pt_area"):
+        assert math.isnan(vals[k])
+    text = "\n".join(problems)
+    assert "has 2 components: choose one with 'component'" in text
+    assert "part 'c' is not a deformable part of this run (parts: a, b)" in text
+    assert "needs a cell field; 'h' is point data" in text
+
+
+def test_region_labels_numbering():
+    from afpform.post.cell_regions import region_labels
+    _, conn = _grid(5, 1, 1.0, 1.0)
+    lab = region_labels(conn, np.array([True, False, True, True, False]))
+    assert lab.tolist() == [0, -1, 1, 1, -1]
+    assert region_labels(conn, np.zeros(5, bool)).tolist() == [-1] * 5
+
+
+BAD_ABOVE = [
+    ("no threshold", "  x: {frame_field: wrinkle, reduce: regions_above}\n", 3, 3,
+     "missing 'threshold'"),
+    ("threshold without above", "  x: {frame_field: wrinkle, reduce: max, threshold: 2}\n", 3,
+     42, "'threshold' goes with reduce: count_above, area_above, regions_above"),
+    ("min_cells on count", "  x: {frame_field: w, reduce: count_above, threshold: 1, "
+     "min_cells: 2}\n", 3, 58, "'min_cells' goes with reduce: regions_above"),
+    ("bad min_cells", "  x: {frame_field: w, reduce: regions_above, threshold: 1, "
+     "min_cells: 0}\n", 3, 71, "expected a whole number >= 1, found number 0"),
+    ("part on series", "  x: {series: dt, reduce: max, part: ply1}\n", 3, 32,
+     "'part' goes with 'frame_field'"),
+    ("above on series", "  x: {series: dt, reduce: area_above, threshold: 1}\n", 3, 27,
+     "expected one of final, max, min, absmax, mean, found string 'area_above'"),
+]
+
+
+@pytest.mark.parametrize("case", BAD_ABOVE, ids=[b[0] for b in BAD_ABOVE])
+def test_bad_threshold_reduce_exit_2(tmp_path, case):
+    _, body, line, col, msg = case
+    sf = write_sweep(tmp_path, "summary:\n" + body)
+    res = invoke(sf)
+    assert res.exit_code == 2, res.output
+    first = res.output.splitlines()[0]
+    assert first.startswith(f"afpform: {sf}:{line}:{col}: "), first
+    assert msg in first and "Traceback" not in res.output

@@ -37,14 +37,19 @@ import click
 
 from ..deck.yaml_marks import MarkMap, describe_value, make_excerpt, parse_scalar, parse_yaml
 from ..errors import DeckError
+from ..post.cell_regions import cell_areas, regions_above
 
 __all__ = ["Sweep", "Run", "SummaryItem", "SweepError", "load_sweep", "plan_runs", "execute_run",
            "extract_summary", "run_sweep", "sweep"]
 
 TOP_KEYS = ("deck", "out", "grid", "zip", "set", "workers", "threads", "scheduler", "summary",
             "timeout_s")
-SUMMARY_KEYS = ("series", "frame_field", "reduce", "component", "combine", "frame")
+SUMMARY_KEYS = ("series", "frame_field", "reduce", "component", "combine", "frame", "part",
+                "threshold", "min_cells")
 REDUCES = ("final", "max", "min", "absmax", "mean")
+#: frame-field reductions against a threshold (post.cell_regions): how many cells (points),
+#: their area, how many connected regions of them
+ABOVE = ("count_above", "area_above", "regions_above")
 COMBINES = ("mean", "max", "min", "absmax", "sum")
 #: summary.csv columns besides the varied keys and the summary quantities
 RESERVED = ("run", "status", "exit_code", "wall_s", "reused", "message")
@@ -75,6 +80,9 @@ class SummaryItem:
     component: object = None   # None, int, str (column name), or [i, j]
     combine: str | None = None
     frame: int = -1
+    part: str | None = None          # frame fields: the cells (points) of this part only
+    threshold: float | None = None   # count_above, area_above, regions_above
+    min_cells: int = 1               # regions_above: smaller regions do not count
 
 
 @dataclass
@@ -310,10 +318,10 @@ def _load_summary(src: _Src, sm, varied: set) -> list[SummaryItem]:
         target = spec[what]
         if not isinstance(target, str) or not target.strip():
             raise src.error(kp + (what,), f"expected a name, found {describe_value(target)}")
+        allowed = REDUCES if has_s else tuple(r for r in REDUCES if r != "final") + ABOVE
         if "reduce" not in spec:
-            raise src.error(kp, f"missing 'reduce' (one of {', '.join(REDUCES)})", at="key")
+            raise src.error(kp, f"missing 'reduce' (one of {', '.join(allowed)})", at="key")
         red = spec["reduce"]
-        allowed = REDUCES if has_s else tuple(r for r in REDUCES if r != "final")
         if red not in allowed:
             extra = " ('final' is for series; a frame field is reduced over its cells)" \
                 if red == "final" else ""
@@ -337,9 +345,42 @@ def _load_summary(src: _Src, sm, varied: set) -> list[SummaryItem]:
         if isinstance(frame, bool) or not isinstance(frame, int):
             raise src.error(kp + ("frame",), f"expected a frame number (0 the first, -1 the "
                                              f"last), found {describe_value(frame)}")
+        part, threshold, min_cells = _load_above(src, kp, spec, has_f, red)
         items.append(SummaryItem(name, red, target.strip("/") if has_s else None,
-                                 target if has_f else None, comp, comb, frame))
+                                 target if has_f else None, comp, comb, frame, part, threshold,
+                                 min_cells))
     return items
+
+
+def _load_above(src: _Src, kp: tuple, spec: dict, has_f: bool, red: str):
+    """(part, threshold, min_cells) of a summary item, checked against its reduce."""
+    part = spec.get("part")
+    if part is not None:
+        if not has_f:
+            raise src.error(kp + ("part",), "'part' goes with 'frame_field'", at="key")
+        if not isinstance(part, str) or not part.strip():
+            raise src.error(kp + ("part",), f"expected a part name, found {describe_value(part)}")
+    threshold = spec.get("threshold")
+    if red in ABOVE:
+        if threshold is None:
+            raise src.error(kp, f"missing 'threshold' (reduce: {red} counts the values above it)",
+                            at="key")
+        if isinstance(threshold, bool) or not isinstance(threshold, (int, float)) \
+                or not math.isfinite(threshold):
+            raise src.error(kp + ("threshold",), "expected a number, found "
+                                                 f"{describe_value(threshold)}")
+        threshold = float(threshold)
+    elif threshold is not None:
+        raise src.error(kp + ("threshold",), f"'threshold' goes with reduce: "
+                                             f"{', '.join(ABOVE)}", at="key")
+    min_cells = spec.get("min_cells", 1)
+    if "min_cells" in spec and red != "regions_above":
+        raise src.error(kp + ("min_cells",), "'min_cells' goes with reduce: regions_above",
+                        at="key")
+    if isinstance(min_cells, bool) or not isinstance(min_cells, int) or min_cells < 1:
+        raise src.error(kp + ("min_cells",), "expected a whole number >= 1, found "
+                                             f"{describe_value(min_cells)}")
+    return (part.strip() if part else None), threshold, min_cells
 
 
 # ================================================================================ runs
@@ -670,7 +711,8 @@ def _frame_value(f, run_dir: Path, item: SummaryItem, cache: dict) -> float:
     if rel not in cache:
         cache[rel] = meshio.read(run_dir / rel)
     m = cache[rel]
-    if item.frame_field in m.cell_data:
+    on_cells = item.frame_field in m.cell_data
+    if on_cells:
         a = np.concatenate([np.asarray(b) for b in m.cell_data[item.frame_field]])
     elif item.frame_field in m.point_data:
         a = np.asarray(m.point_data[item.frame_field])
@@ -680,7 +722,61 @@ def _frame_value(f, run_dir: Path, item: SummaryItem, cache: dict) -> float:
                          f"{', '.join(m.point_data) or 'none'})")
     a = np.asarray(a, dtype=np.float64)
     e = _select_entries(a, [], item.component, f"frame field '{item.frame_field}'")
-    return _reduce(e.ravel(), item.reduce)
+    conn = _frame_cells(m)
+    if item.part is not None:
+        cells = _part_cells(f, m, item.part, rel)
+        if on_cells:
+            e = e[cells]
+        else:
+            e = e[np.unique(conn[cells])]
+        conn = conn[cells]
+    if item.reduce not in ABOVE:
+        return _reduce(e.ravel(), item.reduce)
+    if e.shape[1] != 1:
+        raise ValueError(f"frame field '{item.frame_field}' has {e.shape[1]} components: "
+                         f"choose one with 'component' for reduce: {item.reduce}")
+    v = e[:, 0]
+    with np.errstate(invalid="ignore"):
+        above = v > item.threshold
+    if item.reduce == "count_above":
+        return float(np.count_nonzero(above))
+    if not on_cells:
+        raise ValueError(f"reduce: {item.reduce} needs a cell field; '{item.frame_field}' is "
+                         "point data")
+    if item.reduce == "area_above":
+        return float(cell_areas(m.points, conn[above]).sum())
+    return float(regions_above(conn, v, item.threshold, item.min_cells))
+
+
+def _frame_cells(m):
+    """All cells of a meshio mesh as one (e,4) node array (triangles padded with their last
+    node, which cell_regions reads as a degenerate quad)."""
+    import numpy as np
+    blocks = []
+    for b in m.cells:
+        c = np.asarray(b.data, dtype=np.int64)
+        if c.shape[1] == 3:
+            c = np.concatenate([c, c[:, 2:]], axis=1)
+        elif c.shape[1] != 4:
+            raise ValueError(f"frame cells of type {b.type}: expected triangles or quads")
+        blocks.append(c)
+    return np.concatenate(blocks) if blocks else np.zeros((0, 4), dtype=np.int64)
+
+
+def _part_cells(f, m, part: str, rel: str):
+    """Indices of the frame's cells of a deformable part (its part_id, by name from the
+    results' `parts` list)."""
+    import numpy as np
+
+    from ..output.hdf5 import read_part_names
+    names = read_part_names(f) or []
+    if part not in names:
+        raise ValueError(f"part '{part}' is not a deformable part of this run (parts: "
+                         f"{', '.join(names) or 'none'})")
+    if "part_id" not in m.cell_data:
+        raise ValueError(f"frame {rel} has no part_id array")
+    pid = np.concatenate([np.asarray(b) for b in m.cell_data["part_id"]]).ravel()
+    return np.flatnonzero(pid == names.index(part))
 
 
 def extract_summary(run_dir, items: list[SummaryItem]) -> tuple[dict, list[str]]:

@@ -46,7 +46,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-__all__ = ["HistoryWriter"]
+__all__ = ["HistoryWriter", "read_part_names"]
 
 _STR = h5py.string_dtype("utf-8")
 
@@ -430,3 +430,17 @@ class HistoryWriter:
     def __repr__(self) -> str:
         state = "closed" if self._f is None else f"{self.nrows} rows"
         return f"<HistoryWriter {str(self.path)!r} {state}>"
+
+
+def read_part_names(f) -> list[str] | None:
+    """The deformable part names of an open results file (/meta `parts`, a JSON list; the
+    index is the frames' part_id), None when the file has none."""
+    meta = f["meta"].attrs if "meta" in f else {}
+    if "parts" not in meta:
+        return None
+    v = meta["parts"]
+    if isinstance(v, bytes):
+        v = v.decode()
+    if isinstance(v, str):
+        return [str(s) for s in json.loads(v)]
+    return [s.decode() if isinstance(s, bytes) else str(s) for s in np.ravel(v)]

@@ -215,6 +215,8 @@ class _Results:
 def _open_results(path) -> _Results:
     import h5py
 
+    from afpform.output.hdf5 import read_part_names
+
     p = Path(path)
     if p.is_dir():
         h5 = p / "results.h5"
@@ -234,15 +236,7 @@ def _open_results(path) -> _Results:
     try:
         with h5py.File(h5, "r", locking=False) as f:
             meta = f["meta"].attrs if "meta" in f else {}
-            parts = None
-            if "parts" in meta:
-                v = meta["parts"]
-                if isinstance(v, bytes):
-                    v = v.decode()
-                if isinstance(v, str):
-                    parts = [str(s) for s in json.loads(v)]
-                else:
-                    parts = [s.decode() if isinstance(s, bytes) else str(s) for s in np.ravel(v)]
+            parts = read_part_names(f)
             time_unit = ""
             if "units" in meta:
                 try:
