@@ -474,3 +474,126 @@ def test_table_number_format():
     assert _fmt(-1e-15) == "0.00" and _fmt(-0.004) == "0.00" and _fmt(float("nan")) == "nan"
     assert _fmt(-89.999999, axial=True) == "90.00" and _fmt(-89.99, axial=True) == "-89.99"
     assert _fmt(-89.999999) == "-90.00"
+
+
+# ----------------------------------------------------------------------------- overlap weights
+def test_clip_area_closed_forms():
+    sq = fa.area_polygon((0.0, 0.0), 1.0)                      # [-0.5, 0.5]^2
+    diamond = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])   # |x| + |y| <= 1
+    assert fa.clip_area(diamond, [sq]) == pytest.approx(1.0, abs=1e-14)   # the square inside
+    assert fa.clip_area(diamond, [fa.rectangle((0, 0), (1, 1))]) == pytest.approx(0.5, abs=1e-14)
+    assert fa.clip_area(diamond[::-1], [fa.rectangle((0, 0), (1, 1))]) == pytest.approx(0.5)
+    assert fa.clip_area(diamond + 5.0, [sq]) == 0.0
+    # the square against the circle of diameter 1: all of the 128-gon inscribed in it
+    n = fa.CIRCLE_SIDES
+    ci = fa.area_polygon((0.0, 0.0), 1.0, "circle")
+    assert fa.clip_area(2 * sq, [ci]) == pytest.approx(0.5 * n * 0.25 * math.sin(2 * math.pi / n),
+                                                      rel=1e-13)
+    assert fa.clip_area(2 * sq, [ci]) == pytest.approx(math.pi / 4, rel=5e-4)
+    # a triangle clipped by a square and a rectangle at once: x, y >= 0, x + y <= 1 in [0, .5]^2
+    tri = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    assert fa.clip_area(tri, [sq, fa.rectangle((0, 0), (9, 9))]) == pytest.approx(0.25)
+
+
+def test_overlap_areas_partition_the_area_and_match_sampling():
+    """A sheared, rotated and tilted mesh covering an area: its overlaps add up to the area
+    (each point of the area lies in exactly one element), and one element's overlap matches a
+    Monte-Carlo estimate."""
+    pts, conn = grid(12, 10, 60.0, 50.0)
+    pts[:, 0] += 0.4 * pts[:, 1] + 0.05 * pts[:, 1] ** 1.5          # shear, curved
+    c, s = math.cos(0.3), math.sin(0.3)
+    pts[:, :2] = pts[:, :2] @ np.array([[c, s], [-s, c]]) - 10.0
+    pts[:, 2] = 0.2 * pts[:, 0]                                     # tilted: projection counts
+    basis = fa.plane_basis()
+    n = fa.CIRCLE_SIDES
+    circle = 0.5 * n * 64.0 * math.sin(2 * math.pi / n)      # the 128-gon in r = 8
+    for shape, ref in (("square", 16.0 ** 2), ("circle", circle)):
+        poly = fa.area_polygon((25.0, 25.0), 16.0, shape)
+        w = fa.overlap_areas(pts, conn, basis, [poly])
+        assert w.sum() == pytest.approx(ref, rel=1e-12)
+        assert (w > 0).sum() > 10 and np.all(w >= 0.0)
+        assert np.all(w <= fa.projected_areas(pts, conn, basis) * (1 + 1e-12))
+    # one element cut by the square, against 4e5 random points of its bounding box
+    poly = fa.area_polygon((25.0, 25.0), 16.0)
+    w = fa.overlap_areas(pts, conn, basis, [poly])
+    k = int(np.flatnonzero((w > 0) & (w < 0.9 * fa.projected_areas(pts, conn, basis)))[0])
+    q = pts[conn[k], :2]
+    rng = np.random.default_rng(3)
+    lo, hi = q.min(axis=0), q.max(axis=0)
+    p = lo + (hi - lo) * rng.random((400_000, 2))
+    inside_el = np.ones(len(p), bool)
+    d1, d2 = q[1] - q[0], q[2] - q[0]
+    orient = np.sign(d1[0] * d2[1] - d1[1] * d2[0])
+    for a in range(4):
+        e = q[(a + 1) % 4] - q[a]
+        inside_el &= orient * (e[0] * (p[:, 1] - q[a, 1]) - e[1] * (p[:, 0] - q[a, 0])) >= 0
+    in_sq = np.all(np.abs(p - [25.0, 25.0]) <= 8.0, axis=1)
+    box = np.prod(hi - lo)
+    frac = np.mean(inside_el & in_sq)
+    est, sig = box * frac, box * math.sqrt(frac * (1 - frac) / len(p))
+    assert abs(w[k] - est) < 4 * sig
+
+
+def test_compare_overlap_weights(results_dir, tmp_path):
+    """--weight overlap on an area that cuts element columns: the mean is the axial mean of
+    the piecewise-constant angle field over the area, with the overlaps worked out by hand."""
+    out, pts, conn, part = results_dir
+    csv_path = tmp_path / "a.csv"
+    # [41, 61] x [16, 36] on ud0 (5 mm elements): columns x in [40,45] .. [60,65] are covered
+    # 4/5, 1, 1, 1, 1/5; rows y in [15,20] .. [35,40] 4/5, 1, 1, 1, 1/5
+    csv_path.write_text("name,x,y,size,ply,axis,measured,split\nC,51,26,20,ud0,x,0,\n"
+                        "D,51,26,20,ud0,x,0,2x1\nE,200,26,4,ud0,x,0,\n")
+    r = CliRunner().invoke(compare, [str(out), "--measured", str(csv_path), "--weight",
+                                     "overlap", "--out", str(tmp_path)])
+    assert r.exit_code == 0, r.output
+    assert "mean weighted by fibre content of the elements' overlap" in r.output
+    assert "no element of this ply overlaps it" in r.stderr
+    rows = {row.name: row for row in compare_results(out, csv_path, weight="overlap").rows}
+    cover = [0.8, 1.0, 1.0, 1.0, 0.2]
+    xs = [42.5, 47.5, 52.5, 57.5, 62.5]
+
+    def axial(ws, angs):
+        sn = sum(w * math.sin(math.radians(2 * a)) for w, a in zip(ws, angs, strict=True))
+        cs = sum(w * math.cos(math.radians(2 * a)) for w, a in zip(ws, angs, strict=True))
+        return 0.5 * math.degrees(math.atan2(sn, cs))
+
+    ws = [25.0 * cx * cy for cx in cover for cy in cover]
+    angs = [theta0(x) for x in xs for _ in cover]
+    assert rows["C"].n_elements == 25
+    assert rows["C"].mean == pytest.approx(axial(ws, angs), abs=1e-9)
+    assert rows["C"].mean == pytest.approx(theta0(51.0), abs=0.01)   # ~ the field at the centre
+    # the left half [41, 51]: columns 4/5, 1, 1/5 (x = 42.5, 47.5, 52.5)
+    wl = [25.0 * cx * cy for cx in (0.8, 1.0, 0.2) for cy in cover]
+    al = [theta0(x) for x in (42.5, 47.5, 52.5) for _ in cover]
+    assert rows["D/1,1"].n_elements == 15
+    assert rows["D/1,1"].mean == pytest.approx(axial(wl, al), abs=1e-9)
+    assert rows["E"].n_elements == 0 and math.isnan(rows["E"].mean)
+    # with centres, the same area holds the 16 elements whose centres are in [41, 61]^2 - ...
+    assert compare_results(out, csv_path).rows[0].n_elements == 16
+
+
+def test_overlap_weights_count_a_spread_tow_with_its_own_fibres(tmp_path):
+    """Three elements in a row, the middle one a tow spread to 10x its width (log strain
+    e_xx = ln 10) at 30 deg: over the area [0.6, 11.4] (x) it weighs its reference area (1),
+    not the 10 of its overlap, beside 0.4 of each neighbour; the mean is
+    1/2 atan2(sin 60, 0.8 + cos 60) = 16.8 deg."""
+    pts = np.array([[x, y, 0.0] for x in (0.0, 1.0, 11.0, 12.0) for y in (0.0, 1.0)])
+    conn = np.array([[0, 2, 3, 1], [2, 4, 5, 3], [4, 6, 7, 5]])
+    ang = np.radians([0.0, 30.0, 0.0])
+    f1 = np.stack([np.cos(ang), np.sin(ang), 0 * ang], -1)
+    strain = np.array([[0.0, 0.0, 0.0], [math.log(10.0), 0.0, 0.0], [0.0, 0.0, 0.0]])
+    h = HistoryWriter(tmp_path / "results.h5", {"parts": json.dumps(["tow"])})
+    fw = FrameWriter(tmp_path, "row", conn)
+    h.add_frame(1.0, fw.write(1.0, pts, {}, {"fibre1": f1, "part_id": np.zeros(3, np.int32),
+                                               "strain": strain}))
+    h.close()
+    csv_path = tmp_path / "a.csv"
+    csv_path.write_text("name,x,y,size,ply,axis,measured,shape\nR,6,0.5,10.8,tow,x,0,square\n")
+    (row,) = compare_results(tmp_path, csv_path, weight="overlap").rows
+    assert row.n_elements == 3
+    ref = 0.5 * math.degrees(math.atan2(math.sin(math.radians(60)),
+                                        0.8 + math.cos(math.radians(60))))
+    assert row.mean == pytest.approx(ref, abs=1e-9) and ref == pytest.approx(16.83, abs=0.01)
+    # by centres only the middle element is inside, and it counts alone
+    (row,) = compare_results(tmp_path, csv_path).rows
+    assert row.n_elements == 1 and row.mean == pytest.approx(30.0, abs=1e-9)

@@ -333,6 +333,9 @@ def test_cells_above_threshold_count_area_and_regions(tmp_path):
     pb, cb = _grid(nx, ny, dx, dy, z=5.0)
     pts = np.concatenate([pa, pb])
     conn = np.concatenate([ca, cb + len(pa)])
+    # a triangle (degenerate quad) among the quads of ply b: the frame holds three cell
+    # blocks (quads, a triangle, quads), which must line up with the cell arrays again
+    conn[nx * ny + 40, 3] = conn[nx * ny + 40, 2]
     rng = np.random.default_rng(7)
     wa = rng.uniform(0.0, 20.0, nx * ny)
     # a diagonal chain of cells that touch at corners only: one region by node sharing
@@ -359,6 +362,7 @@ def test_cells_above_threshold_count_area_and_regions(tmp_path):
         SummaryItem("reg_b2", "regions_above", frame_field="wrinkle", threshold=th, part="b",
                     min_cells=2),
         SummaryItem("max_b", "max", frame_field="wrinkle", part="b"),
+        SummaryItem("area_b", "area_above", frame_field="wrinkle", threshold=th, part="b"),
         SummaryItem("chain", "regions_above", frame_field="wrinkle", threshold=25.0, part="a"),
         SummaryItem("pts_b", "count_above", frame_field="h", threshold=0.0, part="b"),
         SummaryItem("comp", "count_above", frame_field="pair", threshold=th, component=1),
@@ -376,6 +380,7 @@ def test_cells_above_threshold_count_area_and_regions(tmp_path):
     assert vals["reg_a"] == n_a and n_a > 5
     assert vals["reg_a3"] == np.count_nonzero(sizes >= 3) < n_a
     assert vals["reg_b"] == 2 and vals["reg_b2"] == 1 and vals["max_b"] == 50.0
+    assert vals["area_b"] == pytest.approx(2.5 * dx * dy, rel=1e-12)
     assert vals["chain"] == 1
     # the points of part b's cells: all lie above z = 0 (its grid sits 5 above a's)
     assert vals["pts_b"] == (nx + 1) * (ny + 1)

@@ -701,6 +701,8 @@ def _series_value(f, item: SummaryItem) -> float:
 def _frame_value(f, run_dir: Path, item: SummaryItem, cache: dict) -> float:
     import meshio
     import numpy as np
+
+    from ..output.vtu import frame_cells
     fr = f["frames"]
     nf = int(fr.attrs.get("nframes", fr["file"].shape[0]))
     if nf == 0:
@@ -722,7 +724,7 @@ def _frame_value(f, run_dir: Path, item: SummaryItem, cache: dict) -> float:
                          f"{', '.join(m.point_data) or 'none'})")
     a = np.asarray(a, dtype=np.float64)
     e = _select_entries(a, [], item.component, f"frame field '{item.frame_field}'")
-    conn = _frame_cells(m)
+    conn = frame_cells(m)
     if item.part is not None:
         cells = _part_cells(f, m, item.part, rel)
         if on_cells:
@@ -746,21 +748,6 @@ def _frame_value(f, run_dir: Path, item: SummaryItem, cache: dict) -> float:
     if item.reduce == "area_above":
         return float(cell_areas(m.points, conn[above]).sum())
     return float(regions_above(conn, v, item.threshold, item.min_cells))
-
-
-def _frame_cells(m):
-    """All cells of a meshio mesh as one (e,4) node array (triangles padded with their last
-    node, which cell_regions reads as a degenerate quad)."""
-    import numpy as np
-    blocks = []
-    for b in m.cells:
-        c = np.asarray(b.data, dtype=np.int64)
-        if c.shape[1] == 3:
-            c = np.concatenate([c, c[:, 2:]], axis=1)
-        elif c.shape[1] != 4:
-            raise ValueError(f"frame cells of type {b.type}: expected triangles or quads")
-        blocks.append(c)
-    return np.concatenate(blocks) if blocks else np.zeros((0, 4), dtype=np.int64)
 
 
 def _part_cells(f, m, part: str, rel: str):

@@ -22,7 +22,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-__all__ = ["FrameWriter", "read_pvd", "VTK_TRIANGLE", "VTK_QUAD"]
+__all__ = ["FrameWriter", "read_pvd", "frame_cells", "VTK_TRIANGLE", "VTK_QUAD"]
 
 VTK_TRIANGLE = 5
 VTK_QUAD = 9
@@ -233,3 +233,19 @@ def read_pvd(path) -> list[tuple[float, str]]:
         raise ValueError(f"{path}: not a VTK Collection (.pvd) file")
     return [(float(ds.get("timestep", "0")), ds.get("file", ""))
             for ds in root.iter("DataSet")]
+
+
+def frame_cells(mesh) -> np.ndarray:
+    """The cells of a frame read back with meshio as one (e, 4) int64 array in the order of the
+    cell arrays (meshio splits a file into blocks of one cell type; a triangle becomes a
+    degenerate quad, its 3rd node repeated, as in the solver's conn). Raises ValueError for
+    cells other than quads and triangles."""
+    blocks = []
+    for b in mesh.cells:
+        d = np.asarray(b.data, dtype=np.int64)
+        if b.type == "triangle":
+            d = np.hstack([d, d[:, 2:3]])
+        elif b.type != "quad":
+            raise ValueError(f"unexpected cell type {b.type!r} (quads and triangles expected)")
+        blocks.append(d)
+    return np.vstack(blocks) if blocks else np.zeros((0, 4), dtype=np.int64)

@@ -38,6 +38,8 @@ REQUIRED_COLUMNS = ("name", "x", "y", "size", "ply", "axis", "measured")
 OPTIONAL_COLUMNS = ("shape", "std", "split", "frame")
 #: free-text columns that are read and ignored
 IGNORED_COLUMNS = ("note", "comment")
+#: weights of the area means (compare_results, --weight)
+WEIGHTS = ("area", "count", "overlap")
 
 OUTPUT_COLUMNS = ("area", "ply", "frame", "x", "y", "n_elements", "measured", "measured_std",
                   "simulated_mean", "simulated_std", "deviation", "abs_deviation")
@@ -274,6 +276,8 @@ class _Frame:
 def _read_frame(res: _Results, index: int) -> _Frame:
     import meshio
 
+    from afpform.output.vtu import frame_cells
+
     t, rel = res.frames[index]
     path = res.folder / rel
     if not path.exists():
@@ -282,15 +286,10 @@ def _read_frame(res: _Results, index: int) -> _Frame:
         mesh = meshio.read(path)
     except Exception as exc:  # meshio raises various types for broken files
         raise _err(f"cannot read frame {index}: {type(exc).__name__}: {exc}", path) from None
-    blocks = []
-    for b in mesh.cells:
-        d = np.asarray(b.data, dtype=np.int64)
-        if b.type == "triangle":
-            d = np.hstack([d, d[:, 2:3]])
-        elif b.type != "quad":
-            raise _err(f"unexpected cell type {b.type!r} (quads and triangles expected)", path)
-        blocks.append(d)
-    conn = np.vstack(blocks) if blocks else np.zeros((0, 4), dtype=np.int64)
+    try:
+        conn = frame_cells(mesh)
+    except ValueError as exc:
+        raise _err(str(exc), path) from None
     ne = conn.shape[0]
 
     def cell_field(name, ncomp):
@@ -386,11 +385,15 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
 
     measured: a CSV path or a list of :class:`MeasuredArea`; frame: index into /frames
     (negative from the end; default the last) used for rows without a ``frame`` value;
-    normal: (3,) normal of the projection plane; weight: ``"area"`` (projected element areas)
-    or ``"count"`` (equal weights). Raises :class:`CompareError` for bad input.
+    normal: (3,) normal of the projection plane; weight: ``"area"`` (projected element areas
+    of the elements whose centres lie in the area), ``"count"`` (the same elements, equal
+    weights) or ``"overlap"`` (every element of the ply that overlaps the area, weighted by
+    its fibre content there: the share of its projected area inside the area times its
+    reference area, so a tow spread over a gap counts with its own fibres only). Raises
+    :class:`CompareError` for bad input.
     """
-    if weight not in ("area", "count"):
-        raise ValueError(f"weight must be 'area' or 'count', got {weight!r}")
+    if weight not in WEIGHTS:
+        raise ValueError(f"weight must be one of {', '.join(WEIGHTS)}, got {weight!r}")
     areas = read_measured(measured) if not isinstance(measured, list) else measured
     res = _open_results(results)
     nfr = len(res.frames)
@@ -419,24 +422,37 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
         report.fields[k] = {"fibre_angle": ang0,
                             "angle_deviation": np.full(ne, np.nan),
                             "compare_area": np.full(ne, -1, dtype=np.int32)}
-        geo[k] = (xy, w, ang0)
+        fibre_area = None
+        if weight == "overlap":
+            fibre_area = _fibre_areas(fr) / np.maximum(fa.projected_areas(fr.points, fr.conn,
+                                                                          basis), 1e-300)
+        geo[k] = (xy, w, ang0, fibre_area)
 
     for a, pid, pname, k in resolved:
         fr = report.frames[k]
-        xy, w, ang0 = geo[k]
+        xy, w, ang0, fibre_area = geo[k]
         inside = (fr.part_id == pid) & fa.area_mask(xy, (a.x, a.y), a.size, a.shape)
         ang = fa.fold_axial(ang0 - a.axis_deg)
         nx, ny = a.split
         ij = fa.split_index(xy, (a.x, a.y), a.size, nx, ny)
+        poly = fa.area_polygon((a.x, a.y), a.size, a.shape)
         for i in range(nx):
             for j in range(ny):
                 if (nx, ny) == (1, 1):
                     sel, name, cx, cy = inside, a.name, a.x, a.y
+                    clips = [poly]
                 else:
                     sel = inside & (ij[:, 0] == i) & (ij[:, 1] == j)
                     name = f"{a.name}/{i + 1},{j + 1}"
                     cx = a.x + (i + 0.5 - 0.5 * nx) * a.size / nx
                     cy = a.y + (j + 0.5 - 0.5 * ny) * a.size / ny
+                    hx, hy = 0.5 * a.size / nx, 0.5 * a.size / ny
+                    clips = [poly, fa.rectangle((cx - hx, cy - hy), (cx + hx, cy + hy))]
+                if weight == "overlap":
+                    w = fa.overlap_areas(fr.points, fr.conn, basis, clips,
+                                         np.flatnonzero(fr.part_id == pid))
+                    sel = w > 0.0
+                    w = w * fibre_area
                 mean, std, n = fa.axial_mean(ang[sel], w[sel])
                 dev = float(fa.fold_axial(mean - a.measured)) if n else math.nan
                 row = AreaResult(name=name, ply=pname, part_id=pid, frame=k, x=cx, y=cy,
@@ -448,6 +464,21 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
                 f["compare_area"][sel] = len(report.rows)
                 report.rows.append(row)
     return report
+
+
+def _fibre_areas(fr: _Frame) -> np.ndarray:
+    """Reference (undeformed) area of each element of a frame, its fibre content: the current
+    area over the membrane J = exp(e_xx + e_yy) of the frame's log strain (`strain`, det of the
+    stretch = exp of its log's trace); the current area where the frame has no strain field."""
+    from afpform.post.cell_regions import cell_areas
+    a = cell_areas(fr.points, fr.conn)
+    st = fr.mesh.cell_data.get("strain")
+    if st is None:
+        return a
+    e = np.concatenate([np.asarray(b, dtype=np.float64) for b in st])
+    if e.ndim != 2 or e.shape[0] != a.shape[0] or e.shape[1] < 2:
+        return a
+    return a * np.exp(-(e[:, 0] + e[:, 1]))
 
 
 # ----------------------------------------------------------------------------- output
@@ -546,13 +577,16 @@ def _run(results, measured_path, frame, normal, weight, out_dir) -> None:
     desc = ", ".join(f"{k} (t = {res.frames[k][0]:.6g}{tu})" for k in used)
     click.echo(f"results: {res.h5}; frame{'s' if len(used) > 1 else ''} {desc} of "
                f"{len(res.frames)}")
-    wdesc = "projected element area" if weight == "area" else "element count"
+    wdesc = {"area": "projected element area", "count": "element count",
+             "overlap": "fibre content of the elements' overlap with the area"}[weight]
     click.echo(f"plane normal ({', '.join(f'{c:g}' for c in nvec)}); angles in deg, axial, in "
                f"(-90, 90]; mean weighted by {wdesc}")
     click.echo(format_table(rep))
     for r in rep.rows:
         if r.n_elements == 0:
-            why = ("no element centre of this ply lies inside" if r.n_inside == 0 else
+            none = ("no element of this ply overlaps it" if weight == "overlap" else
+                    "no element centre of this ply lies inside")
+            why = (none if r.n_inside == 0 else
                    f"{r.n_inside} elements inside, but their fibres are normal to the plane")
             click.echo(f"warning: area {r.name!r} (ply {r.ply}, frame {r.frame}): {why}; "
                        f"reported as NaN", err=True)
@@ -588,9 +622,11 @@ def _run(results, measured_path, frame, normal, weight, out_dir) -> None:
               help="Frame index (default: the last; negative counts from the end).")
 @click.option("--normal", default="0,0,1", show_default=True, metavar="NX,NY,NZ",
               help="Normal of the projection (tool) plane.")
-@click.option("--weight", type=click.Choice(["area", "count"]), default="area",
+@click.option("--weight", type=click.Choice(list(WEIGHTS)), default="area",
               show_default=True,
-              help="Weights of the area mean: projected element areas or element count.")
+              help="Weights of the area mean: projected areas or count of the elements whose "
+                   "centres lie inside, or the fibre content of every element's overlap "
+                   "with the area.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for compare.csv and compare.vtu (default: the results folder).")
 def compare(results, measured_path, frame, normal, weight, out_dir):

@@ -42,6 +42,11 @@ __all__ = [
     "axial_mean",
     "area_mask",
     "split_index",
+    "area_polygon",
+    "clip_polygon",
+    "clip_area",
+    "rectangle",
+    "overlap_areas",
 ]
 
 #: a projected fibre shorter than this (the fibre is unit length) has no defined angle
@@ -197,3 +202,93 @@ def split_index(xy: np.ndarray, centre, size: float, nx: int, ny: int) -> np.nda
     i = np.clip(np.floor(u[:, 0] * nx), 0, nx - 1).astype(np.int64)
     j = np.clip(np.floor(u[:, 1] * ny), 0, ny - 1).astype(np.int64)
     return np.stack([i, j], axis=1)
+
+
+#: a circular area is clipped as this regular polygon (its area is 0.04 % short of the
+#: circle's: n sin(2 pi / n) / (2 pi))
+CIRCLE_SIDES = 128
+
+
+def area_polygon(centre, size: float, shape: str = "square") -> np.ndarray:
+    """Corners (k, 2) of an area in the plane, counter-clockwise: the square of side size
+    (sides along e1, e2), or a circle of diameter size as a regular CIRCLE_SIDES-gon
+    inscribed in it."""
+    c = np.asarray(centre, dtype=np.float64).reshape(2)
+    h = 0.5 * float(size)
+    if shape == "square":
+        return c + h * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    if shape == "circle":
+        t = 2.0 * np.pi * np.arange(CIRCLE_SIDES) / CIRCLE_SIDES
+        return c + h * np.stack([np.cos(t), np.sin(t)], axis=1)
+    raise ValueError(f"unknown area shape {shape!r} (square or circle)")
+
+
+def clip_polygon(poly, clip: np.ndarray) -> list:
+    """poly (k, 2; either orientation, simple) clipped to the convex polygon clip (m, 2,
+    counter-clockwise): Sutherland-Hodgman, one half-plane per edge of clip. Returns the
+    corners as a list of (x, y) (empty when nothing is inside)."""
+    out = [tuple(p) for p in np.asarray(poly, dtype=np.float64)]
+    m = len(clip)
+    for i in range(m):
+        if not out:
+            return out
+        ax, ay = clip[i]
+        bx, by = clip[(i + 1) % m]
+        ex, ey = bx - ax, by - ay
+        inp, out = out, []
+        side = [ex * (y - ay) - ey * (x - ax) for x, y in inp]   # >= 0: inside (left)
+        for j in range(len(inp)):
+            p, q = inp[j], inp[(j + 1) % len(inp)]
+            sp, sq = side[j], side[(j + 1) % len(inp)]
+            if sp >= 0.0:
+                out.append(p)
+            if (sp >= 0.0) != (sq >= 0.0):
+                t = sp / (sp - sq)
+                out.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])))
+    return out
+
+
+def clip_area(poly, clips) -> float:
+    """Area of polygon poly inside every convex polygon of clips (a list of (m, 2) arrays,
+    counter-clockwise): clip_polygon by each, then the shoelace formula (exact up to
+    rounding)."""
+    out = [tuple(p) for p in np.asarray(poly, dtype=np.float64)]
+    for c in clips:
+        out = clip_polygon(out, c)
+    if len(out) < 3:
+        return 0.0
+    x = np.array([p[0] for p in out])
+    y = np.array([p[1] for p in out])
+    return 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+
+
+def rectangle(lo, hi) -> np.ndarray:
+    """Corners (4, 2), counter-clockwise, of the rectangle lo <= (x, y) <= hi."""
+    (x0, y0), (x1, y1) = lo, hi
+    return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=np.float64)
+
+
+def overlap_areas(points: np.ndarray, conn: np.ndarray, basis: np.ndarray, clips,
+                  cells=None) -> np.ndarray:
+    """Projected area of each element inside all the convex polygons of clips (a list of
+    (m, 2) arrays, counter-clockwise, e.g. from :func:`area_polygon` and :func:`rectangle`):
+    (e,) length^2, 0 for elements outside.
+
+    points, conn, basis as in :func:`projected_areas`; cells: indices of the elements to
+    consider (default all; the others get 0). Only elements whose projected bounding box
+    meets those of all clips are clipped."""
+    conn = np.asarray(conn)
+    xy = project(np.asarray(points, dtype=np.float64), basis)
+    out = np.zeros(conn.shape[0])
+    idx = np.arange(conn.shape[0]) if cells is None else np.asarray(cells, dtype=np.int64)
+    if idx.size == 0:
+        return out
+    p = xy[conn[idx]]                                     # (k, 4, 2)
+    lo, hi = p.min(axis=1), p.max(axis=1)
+    near = np.ones(idx.size, dtype=bool)
+    for c in clips:
+        near &= np.all((hi >= c.min(axis=0)) & (lo <= c.max(axis=0)), axis=1)
+    mask = _nodes_mask(conn[idx])
+    for k in np.flatnonzero(near):
+        out[idx[k]] = clip_area(p[k][mask[k]], clips)
+    return out
