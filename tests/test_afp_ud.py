@@ -90,6 +90,26 @@ def test_fibre_tension_and_compression_moduli():
         assert abs(h[afp_ud.H_S2]) < 1e-12 and abs(h[afp_ud.H_TAU]) < 1e-12
 
 
+def test_fibre_stress_through_the_tension_compression_band_and_signed_shear_angle():
+    """The fibre's smooth kink, s1 = (Ec1 + (E1 - Ec1) (1 + tanh(e1 / band)) / 2) e1, evaluated
+    here with numpy's tanh (the kernel uses the logistic form), and the shear angle of a slide
+    either way along the fibres against atan2 (the kernel takes atan of the tangent)."""
+    card = afp_card()
+    model, x0, s = _square(card, fibre_deg=30.0)
+    b = np.radians(30.0)
+    a = np.array([np.cos(b), np.sin(b)])
+    n = np.array([-np.sin(b), np.cos(b)])
+    band = afp_ud.E1_BAND
+    for e1 in np.linspace(-6.0, 6.0, 25) * band:
+        _apply(model, s, x0, np.exp(e1) * np.outer(a, a) + np.outer(n, n))
+        ref = (0.2 + (20.0 - 0.2) * 0.5 * (1.0 + np.tanh(e1 / band))) * e1
+        assert s.hist[0, afp_ud.H_S1] == pytest.approx(ref, rel=1e-11, abs=1e-18)
+    model, x0, s = _square(card, fibre_deg=0.0)
+    for g in np.radians([-75.0, -30.0, -1e-4, 0.0, 2.0, 60.0, 85.0]):
+        _apply(model, s, x0, np.array([[1.0, np.tan(g)], [0.0, 1.0]]))
+        assert s.hist[0, afp_ud.H_GAM] == pytest.approx(np.arctan2(np.tan(g), 1.0), abs=1e-12)
+
+
 @pytest.mark.parametrize("limit", [None, 2e-5])
 def test_transverse_compression_modulus_and_limit(limit):
     """Transverse compression of one element (fibres along x, spacing closed by exp(eps2)):

@@ -223,3 +223,73 @@ def test_far_ply_contact_entries_wait_and_the_run_is_the_same_to_the_bit():
     for a, b in zip(ref, got, strict=True):
         for u, w in zip(a, b, strict=True):
             assert np.array_equal(u, w)
+
+
+def test_contact_ranges_take_every_entry_once_in_blocks_dealt_in_turn():
+    """range_entry: with nr ranges every entry belongs to exactly one range, and each range
+    holds about 1/nr of every stretch of the entry list (the pairs lie in it one after the
+    other, so contiguous ranges gave one thread a pair's cheap entries and another the
+    costly ones)."""
+    from afpform.physics.contact_rigid import ENTRY_BLOCK, range_entry
+    for ns, nr in ((1000, 1), (5000, 2), (5003, 3), (130, 4)):
+        owner = np.full(ns, -1)
+        for t in range(nr):
+            for i in range(ns):
+                s = range_entry(i, t, nr)
+                if s >= ns:
+                    break
+                assert owner[s] == -1
+                owner[s] = t
+        assert (owner >= 0).all()
+        if nr == 1:
+            continue
+        for third in np.array_split(owner, 3):          # three pairs one after the other
+            counts = np.bincount(third, minlength=nr)
+            assert counts.max() - counts.min() <= 2 * ENTRY_BLOCK
+
+
+def test_parallel_contact_ranges_give_the_serial_forces():
+    """A 4-ply stack (3 750 ply-contact entries, two-way pairs) on a rigid plane (2 500 tool
+    entries), pressed at 1 MPa: the force loops split into 3 ranges give the run of one
+    serial range, to rounding (only the order in which a node's forces add up differs)."""
+    from afpform.model.build import add_rigid_contact
+    from afpform.model.model import kernel_args
+    from afpform.physics.contact_rigid import ACC_FN, SERIAL_ENTRIES
+    p = 1e-3
+
+    def run(nranges):
+        model, nodes, elems = _stack(4, size=24.0, ne=24, curves=[([0.0, 1.0, 1e9], [0.0, 1.0, 1.0])])
+        for k in range(3):
+            add_shell_contact(model, nodes[k + 1], elems[k], friction_row(0.3), name=f"{k + 1}-{k}")
+            add_shell_contact(model, nodes[k], elems[k + 1], friction_row(0.3), name=f"{k}-{k + 1}")
+        g = np.linspace(-6.0, 30.0, 7)
+        X, Y = np.meshgrid(g, g)
+        rx = np.c_[X.ravel(), Y.ravel(), np.full(X.size, -0.5 * T)]
+        tri = [[j * 7 + i, j * 7 + i + 1, j * 7 + i + 8] for j in range(6) for i in range(6)]
+        tri += [[j * 7 + i, j * 7 + i + 8, j * 7 + i + 7] for j in range(6) for i in range(6)]
+        add_rigid_contact(model, rx, np.array(tri, np.int64), np.arange(model.n_nodes),
+                          friction_row(0.2), half=0.5 * T, margin=0.3, cell=8.0, depth=0.2)
+        for k in range(4):
+            add_constraints(model, nodes[k], ["ux", "uy", "rx", "ry", "rz"], group=f"guide{k}")
+        top = elems[3]
+        model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
+        model.pr_curve = np.zeros(len(top), np.int64)
+        model.dq = np.full((model.n_nodes, 1), 2.0)
+        model.dq_curve = np.array([-1])
+        it = Integrator(model)
+        s = it.state
+        assert len(model.cs_node) >= SERIAL_ENTRIES and len(model.sh_node) >= SERIAL_ENTRIES
+        s.cbuf = np.zeros((nranges,) + s.cbuf.shape[1:])
+        s.tacc = np.zeros((nranges,) + s.tacc.shape[1:])
+        s.tsc = np.zeros((nranges,) + s.tsc.shape[1:])
+        it._args = kernel_args(model, s)
+        it.advance(1.5)
+        return s.x.copy(), s.cp_acc[:, ACC_FN].sum(), s.sp_acc[:, ACC_FN].copy()
+
+    x1, tool1, ply1 = run(1)
+    x3, tool3, ply3 = run(3)
+    assert abs(x1[:, 2].min()) < 0.05 * T     # the bottom ply's mid-surface rests on the plane
+    assert tool1 == pytest.approx(p * 24.0 ** 2, rel=0.02)    # and the plane carries the load
+    np.testing.assert_allclose(x3, x1, rtol=0, atol=1e-9 * T)
+    assert tool3 == pytest.approx(tool1, rel=1e-9)
+    np.testing.assert_allclose(ply3, ply1, rtol=1e-9)

@@ -64,8 +64,9 @@ NAUX = 7
 # per-pair accumulators: sum f_n, sum friction force (3), dissipation, moment (3)
 ACC_FN, ACC_FT, ACC_DISS, ACC_M = 0, 1, 4, 5
 NACC = 8
-# The force loops run their entries in R contiguous ranges in parallel (R = cbuf.shape[0],
-# the thread count when the state was made, at most RMAX); each range sums into its own
+# The force loops run their entries in R ranges in parallel (R = cbuf.shape[0], the thread
+# count when the state was made, at most RMAX; the ranges take blocks of entries in turn,
+# range_entry); each range sums into its own
 # buffers, so no two threads write one place and the sums do not depend on the scheduling:
 # cbuf (R,n,3) nodal forces, tacc (R,npair+1,NTACC) pair sums (ACC_* and, for the tools, the
 # force on the tool at NACC..NACC+2; the spare row and the padding keep two ranges' rows off
@@ -77,6 +78,8 @@ NTACC = 16
 RMAX = 16
 # fewer entries than this: one range, serially (a parallel launch costs more than it saves)
 SERIAL_ENTRIES = 1024
+# entries per block of a parallel force loop (range_entry)
+ENTRY_BLOCK = 64
 # tangent of a stiffening penalty spring is capped at KCAP m / dt^2 (central differences
 # stay stable for a node whose element stiffness already uses ~80 % of 4 m / dt^2)
 KCAP = 0.5
@@ -87,6 +90,17 @@ def entry_ranges(nbuf, ns):
     """Ranges of a force loop over ns entries with nbuf buffers: nbuf, or 1 (serial) below
     SERIAL_ENTRIES entries."""
     return 1 if ns < SERIAL_ENTRIES else nbuf
+
+
+@kernel
+def range_entry(i, t, nr):
+    """The i-th entry (i = 0, 1, ..) of range t of nr: the ranges take the blocks of
+    ENTRY_BLOCK entries in turn (range t the blocks t, t + nr, ..), so that each holds a
+    share of every pair. (Contiguous ranges split the pairs in their order: the first
+    thread took the top ply against the punch, mostly clear of it, and the second the
+    bottom ply lying on the die, and the tool contact ran no faster on 2 threads than on
+    1.) The caller stops at the first entry >= ns; with nr = 1 the entry is i."""
+    return (t + (i // ENTRY_BLOCK) * nr) * ENTRY_BLOCK + i % ENTRY_BLOCK
 
 
 @kernel
@@ -502,7 +516,7 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
     dissipation of the step, largest slave speed relative to a tool). cp_force (np,3)
     receives the force on each pair's tool, cp_acc (np,NACC) the pair sums (dissipation
     accumulates over the run). init: first evaluation (records ignored penetrations).
-    The entries run in parallel in contiguous ranges, each summing into its own buffers
+    The entries run in parallel in ranges (range_entry), each summing into its own buffers
     (cbuf, tacc, tsc: see RED_*); the slave nodes' buffers (cs_touch: the
     distinct slave nodes) are then added to fext in parallel, the pair sums in range order."""
     ns = cs_node.shape[0]
@@ -510,13 +524,13 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
     npair = cp_force.shape[0]
     clear_reductions(tacc, tsc, nr, npair)
     if nr == 1:
-        _tool_range(0, ns, 0, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
+        _tool_range(1, ns, 0, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
                     cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w,
                     ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf,
                     tacc, tsc)
     else:
         for t in prange(nr):
-            _tool_range(t * ns // nr, (t + 1) * ns // nr, t, x, v, mass, cs_node, cs_half,
+            _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half,
                         cs_area, cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_n,
                         rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft,
                         ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc)
@@ -542,14 +556,17 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
 
 
 @kernel
-def _tool_range(lo, hi, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
+def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
                 cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
                 ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
-    """Contact entries lo <= s < hi of contact_forces, their forces into the buffers of range t
-    (the speed and energy sums into tsc[t] at the end)."""
+    """The contact entries of range t of nr (range_entry) of contact_forces, ns in all, their
+    forces into the buffers of range t (the speed and energy sums into tsc[t] at the end)."""
     vmax = 0.0
     diss = 0.0
-    for s in range(lo, hi):
+    for i in range(ns):
+        s = range_entry(i, t, nr)
+        if s >= ns:
+            break
         n = cs_node[s]
         h = cs_half[s]
         pr = cs_pair[s]

@@ -81,6 +81,7 @@ from .contact_rigid import (
     gather_candidates,
     hash_facets,
     penalty_spring,
+    range_entry,
 )
 from .jit import kernel
 
@@ -112,7 +113,8 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
     relative motion of the step (2 v_max dt), see "far entries" above.
     Returns (friction + damping dissipation, cohesive energy released, largest speed,
     entries skipped as too far to touch).
-    The entries run in parallel in R contiguous ranges (R = cbuf.shape[0]); range t adds its nodal forces into its own buffer cbuf[t] (R,n,3) and its
+    The entries run in parallel in R ranges (R = cbuf.shape[0], blocks dealt in turn:
+    contact_rigid.range_entry); range t adds its nodal forces into its own buffer cbuf[t] (R,n,3) and its
     pair sums into tacc[t] (R,npair,NACC), tsc[t] (R,NRED), so there are no races and the
     result does not depend on the scheduling; then the buffers of the nodes that can take a
     force (sh_touch: slave and master nodes) are added to fext in parallel and zeroed.
@@ -121,12 +123,12 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
     nr = entry_ranges(cbuf.shape[0], ns)
     clear_reductions(tacc, tsc, nr, sp_acc.shape[0])
     if nr == 1:
-        _shell_range(0, ns, 0, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
+        _shell_range(1, ns, 0, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
                      sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
                      st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep)
     else:
         for t in prange(nr):
-            _shell_range(t * ns // nr, (t + 1) * ns // nr, t, x, x0, v, mass, sh_node, sh_half,
+            _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half,
                          sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand,
                          st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff,
                          cbuf, tacc, tsc, travel, tstep)
@@ -152,16 +154,20 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
 
 
 @kernel
-def _shell_range(lo, hi, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
+def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
                  sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux,
                  dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep):
-    """Contact entries lo <= s < hi of shell_contact_forces, their forces into the buffers of range t
-    (the speed and energy sums into tsc[t] at the end)."""
+    """The contact entries of range t of nr (contact_rigid.range_entry) of shell_contact_forces,
+    ns in all, their forces into the buffers of range t (the speed and energy sums into tsc[t]
+    at the end)."""
     vmax = 0.0
     diss = 0.0
     coh = 0.0
     nskip = 0
-    for s in range(lo, hi):
+    for i in range(ns):
+        s = range_entry(i, t, nr)
+        if s >= ns:
+            break
         n = sh_node[s]
         vmax = max(vmax, np.sqrt(v[n, 0] ** 2 + v[n, 1] ** 2 + v[n, 2] ** 2))
         if travel >= 0.0 and travel + tstep < st_aux[s, AUX_SKIP]:

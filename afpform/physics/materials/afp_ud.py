@@ -206,6 +206,14 @@ def pack(card: dict, ctx) -> np.ndarray:
 
 
 @kernel
+def _step_weight(e, band):
+    """(1 + tanh(e / band)) / 2, the smooth step from 0 to 1 over |e| ~ band, written as the
+    logistic 1 / (1 + exp(-2 e / band)): the same function, one exp instead of a tanh (a
+    third of the cost; exp overflows to inf for e << -band, which gives 0 exactly)."""
+    return 1.0 / (1.0 + np.exp(-2.0 * e / band))
+
+
+@kernel
 def _shear_modulus(props, cx, cy, coff, gam):
     """G(|gamma|) from the curve (x in rad) or the bilinear law."""
     g = abs(gam)
@@ -265,12 +273,14 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         l2 = -bx * uy + by * ux
         vx = -uy
         vy = ux
-        gam = np.arctan2(k, l2)
-        # cos, sin and tan of gamma from the triangle (k, l2): no trigonometric calls
+        # cos, sin and tan of gamma from the triangle (k, l2): no trigonometric calls;
+        # l2 = J / l1 > 0 in an element that is not inverted, where atan(k / l2) is
+        # atan2(k, l2) at half its cost
         rg = np.sqrt(k * k + l2 * l2)
         cg = l2 / rg
         sgam = k / rg
         tg = k / l2
+        gam = np.arctan(tg) if l2 > 0.0 else np.arctan2(k, l2)
         sg = 0.0
     J = F11 * F22 - F12 * F21
     e1 = np.log(l1)
@@ -282,7 +292,7 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         # the tension/compression kink smoothed over |e1| ~ E1_BAND: s1 = E(e1) e1 with E
         # blending Ec1 -> E1 (a sharp kink pumped energy into a hanging tow whose fibres
         # chatter about zero strain)
-        wgt = 0.5 * (1.0 + np.tanh(e1 / E1_BAND))
+        wgt = _step_weight(e1, E1_BAND)
         s1 = (props[P_E1C] + (props[P_E1] - props[P_E1C]) * wgt) * e1
     elif e1 >= 0.0:
         s1 = curve_value(cx, cy, coff, c1, e1)
@@ -309,7 +319,7 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         # joins the tension curve smoothly over |e2| ~ E2_BAND (as the fibre kink: a sharp
         # one feeds energy into plies whose matrix strain chatters about zero); with the
         # default compression modulus (that slope) nothing changes
-        wgt = 0.5 * (1.0 + np.tanh(e2 / E2_BAND))
+        wgt = _step_weight(e2, E2_BAND)
         s2 = wgt * s2 + (1.0 - wgt) * _transverse_compression(props, e2)
     # shear: elastic part from the total angle, Maxwell viscous part from its rate
     tau = _shear_modulus(props, cx, cy, coff, gam) * tg
