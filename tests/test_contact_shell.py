@@ -56,6 +56,14 @@ def _stack(n_plies, size=6.0, ne=6, gap=0.0, curves=(), beside=None):
     return model, nodes, elems
 
 
+def _press_top(model, top, p):
+    """Pressure p on the elements top (curve 0) and mass damping 2 /ms on every node."""
+    model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
+    model.pr_curve = np.zeros(len(top), np.int64)
+    model.dq = np.full((model.n_nodes, 1), 2.0)
+    model.dq_curve = np.array([-1])
+
+
 def test_stack_of_four_plies_pressed_at_1_MPa_does_not_interpenetrate():
     p = 1e-3                                                      # 1 MPa in GPa
     model, nodes, elems = _stack(4, curves=[([0.0, 2.0, 1e9], [0.0, 1.0, 1.0])])
@@ -65,11 +73,7 @@ def test_stack_of_four_plies_pressed_at_1_MPa_does_not_interpenetrate():
     add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
     for k in range(1, 4):
         add_constraints(model, nodes[k], ["ux", "uy", "rx", "ry", "rz"], group=f"guide{k}")
-    top = elems[3]
-    model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
-    model.pr_curve = np.zeros(len(top), np.int64)
-    model.dq = np.full((model.n_nodes, 1), 2.0)
-    model.dq_curve = np.array([-1])
+    _press_top(model, elems[3], p)
     it = Integrator(model)
     worst = np.inf
     for tt in np.linspace(0.5, 6.0, 12):
@@ -271,11 +275,7 @@ def test_parallel_contact_ranges_give_the_serial_forces():
                           friction_row(0.2), half=0.5 * T, margin=0.3, cell=8.0, depth=0.2)
         for k in range(4):
             add_constraints(model, nodes[k], ["ux", "uy", "rx", "ry", "rz"], group=f"guide{k}")
-        top = elems[3]
-        model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
-        model.pr_curve = np.zeros(len(top), np.int64)
-        model.dq = np.full((model.n_nodes, 1), 2.0)
-        model.dq_curve = np.array([-1])
+        _press_top(model, elems[3], p)
         it = Integrator(model)
         s = it.state
         assert len(model.cs_node) >= SERIAL_ENTRIES and len(model.sh_node) >= SERIAL_ENTRIES
