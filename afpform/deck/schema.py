@@ -1171,6 +1171,21 @@ def _control() -> dict:
                                             "energy it takes out). false: at the start only.",
                              "type": "boolean", "default": False}},
                 required=["dt_min"], nullable=True),
+            "selective_mass_scaling": obj(
+                "Selective mass scaling (physics.selective_mass): mass beta m_e added to the "
+                "deformation modes of every shell element, none to its rigid translation, so "
+                "the stable step grows by sqrt(1 + beta) while the laminate carried by the "
+                "tools keeps its own mass and kinetic energy; the translations are then "
+                "solved by preconditioned conjugate gradients in every step. null: none.",
+                {"beta": number("Added mass of the deformation modes, a multiple of the element "
+                                "mass (> 0).", exclusiveMinimum=0, maximum=100),
+                 "tolerance": number("Relative residual of the solve (in the norm of its "
+                                     "diagonal preconditioner).", default=1e-8,
+                                     exclusiveMinimum=0, maximum=1e-2),
+                 "max_iterations": integer("Iterations at most per step (the run stops with a "
+                                           "message when a solve does not converge).",
+                                           default=100, minimum=1)},
+                required=["beta"], nullable=True),
             "dt_collapse": number("Stop if the step falls below this fraction of the initial "
                                   "step.", default=1e-3, minimum=0, exclusiveMaximum=1),
             "energy_error_limit": number("Stop if the relative energy error exceeds this (checked "

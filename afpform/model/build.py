@@ -119,12 +119,15 @@ def element_chunks(conn, n: int, pairs: int = 16) -> tuple[np.ndarray, bool]:
 
 
 def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, shear_factor,
-                    npart, dt_min=0.0, dt_scale=0.9):
+                    npart, dt_min=0.0, dt_scale=0.9, sms_beta=0.0):
     """Reference data and masses of a shell mesh.
 
     x0 (n,3), conn (e,4) int64, epart/emat (e,), mprops (nmat,NPROP), mlaw (nmat,),
     thickness (e,), fibre_dir (e,3) global direction 1 (projected on each element),
-    shear_factor (e,). Returns a dict of Model fields.
+    shear_factor (e,). sms_beta: selective mass scaling (physics.selective_mass): the
+    rotational inertia's area arm A/8 is scaled by 1 + sms_beta and the steps that the
+    conventional mass scaling compares with dt_min by sqrt(1 + sms_beta). Returns a dict of
+    Model fields.
     """
     x0 = np.ascontiguousarray(x0, dtype=np.float64)
     conn = np.ascontiguousarray(conn, dtype=np.int64)
@@ -148,8 +151,9 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
                              np.broadcast_to(np.asarray(shear_factor, float), (ne,)))
     factor = np.ones(ne)
     if dt_min > 0.0:
-        low = dt_scale * dte < dt_min
-        factor[low] = (dt_min / (dt_scale * dte[low])) ** 2
+        scale = dt_scale * np.sqrt(1.0 + sms_beta)
+        low = scale * dte < dt_min
+        factor[low] = (dt_min / (scale * dte[low])) ** 2
     rho_eff = rho * factor
     eref = np.zeros((ne, NREF))
     eref[:, REF_B0X:REF_B0X + 4] = bx
@@ -166,7 +170,7 @@ def assemble_shells(x0, conn, epart, emat, mprops, mlaw, thickness, fibre_dir, s
     me = rho * thickness * area                     # physical element mass
     mes = rho_eff * thickness * area                # scaled
     share = np.where(tri, 1.0 / 3.0, 0.25)
-    rot_arm = area / 8.0 + thickness ** 2 / 12.0
+    rot_arm = (1.0 + sms_beta) * area / 8.0 + thickness ** 2 / 12.0
     mass = np.zeros(n)
     mphys = np.zeros(n)
     inertia = np.zeros(n)
@@ -612,13 +616,17 @@ def build_model(deck) -> Model:
     x_all = np.concatenate(xs)
     conn_all = np.concatenate(conns)
     ms = control.get("mass_scaling") or {}
+    sms = control.get("selective_mass_scaling") or {}
+    sms_beta = float(sms.get("beta", 0.0))
+
     def reassemble(x):
         """Reference data of the shells on coordinates x (n,3) (also after moving nodes)."""
         try:
             return assemble_shells(x, conn_all, np.concatenate(eparts), np.concatenate(emats),
                                    mprops, mlaw, np.concatenate(thick), np.concatenate(fibres),
                                    np.concatenate(shear), len(part_names),
-                                   float(ms.get("dt_min", 0.0)), float(control.get("dt_scale", 0.9)))
+                                   float(ms.get("dt_min", 0.0)), float(control.get("dt_scale", 0.9)),
+                                   sms_beta)
         except ValueError as exc:
             raise deck.error(("parts",), str(exc)) from None
 
@@ -744,19 +752,53 @@ def build_model(deck) -> Model:
     from .fluid_cells import fluid_cell_arrays
     for key, value in fluid_cell_arrays(deck, model, curve_id).items():
         setattr(model, key, value)
+    if sms_beta > 0.0:
+        _selective_mass(deck, model, sms)
     return model
 
 
-__all__ = ["assemble_shells", "build_model", "element_time_steps", "DeckError"]
+def _selective_mass(deck, model, sms: dict) -> None:
+    """Model fields of control.selective_mass_scaling (physics.selective_mass). Ties and fluid
+    cells are refused: a tie sets its nodes' velocities after the solve (their neighbours would
+    feel the tie's acceleration only through the lumped mass), and a gas stiffens the shells
+    against the step that the added mass buys (neither is derived for the coupled mass)."""
+    kp = ("control", "selective_mass_scaling")
+    if len(model.tie_node):
+        raise deck.error(kp, "selective mass scaling does not work with ties (boundary ties): "
+                             "remove one or the other")
+    if len(model.fc_par):
+        raise deck.error(kp, "selective mass scaling does not work with fluid cells: remove "
+                             "one or the other")
+    selective_mass_fields(model, float(sms["beta"]), float(sms.get("tolerance", 1e-6)),
+                          int(sms.get("max_iterations", 100)))
+
+
+def selective_mass_fields(model: Model, beta: float, tol: float = 1e-6, maxit: int = 100) -> Model:
+    """Switch selective mass scaling on for a Model whose shells were assembled with the same
+    beta (assemble_shells(sms_beta=beta): the rotational inertia), after its constraints are
+    set (they fix translations of the solve)."""
+    from ..physics.selective_mass import fixed_translations, node_elements
+    model.sms_beta = float(beta)
+    model.sms_ptr, model.sms_elem = node_elements(model.conn, model.x0.shape[0])
+    model.sms_tol = float(tol)
+    model.sms_maxit = int(maxit)
+    model.sms_fix = fixed_translations(model.x0.shape[0], model.bc_node, model.bc_dof, model.mass)
+    return model
+
+
+__all__ = ["assemble_shells", "build_model", "element_time_steps", "selective_mass_fields",
+           "DeckError"]
 
 
 def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 0.0),
                 shear_factor=5.0 / 6.0, hourglass=("stiffness", 0.05, 0.05, 0.05), dt_min=0.0,
-                dt_scale=0.9, curves=()) -> Model:
+                dt_scale=0.9, curves=(), sms_beta=0.0) -> Model:
     """A one-part, one-material Model without loads or constraints (tests, benchmarks).
 
     card: material card as in a deck ({type, density, ...}); curves: [(x, y), ...]
     (ids in the order given). Add loads and constraints by setting the Model's arrays.
+    sms_beta > 0: the shells' rotational inertia for selective mass scaling; switch it on with
+    selective_mass_fields once the constraints are set.
     """
     conn = np.ascontiguousarray(conn, dtype=np.int64)
     ne, n = conn.shape[0], np.asarray(x0).shape[0]
@@ -766,7 +808,7 @@ def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 
     mlaw = np.array([law.law_id], dtype=np.int64)
     core = assemble_shells(x0, conn, np.zeros(ne, np.int64), np.zeros(ne, np.int64), mprops, mlaw,
                            np.full(ne, float(thickness)), np.tile(np.asarray(fibre_dir, float), (ne, 1)),
-                           np.full(ne, shear_factor), 1, dt_min, dt_scale)
+                           np.full(ne, shear_factor), 1, dt_min, dt_scale, sms_beta)
     cx, cy, coff = pack_curves(ctx.all_curves())
     zi, zf = np.zeros(0, np.int64), np.zeros(0)
     return Model(**core, emat=np.zeros(ne, np.int64), epart=np.zeros(ne, np.int64),

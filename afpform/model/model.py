@@ -81,6 +81,17 @@ class Model:
     # mass scaling during the run (physics.mass_scaling): keep dt >= ms_dt (0: off); the
     # kernels then add to State.mass, State.inertia and eref[:, REF_RHO] in place
     ms_dt: float = 0.0
+    # selective mass scaling (physics.selective_mass; control.selective_mass_scaling): the
+    # added mass's multiple beta of the element mass (0: off), the solve's relative tolerance
+    # and iteration limit, and the translations it holds fixed (n,3) int8 (constraints, nodes
+    # without mass)
+    sms_beta: float = 0.0
+    sms_tol: float = 1e-6
+    sms_maxit: int = 100
+    sms_fix: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int8))
+    # its node -> element CSR, each element once per node (physics.selective_mass.node_elements)
+    sms_ptr: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
+    sms_elem: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     # mirror planes through the nodes (fix: xsymm / ysymm / zsymm): bit k set for the plane
     # normal to axis k (n,) int64; empty = none (edges along a plane are no free boundary)
     node_mirror: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -250,6 +261,12 @@ class State:
     ai: np.ndarray
     ecand: np.ndarray         # (e,) int64: the element loop's candidates for the serial pass
     chunk_red: np.ndarray     # (chunks,3): their number, the smallest step, its element
+    # selective mass scaling's scratch (physics.selective_mass; empty when off): (6,n,3) the
+    # solve's vectors (its dv kept as the next step's first guess), (2,n) the damped masses
+    # and the operator's diagonal, (e,4) c_e and c_e times the element means
+    sms_buf: np.ndarray
+    sms_dvec: np.ndarray
+    sms_pbar: np.ndarray
 
 
 def init_state(model: Model) -> State:
@@ -303,7 +320,10 @@ def init_state(model: Model) -> State:
         sh_touch=np.unique(np.concatenate([model.sh_node, model.sh_tri.reshape(-1)])).astype(
             np.int64), ms_added=z(len(model.part_names)), mass=model.mass.copy(),
         inertia=model.inertia.copy(), ai=model.eref[:, 8].copy(), ecand=np.zeros(e, np.int64),
-        chunk_red=z((len(model.chunk_ptr) - 1, 3)))
+        chunk_red=z((len(model.chunk_ptr) - 1, 3)),
+        sms_buf=z((6, n, 3) if model.sms_beta > 0.0 else (6, 0, 3)),
+        sms_dvec=z((2, n) if model.sms_beta > 0.0 else (2, 0)),
+        sms_pbar=z((e, 4) if model.sms_beta > 0.0 else (0, 4)))
 
 
 def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -352,7 +372,9 @@ def kernel_args(m: Model, s: State) -> tuple:
             s.sgrid_facets, s.sfacet_hash,
             m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
             m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g, float(m.ms_dt), s.ms_added,
-            m.mass, s.ai, s.ecand, s.chunk_red)
+            m.mass, s.ai, s.ecand, s.chunk_red, float(m.sms_beta), float(m.sms_tol),
+            int(m.sms_maxit), m.sms_fix, m.sms_ptr, m.sms_elem, s.sms_buf, s.sms_dvec,
+            s.sms_pbar)
 
 
 assert NREF == 16

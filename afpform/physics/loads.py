@@ -66,6 +66,23 @@ def apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext):
 
 
 @kernel
+def constraint_velocity(k, bc_node, bc_dof, bc_type, bc_curve, bc_scale, cx, cy, coff, t, dt, x,
+                        x0, rot):
+    """The half-step velocity (t + dt/2) that constraint k imposes on its DOF: 0 (fixed), the
+    curve's (velocity), or the one that carries the DOF onto u(t + dt) (displacement)."""
+    typ = bc_type[k]
+    if typ == BC_FIXED:
+        return 0.0
+    if typ == BC_VELOCITY:
+        return bc_scale[k] * curve_value(cx, cy, coff, bc_curve[k], t + 0.5 * dt)
+    n = bc_node[k]
+    d = bc_dof[k]
+    u_now = x[n, d] - x0[n, d] if d < 3 else rot[n, d - 3]
+    ut = bc_scale[k] * curve_value(cx, cy, coff, bc_curve[k], t + dt)
+    return (ut - u_now) / dt if dt > 0.0 else 0.0
+
+
+@kernel
 def apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
                       cx, cy, coff, t, dt, dt_prev, mass, inertia, qnode, x, x0, v, w, rot,
                       reac):
@@ -79,26 +96,17 @@ def apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc
     """
     dta = 0.5 * (dt + dt_prev)
     work = 0.0
-    th = t + 0.5 * dt   # velocity lives at the half step
     for k in range(bc_node.shape[0]):
         n = bc_node[k]
         d = bc_dof[k]
-        typ = bc_type[k]
         if d < 3:
             vf = v[n, d]
             m = mass[n]
         else:
             vf = w[n, d - 3]
             m = inertia[n]
-        if typ == BC_FIXED:
-            vt = 0.0
-        elif typ == BC_VELOCITY:
-            vt = bc_scale[k] * curve_value(cx, cy, coff, bc_curve[k], th)
-        else:
-            # displacement: the velocity that carries the DOF onto u(t + dt)
-            u_now = x[n, d] - x0[n, d] if d < 3 else rot[n, d - 3]
-            ut = bc_scale[k] * curve_value(cx, cy, coff, bc_curve[k], t + dt)
-            vt = (ut - u_now) / dt if dt > 0.0 else 0.0
+        vt = constraint_velocity(k, bc_node, bc_dof, bc_type, bc_curve, bc_scale, cx, cy, coff,
+                                 t, dt, x, x0, rot)
         dv = vt - vf
         if d < 3:
             v[n, d] = vt

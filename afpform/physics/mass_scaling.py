@@ -53,10 +53,11 @@ def _add_node_mass(n, dm, di, mass, inertia, v, w):
 
 
 @kernel
-def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, ai):
+def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, ai, rfac):
     """Scale element e's density by factor (> 1) and add the extra mass to its nodes (see the
-    module docstring; the rotational inertia with the arm ai[e] / 8 + t0^2 / 12, ai the area
-    of follow_area); returns the kinetic energy taken out at constant momentum."""
+    module docstring; the rotational inertia with the arm rfac ai[e] / 8 + t0^2 / 12, ai the
+    area of follow_area, rfac as there); returns the kinetic energy taken out at constant
+    momentum."""
     rho = eref[e, REF_RHO]
     t0 = eref[e, REF_T0]
     area = eref[e, REF_A0]
@@ -65,7 +66,7 @@ def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, a
     added[epart[e]] += dm
     tri = conn[e, 3] == conn[e, 2]
     share = 1.0 / 3.0 if tri else 0.25
-    arm = 0.125 * ai[e] + t0 * t0 / 12.0
+    arm = 0.125 * rfac * ai[e] + t0 * t0 / 12.0
     lost = 0.0
     for a in range(3 if tri else 4):
         lost += _add_node_mass(conn[e, a], share * dm, share * dm * arm, mass, inertia, v, w)
@@ -73,7 +74,7 @@ def add_element_mass(e, factor, conn, eref, epart, mass, inertia, v, w, added, a
 
 
 @kernel
-def follow_area(e, ratio, conn, eref, inertia, w, ai):
+def follow_area(e, ratio, conn, eref, inertia, w, ai, rfac):
     """The rotational inertia of a spreading element follows its area: when its area A0 ratio
     (ratio = A / A0, from the thickness law) exceeds ai[e] (1 + AREA_FOLLOW_STEP), its nodes get
     the inertia share m (A - ai) / 8 (m = rho t0 A0, the shares of the build) at constant
@@ -86,11 +87,13 @@ def follow_area(e, ratio, conn, eref, inertia, w, ai):
     area; a tow spread to 3x its width over inertias of the reference area needs a step 0.58
     of the square's (the 5 mm quarter hemisphere blew up at its pole at 106 ms with the step
     of the fibres). Only raised, never lowered (an element pressed together keeps its own).
-    Quads only (triangles keep the altitude estimate, which has no rotation term)."""
+    Quads only (triangles keep the altitude estimate, which has no rotation term). rfac: the
+    factor on the area arm A/8 (1 + beta with selective mass scaling, physics.selective_mass;
+    1 without)."""
     area = ratio * eref[e, REF_A0]
     if not area > ai[e] * (1.0 + AREA_FOLLOW_STEP) or conn[e, 3] == conn[e, 2]:
         return 0.0
-    di = 0.25 * eref[e, REF_RHO] * eref[e, REF_T0] * eref[e, REF_A0] * 0.125 * (area - ai[e])
+    di = 0.25 * eref[e, REF_RHO] * eref[e, REF_T0] * eref[e, REF_A0] * 0.125 * rfac * (area - ai[e])
     ai[e] = area
     lost = 0.0
     for a in range(4):

@@ -17,14 +17,16 @@ class Integrator:
     """Explicit central-difference integration of a Model.
 
     dt_scale: safety factor on the stable step; dt_fixed: fixed step (0: automatic);
-    dt_collapse: stop when the step falls below this fraction of the initial one.
+    dt_collapse: stop when the step falls below this fraction of the initial one. With
+    selective mass scaling (model.sms_beta > 0, physics.selective_mass) the steps of the
+    elements' lumped estimate grow by sqrt(1 + beta): self.dt_scale includes that factor.
     """
 
     def __init__(self, model: Model, state: State | None = None, *, dt_scale: float = 0.9,
                  dt_fixed: float = 0.0, dt_collapse: float = 1e-3):
         self.model = model
         self.state = state if state is not None else init_state(model)
-        self.dt_scale = float(dt_scale)
+        self.dt_scale = float(dt_scale) * float(np.sqrt(1.0 + model.sms_beta))
         self.dt_fixed = float(dt_fixed)
         dt0 = self.dt_scale * float(np.min(model.dt_elem0))
         self.dt_floor = float(dt_collapse) * dt0 if self.dt_fixed == 0.0 else 0.0
@@ -53,8 +55,9 @@ class Integrator:
         if self._initial_energy_pending:
             # kinetic energy of the initial velocities enters the balance as E0
             st = self.state
-            self.state.sc[K.SC_E0] = 0.5 * (np.sum(st.mass[:, None] * st.v ** 2)
-                                            + np.sum(st.inertia[:, None] * st.w ** 2))
+            self.state.sc[K.SC_E0] = (0.5 * (np.sum(st.mass[:, None] * st.v ** 2)
+                                             + np.sum(st.inertia[:, None] * st.w ** 2))
+                                      + self._added_kinetic(st.v, st.v))
             self._initial_energy_pending = False
         status, idx = K.advance(float(t_target), int(max_steps), self.state.sc, self.dt_scale,
                                 self.dt_fixed, self.dt_floor, *self._args)
@@ -65,9 +68,22 @@ class Integrator:
         self._fail(status, idx)
         return False
 
+    def _added_kinetic(self, va, vb) -> float:
+        """1/2 va^T Lambda vb: the kinetic energy of selective mass scaling's added mass (0
+        without it)."""
+        m = self.model
+        if m.sms_beta <= 0.0:
+            return 0.0
+        from ..physics.selective_mass import relative_kinetic_energy
+        return float(relative_kinetic_energy(m.conn, m.eref, m.sms_beta, va, vb))
+
     def _fail(self, status, idx):
         s, m = self.state, self.model
         step, t = self.steps, self.time
+        if status == K.ST_SOLVE:
+            raise SolverError(f"the selective mass scaling's solve did not converge in "
+                              f"{m.sms_maxit} iterations (control.selective_mass_scaling: raise "
+                              f"max_iterations or tolerance, or lower beta)", step, t)
         if status == K.ST_NAN:
             bad = ~np.isfinite(s.v).all(axis=1) | ~np.isfinite(s.w).all(axis=1)
             node = int(np.flatnonzero(bad)[0]) if bad.any() else -1
@@ -129,7 +145,7 @@ class Integrator:
         """
         sc = self.state.sc
         hg = float(sc[K.SC_EHG])
-        ke = float(sc[K.SC_KE])
+        ke = float(sc[K.SC_KE]) + self._added_kinetic(self.state.vold, self.state.v)
         wint = float(sc[K.SC_WINT])
         wext = float(sc[K.SC_WEXT] + sc[K.SC_WREAC])
         damp = float(sc[K.SC_WDAMP])

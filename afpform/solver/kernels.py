@@ -30,6 +30,7 @@ from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.mass_scaling import add_element_mass, follow_area
 from ..physics.materials.slots import CWOUT, TEXP
+from ..physics.selective_mass import selective_mass_update
 from ..physics.shell_bt import REF_T0, area_ratio, shell_forces
 from .clock import cycles
 
@@ -50,14 +51,19 @@ SC_WMS = SC_CLK_STEP + 1
 # SC_NSKIP: ply-contact entry evaluations skipped so far (diagnostics)
 SC_FULL_CONTACT = SC_WMS + 1
 SC_NSKIP = SC_WMS + 2
+# selective mass scaling (physics.selective_mass): conjugate-gradient iterations in all, and
+# the most in one step
+SC_SMS_IT = SC_WMS + 3
+SC_SMS_MAX = SC_WMS + 4
+SC_SMS_CLK = SC_WMS + 5          # cycles of the solve (part of the 'nodes' phase)
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
 # near the stability limit (seen in a ply localising under transverse tension)
 DT_GROWTH = 1e-4
-NSC = 32
+NSC = 36
 
-ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE = 0, 1, 2, 3, 4
+ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE, ST_SOLVE = 0, 1, 2, 3, 4, 5
 
 
 @kernel
@@ -274,7 +280,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             cbuf, tacc, tsc, st_cand,
             st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
             fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
-            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai, ecand, chunk_red):
+            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai, ecand, chunk_red,
+            sms_beta, sms_tol, sms_maxit, sms_fix, sms_ptr, sms_elem, sms_buf, sms_dvec,
+            sms_pbar):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
@@ -286,11 +294,18 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
     follow_area). ecand (e,) int64, chunk_red (chunks,3): the element loop's candidates for
     the serial pass of the step and its smallest step per chunk (physics.shell_bt.shell_forces).
 
+    sms_*: selective mass scaling (physics.selective_mass; sms_beta 0: off): the
+    translations' velocity update solves the coupled mass, the rotational inertia's area arm is
+    (1 + sms_beta) A/8 (rfac of follow_area and add_element_mass); dt_scale then includes
+    sqrt(1 + sms_beta) (solver.integrator). A solve that does not converge stops the run
+    (ST_SOLVE).
+
     reac (ngroups,6) holds the reaction forces of the last step. Returns
     (status, index): status ST_*; index is the offending element for
     ST_INVERTED/ST_COLLAPSE, -1 otherwise (NaN nodes are located by the caller).
     """
     steps = 0
+    rfac = 1.0 + sms_beta
     while steps < max_steps:
         t = sc[SC_T]
         if t >= t_target:
@@ -319,11 +334,11 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                     if mprops[mt, CWOUT] > 0.0 and thick[e] > 0.0 and mprops[mt, TEXP] > 0.0:
                         # the rotational inertia follows a spreading element's area
                         j = area_ratio(eref[e, REF_T0], thick[e], mprops[mt, TEXP])
-                        sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai)
+                        sc[SC_WMS] += follow_area(e, j, conn, eref, inertia, w, ai, rfac)
                     if ms_dt > 0.0 and dt_scale * dte[e] < ms_dt:
                         sc[SC_WMS] += add_element_mass(e, (ms_dt / (dt_scale * dte[e])) ** 2,
                                                        conn, eref, epart, mass, inertia, v, w,
-                                                       ms_added, ai)
+                                                       ms_added, ai, rfac)
                         dte[e] = ms_dt / dt_scale
                 if chunk_red[k, 1] < dmin:
                     dmin = chunk_red[k, 1]
@@ -421,6 +436,18 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         gs = curve_value(cx, cy, coff, grav_curve, t)
         gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
                                    grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, direct)
+        if sms_beta > 0.0:
+            c2 = cycles()
+            its = selective_mass_update(conn, eref, sms_ptr, sms_elem, sms_beta,
+                                        sms_tol, sms_maxit, mass, qnode, dt, dt_prev, vold, v,
+                                        sms_fix, bc_node, bc_dof, bc_type, bc_curve, bc_scale,
+                                        cx, cy, coff, t, x, x0, rot, sms_buf, sms_dvec,
+                                        sms_pbar)
+            sc[SC_SMS_IT] += abs(its)
+            sc[SC_SMS_MAX] = max(sc[SC_SMS_MAX], abs(its))
+            sc[SC_SMS_CLK] += cycles() - c2
+            if its < 0:
+                return ST_SOLVE, -1
         reac[:, :] = 0.0
         sc[SC_WREAC] += apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group,
                                           bc_vprev, cx, cy, coff, t, dt, dt_prev, mass, inertia,

@@ -269,6 +269,15 @@ def _define_series(hist, model: Model, deck, forming=None) -> list:
                         description="ply-contact entry evaluations skipped so far as too far to "
                                     "touch (of steps x entries; physics.contact_shell)")
         series.append(("run/ply_entries_skipped", lambda i: float(i.state.sc[K.SC_NSKIP])))
+    if model.sms_beta > 0.0:
+        from .clock import counter_rate
+        hist.add_series("run/selective_mass", 3, "", ["iterations", "most_in_a_step", "solve_s"],
+                        description="selective mass scaling: conjugate-gradient iterations so "
+                                    "far, the most in one step, and the wall time of the solves "
+                                    "[s] (part of the nodes phase)")
+        series.append(("run/selective_mass", lambda i: np.array([
+            i.state.sc[K.SC_SMS_IT], i.state.sc[K.SC_SMS_MAX],
+            i.state.sc[K.SC_SMS_CLK] / counter_rate()])))
     hist.add_series("run/phase_time", len(K.PHASES) + 1, "s", list(K.PHASES) + ["output"],
                     description="wall time spent so far in each phase of the steps and in "
                                 "writing histories and frames")
