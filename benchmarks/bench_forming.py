@@ -12,6 +12,8 @@ plies in contact; about 11 000 steps, 1-2 min), then each kernel of a step timed
 on 2 threads (shell elements with the material law, tool contact forces and search, ply
 contact forces and search, nodal gather and update), the searches per step counted over
 the run (run/searches), and the per-shell and per-entry costs scaled to the 2 mm deck.
+The "+ ply contact" deck is also timed with selective mass scaling (beta 8: its step
+sqrt(9) = 3 times longer, the cost of its solve in every step).
 Results go to benchmarks/results/forming_<stamp>.json and forming_latest.json.
 `python benchmarks/bench_forming.py --short` runs it on 10 mm shells (quick check, no
 formed state).
@@ -35,6 +37,7 @@ sys.path.insert(0, str(ROOT))
 from afpform.deck import load_deck  # noqa: E402
 from afpform.model.build import build_model  # noqa: E402
 from afpform.solver import fields  # noqa: E402
+from afpform.solver import kernels as K  # noqa: E402
 from afpform.solver.forming_fields import FormingFields  # noqa: E402
 from afpform.solver.integrator import Integrator  # noqa: E402
 
@@ -47,6 +50,11 @@ def _model(sets):
     return build_model(load_deck(DECK, list(sets)))
 
 
+SMS_BETA = 8.0
+SMS_CASE = "+ selective mass"
+sm_iterations: dict = {}
+
+
 def _per_step(model, threads: int, steps: int) -> float:
     numba.set_num_threads(threads)
     it = Integrator(model)
@@ -54,9 +62,11 @@ def _per_step(model, threads: int, steps: int) -> float:
     best = np.inf
     for _ in range(2):
         t0 = time.perf_counter()
-        s0 = it.steps
+        s0, i0 = it.steps, it.state.sc[K.SC_SMS_IT]
         it.advance(it.time + 1e3, steps)
         best = min(best, (time.perf_counter() - t0) / max(it.steps - s0, 1))
+        if model.sms_beta > 0.0:
+            sm_iterations[threads] = (it.state.sc[K.SC_SMS_IT] - i0) / max(it.steps - s0, 1)
     return best
 
 
@@ -78,7 +88,6 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     from afpform.physics import contact_rigid as CR
     from afpform.physics import contact_shell as CS
     from afpform.physics.shell_bt import shell_forces
-    from afpform.solver import kernels as K
     numba.set_num_threads(threads)
     m = _model([f"parts.ply{k}.mesh.plate.elements=[{n}, {n}]"
                 for k, n in zip(range(1, 5), (60, 59, 61, 60), strict=True)])
@@ -136,7 +145,7 @@ def main():
             for k, n in zip(range(1, 5), (30, 29, 31, 30), strict=True)] if short else []
     steps = 200 if short else 100
     cases = {"elements": ["contacts=[]"], "+ tool contact": [f"contacts={TOOLS}"],
-             "+ ply contact": []}
+             "+ ply contact": [], SMS_CASE: [f"control.selective_mass_scaling={{beta: {SMS_BETA}}}"]}
     out = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "deck": DECK.name,
            "short": short, "cases": {}}
     models = {name: _model(mesh + extra) for name, extra in cases.items()}
@@ -152,6 +161,13 @@ def main():
               f"elements {e:.2f} ({1e6 * e / 1e3 / full.n_elems:.3f} us/shell) + tool contact "
               f"{t - e:.2f} ({len(full.cs_node)} entries) + ply contact {p - t:.2f} "
               f"({len(full.sh_node)} entries)")
+        sm = models[SMS_CASE]
+        its = float(sm_iterations.get(threads, np.nan))
+        print(f"   with selective mass scaling (beta {SMS_BETA}): step {row[SMS_CASE]:.2f} ms "
+              f"({row[SMS_CASE] - p:+.2f}: the solve, {its:.1f} iterations a step), the step "
+              f"sqrt(1 + beta) = {np.sqrt(1 + SMS_BETA):.2f} times longer: "
+              f"{row[SMS_CASE] / np.sqrt(1 + SMS_BETA):.2f} ms per lumped step's time "
+              f"({sm.n_nodes} nodes)")
     if not short:
         out["formed_5mm_30ms"] = formed_state()
     it = Integrator(full)

@@ -374,7 +374,8 @@ def test_defaults_filled(tmp_path):
     assert data["sets"]["s"]["kind"] == "nodes" and data["sets"]["s"]["part"] is None
     ctl = data["control"]
     assert ctl == {"end_time": 10.0, "dt_scale": 0.9, "dt_fixed": None,
-                   "mass_scaling": None, "dt_collapse": 1e-3, "energy_error_limit": 0.10,
+                   "mass_scaling": None, "selective_mass_scaling": None, "dt_collapse": 1e-3,
+                   "energy_error_limit": 0.10,
                    "threads": 0}
     out = data["output"]
     assert out["dir"] == "results/my_run" and out["name"] == "my_run"

@@ -113,7 +113,7 @@ def test_solve_matches_numpy_with_constrained_translations_and_their_reactions()
                                 model.mass, qnode, dt, dt_prev, vold, vnew, model.sms_fix,
                                 model.bc_node, model.bc_dof, model.bc_type, model.bc_curve,
                                 model.bc_scale, model.cx, model.cy, model.coff, 0.0, s.x,
-                                model.x0, s.rot, s.sms_buf, s.sms_dvec, s.sms_pbar)
+                                model.x0, s.rot, s.sms_buf, s.sms_dvec, s.sms_pbar, True)
     assert 0 < its < 500
     free = fix == 0
     assert np.abs((vnew - vold - dv)[free]).max() < 1e-10 * np.abs(dv).max()
@@ -123,6 +123,17 @@ def test_solve_matches_numpy_with_constrained_translations_and_their_reactions()
     got_r = dm[:, None] * (vt - vnew) / dta
     assert np.abs((got_r - reaction)[~free]).max() < 1e-9 * np.abs(reaction[~free]).max()
     assert model.bc_type.tolist().count(BC_VELOCITY) == 1 and BC_FIXED in model.bc_type
+    # no force and constraints at their targets: nothing to solve, nothing moves
+    vold[fixed, 0] = vold[fixed, 2] = 0.0
+    vold[moving, 1] = 0.3
+    vnew = vold.copy()
+    its = selective_mass_update(model.conn, model.eref, model.sms_ptr, model.sms_elem,
+                                beta, model.sms_tol, model.sms_maxit,
+                                model.mass, qnode, dt, dt_prev, vold, vnew, model.sms_fix,
+                                model.bc_node, model.bc_dof, model.bc_type, model.bc_curve,
+                                model.bc_scale, model.cx, model.cy, model.coff, 0.0, s.x,
+                                model.x0, s.rot, s.sms_buf, s.sms_dvec, s.sms_pbar, False)
+    assert its == 0 and np.array_equal(vnew, vold)
 
 
 def _stiffness(model, eps=1e-7):

@@ -262,8 +262,8 @@ class State:
     ecand: np.ndarray         # (e,) int64: the element loop's candidates for the serial pass
     chunk_red: np.ndarray     # (chunks,3): their number, the smallest step, its element
     # selective mass scaling's scratch (physics.selective_mass; empty when off): (6,n,3) the
-    # solve's vectors (its dv kept as the next step's first guess), (2,n) the damped masses
-    # and the operator's diagonal, (e,4) c_e and c_e times the element means
+    # solve's vectors, (2,n) the damped masses and the operator's diagonal, (e,4) c_e (kept
+    # between steps) and c_e times the element means
     sms_buf: np.ndarray
     sms_dvec: np.ndarray
     sms_pbar: np.ndarray

@@ -124,7 +124,8 @@ def apply_matrix(sms_ptr, sms_elem, conn, eref, beta, dm, p, pbar, out):
 @kernel(parallel=True)
 def _setup(sms_ptr, sms_elem, conn, pbar, mass, qnode, dta, vold, v, fix, buf, dvec):
     """b = (1 + h) m (v - v_old) into R; dvec = ((1 + h) m, (1 + h) m + sum of c_e); the
-    preconditioner W = 1 / diagonal (0 at the fixed DOFs); returns b . W b."""
+    preconditioner W = 1 / diagonal (0 at the fixed DOFs) and the first guess X = W b at the
+    free DOFs; returns b . W b."""
     bb = 0.0
     for n in prange(mass.shape[0]):
         dm = (1.0 + 0.5 * qnode[n, 0] * dta) * mass[n]
@@ -142,6 +143,8 @@ def _setup(sms_ptr, sms_elem, conn, pbar, mass, qnode, dta, vold, v, fix, buf, d
             buf[R, n, d] = b
             wi = 0.0 if fix[n, d] != 0 else 1.0 / (dm + cd)
             buf[W, n, d] = wi
+            if fix[n, d] == 0:
+                buf[X, n, d] = b * wi
             bb += b * b * wi
     return bb
 
@@ -192,13 +195,14 @@ def _finish(fix, mass, vold, v, buf, dvec):
 @kernel
 def selective_mass_update(conn, eref, sms_ptr, sms_elem, beta, tol, maxit, mass, qnode, dt,
                           dt_prev, vold, v, fix, bc_node, bc_dof, bc_type, bc_curve, bc_scale,
-                          cx, cy, coff, t, x, x0, rot, buf, dvec, pbar):
+                          cx, cy, coff, t, x, x0, rot, buf, dvec, pbar, refresh):
     """Replace the lumped half-step velocities v (n,3) by the solution of the selectively
-    scaled mass (module docstring), to the relative residual tol in the norm of the
-    preconditioner (at most maxit iterations). The first guess is the last step's dv (buf[X]
-    keeps it): the smooth part of the motion, which the diagonal preconditioner converges
-    slowest, changes little from step to step. Returns the number of iterations, negated when
-    maxit ran out first."""
+    scaled mass (module docstring), to the residual tol relative to the larger of b's and the
+    first guess's residual, in the norm of the preconditioner (at most maxit iterations; the
+    first guess W b; the last step's dv as first guess took as many iterations on the 5 mm
+    quarter hemisphere, 15.5 against 15.8 a step). refresh: recompute the c_e (pbar[:, 0])
+    from eref (the first step, and every step when mass scaling changes the densities).
+    Returns the number of iterations, negated when maxit ran out first."""
     dta = 0.5 * (dt + dt_prev)
     # the constrained translations: their dv is the constraint's (the last entry of a DOF wins,
     # as in apply_constraints); nodes without mass keep theirs (0: their W and P are 0)
@@ -208,14 +212,17 @@ def selective_mass_update(conn, eref, sms_ptr, sms_elem, beta, tol, maxit, mass,
             n = bc_node[k]
             buf[X, n, d] = constraint_velocity(k, bc_node, bc_dof, bc_type, bc_curve, bc_scale,
                                                cx, cy, coff, t, dt, x, x0, rot) - vold[n, d]
-    # c_e and the means of X0, b, the diagonal, then R = b - A X0 (Q = A X0; _apply copies X0
-    # into Z's row, its p with gamma 0)
-    _element_means(conn, eref, beta, buf[X], buf[X], 0.0, pbar, True)
+    # c_e; b, the diagonal and X0; the means of X0, then R = b - A X0 (Q = A X0; _apply copies
+    # X0 into Z's row, its p with gamma 0)
+    if refresh:
+        _element_means(conn, eref, beta, buf[X], buf[X], 0.0, pbar, True)
     bb = _setup(sms_ptr, sms_elem, conn, pbar, mass, qnode, dta, vold, v, fix, buf, dvec)
+    _element_means(conn, eref, beta, buf[X], buf[X], 0.0, pbar, False)
     _apply(sms_ptr, sms_elem, dvec, buf[Z], buf[X], 0.0, pbar, buf[Q])
     rz = _residual(buf)
+    ref = tol * tol * max(bb, rz)
     it = 0
-    ok = rz <= tol * tol * bb
+    ok = rz <= ref
     gamma = 0.0
     while not ok and it < maxit:
         _element_means(conn, eref, beta, buf[P], buf[Z], gamma, pbar, False)
@@ -224,7 +231,7 @@ def selective_mass_update(conn, eref, sms_ptr, sms_elem, beta, tol, maxit, mass,
             break
         rz_new = _cg_update(rz / pq, buf)
         it += 1
-        ok = rz_new <= tol * tol * bb
+        ok = rz_new <= ref
         gamma = rz_new / rz
         rz = rz_new
     # reactions of the constrained rows: b there again, and Q = A X at them alone

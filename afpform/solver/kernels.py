@@ -442,7 +442,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                                         sms_tol, sms_maxit, mass, qnode, dt, dt_prev, vold, v,
                                         sms_fix, bc_node, bc_dof, bc_type, bc_curve, bc_scale,
                                         cx, cy, coff, t, x, x0, rot, sms_buf, sms_dvec,
-                                        sms_pbar)
+                                        sms_pbar, sc[SC_STEP] == 0.0 or ms_dt > 0.0)
             sc[SC_SMS_IT] += abs(its)
             sc[SC_SMS_MAX] = max(sc[SC_SMS_MAX], abs(its))
             sc[SC_SMS_CLK] += cycles() - c2

@@ -36,6 +36,10 @@
 #   70 deg, where the tows slide along each other). Mass scaling during the run
 #   (control.mass_scaling: {dt_min: 1.0e-3, dynamic: true}) would cap that, but on the 2 mm
 #   quarter it inverted an element of ply3 at 66.3 ms (docs/validation.md, "Quarter model");
+#   selective mass scaling (control.selective_mass_scaling: {beta: 3}), which keeps the
+#   carried mass, doubles the step but its solve costs as much: no faster on 2 mm shells;
+#   beta 8 was 1.5-1.7x faster, moved the energies by 15 % and blew up at the pole at
+#   115 ms (docs/validation.md, "Selective mass scaling");
 # - in-plane compression moduli: fibre 0.25 GPa (0.1 E1; the card's default is 0.01 E1) and
 #   transverse 0.1 GPa (the card: the transverse curve's initial slope, 1 MPa). With the
 #   card's values the flange, compressed around the hoop under the light blankholder, is
