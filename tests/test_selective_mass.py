@@ -74,6 +74,16 @@ def test_added_mass_matrix_is_the_assembled_one_and_leaves_translations_alone():
     assert ev[1:] == pytest.approx((1.0 + beta) * me / len(nodes), rel=1e-12)
 
 
+def _update(model, s, qnode, dt, vold, v, refresh):
+    """One call of the solve (v changed in place) at t = 0 with dt = dt_prev; its iterations."""
+    return selective_mass_update(model.conn, model.eref, model.sms_ptr, model.sms_elem,
+                                 model.sms_beta, model.sms_tol, model.sms_maxit, model.mass,
+                                 qnode, dt, dt, vold, v, model.sms_fix, model.bc_node,
+                                 model.bc_dof, model.bc_type, model.bc_curve, model.bc_scale,
+                                 model.cx, model.cy, model.coff, 0.0, s.x, model.x0, s.rot,
+                                 s.sms_buf, s.sms_dvec, s.sms_pbar, refresh)
+
+
 def test_solve_matches_numpy_with_constrained_translations_and_their_reactions():
     """One velocity update: the coupled system solved with fixed and moving translations, the
     free velocity handed to apply_constraints giving the support's force."""
@@ -88,8 +98,7 @@ def test_solve_matches_numpy_with_constrained_translations_and_their_reactions()
     rng = np.random.default_rng(1)
     qnode = np.zeros((n, 2))
     qnode[:, 0] = rng.uniform(0.0, 0.5, n)
-    dt = dt_prev = 1e-3
-    dta = dt
+    dt = dta = 1e-3
     vold = rng.normal(size=(n, 3))
     v = vold + rng.normal(size=(n, 3))            # the lumped update's result
     dm = (1.0 + 0.5 * qnode[:, 0] * dta) * model.mass
@@ -108,12 +117,7 @@ def test_solve_matches_numpy_with_constrained_translations_and_their_reactions()
     reaction = (A @ dv - b) / dta
     s = init_state(model)
     vnew = v.copy()
-    its = selective_mass_update(model.conn, model.eref, model.sms_ptr, model.sms_elem,
-                                beta, model.sms_tol, model.sms_maxit,
-                                model.mass, qnode, dt, dt_prev, vold, vnew, model.sms_fix,
-                                model.bc_node, model.bc_dof, model.bc_type, model.bc_curve,
-                                model.bc_scale, model.cx, model.cy, model.coff, 0.0, s.x,
-                                model.x0, s.rot, s.sms_buf, s.sms_dvec, s.sms_pbar, True)
+    its = _update(model, s, qnode, dt, vold, vnew, True)
     assert 0 < its < 500
     free = fix == 0
     assert np.abs((vnew - vold - dv)[free]).max() < 1e-10 * np.abs(dv).max()
@@ -127,12 +131,7 @@ def test_solve_matches_numpy_with_constrained_translations_and_their_reactions()
     vold[fixed, 0] = vold[fixed, 2] = 0.0
     vold[moving, 1] = 0.3
     vnew = vold.copy()
-    its = selective_mass_update(model.conn, model.eref, model.sms_ptr, model.sms_elem,
-                                beta, model.sms_tol, model.sms_maxit,
-                                model.mass, qnode, dt, dt_prev, vold, vnew, model.sms_fix,
-                                model.bc_node, model.bc_dof, model.bc_type, model.bc_curve,
-                                model.bc_scale, model.cx, model.cy, model.coff, 0.0, s.x,
-                                model.x0, s.rot, s.sms_buf, s.sms_dvec, s.sms_pbar, False)
+    its = _update(model, s, qnode, dt, vold, vnew, False)
     assert its == 0 and np.array_equal(vnew, vold)
 
 
