@@ -71,7 +71,8 @@ CARD_KEYS = ["type", "density", "kinematics", "coupled", "rupture_strain",
              "transverse_shear_factor", "fibre", "transverse", "shear", "bending", "separation"]
 FIBRE_KEYS = ["E1", "curve", "compression_modulus"]
 TRANSVERSE_KEYS = ["curve", "scale", "compression_modulus", "compression_limit"]
-SHEAR_KEYS = ["curve", "reference_table", "bilinear", "scale", "poisson", "viscosity"]
+SHEAR_KEYS = ["curve", "reference_table", "bilinear", "scale", "poisson", "viscosity",
+              "nonlocal_length"]
 VISCOSITY_KEYS = ["model", "eta", "K", "n", "lambda", "eta_inf", "modulus"]
 BENDING_KEYS = ["E1", "E2", "B1", "B2", "G12", "nu12"]
 SEPARATION_KEYS = ["mode", "strain"]
@@ -205,7 +206,8 @@ def test_minimal_card_defaults(tmp_path):
                   "bilinear": {"G": 1.5e-5, "G_lock": 1.5e-4, "gamma_lock": 30.0},
                   "scale": 1.0, "poisson": 0.3,
                   "viscosity": {"model": "none", "eta": None, "K": None, "n": None,
-                                "lambda": None, "eta_inf": 0.0, "modulus": None}},
+                                "lambda": None, "eta_inf": 0.0, "modulus": None},
+                  "nonlocal_length": None},
         "bending": {"E1": 1.727, "E2": 7.19e-4, "B1": None, "B2": None, "G12": None,
                     "nu12": 0.0},
         "separation": {"mode": "none", "strain": 0.3},

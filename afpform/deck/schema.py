@@ -385,6 +385,12 @@ def _afp_ud() -> dict:
                                 "(-1 < nu < 0.5).", default=0.3, exclusiveMinimum=-1,
                                 exclusiveMaximum=0.5),
             "viscosity": viscosity,
+            "nonlocal_length": quantity(
+                "length", "Regularisation of the softening shear (> 0; e.g. the tow width, "
+                "6.35 mm): G is evaluated at the shear angle averaged over the element's "
+                "neighbourhood of this radius in its part (reference configuration), so a slip "
+                "band cannot be narrower than about this length and does not follow the mesh; "
+                "null: the element's own angle (local).", nullable=True, exclusiveMinimum=0),
         },
         **exactly_one_of(["curve", "reference_table", "bilinear"]),
     )

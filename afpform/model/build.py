@@ -754,6 +754,23 @@ def build_model(deck) -> Model:
         setattr(model, key, value)
     if sms_beta > 0.0:
         _selective_mass(deck, model, sms)
+    nonlocal_shear_fields(model)
+    return model
+
+
+def nonlocal_shear_fields(model: Model) -> Model:
+    """The averaging weights of the elements whose afp_ud card has a shear.nonlocal_length
+    (physics.nonlocal_shear; nothing for a model without one): neighbours in the same part,
+    centres and areas of the reference configuration."""
+    from ..physics.materials import LAW_AFP
+    from ..physics.materials.afp_ud import P_NLOC
+    from ..physics.nonlocal_shear import neighbourhoods
+    length = np.where(model.mlaw[model.emat] == LAW_AFP, model.mprops[model.emat, P_NLOC], 0.0)
+    if not (length > 0.0).any():
+        return model
+    xc = model.x0[model.conn].mean(axis=1)
+    model.nl_elem, model.nl_ptr, model.nl_idx, model.nl_w = neighbourhoods(
+        xc, model.eref[:, 8], model.epart, length)
     return model
 
 
@@ -786,7 +803,8 @@ def selective_mass_fields(model: Model, beta: float, tol: float = 1e-6, maxit: i
     return model
 
 
-__all__ = ["assemble_shells", "build_model", "element_time_steps", "selective_mass_fields",
+__all__ = ["assemble_shells", "build_model", "element_time_steps", "nonlocal_shear_fields",
+           "selective_mass_fields",
            "DeckError"]
 
 
@@ -811,7 +829,7 @@ def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 
                            np.full(ne, shear_factor), 1, dt_min, dt_scale, sms_beta)
     cx, cy, coff = pack_curves(ctx.all_curves())
     zi, zf = np.zeros(0, np.int64), np.zeros(0)
-    return Model(**core, emat=np.zeros(ne, np.int64), epart=np.zeros(ne, np.int64),
+    return nonlocal_shear_fields(Model(**core, emat=np.zeros(ne, np.int64), epart=np.zeros(ne, np.int64),
                  node_part=np.zeros(n, np.int64), mprops=mprops, mlaw=mlaw, nhist=law.nhist,
                  phg=np.array([[HG_TYPES[hourglass[0]], *hourglass[1:]]], float),
                  cx=cx, cy=cy, coff=coff, grav=np.zeros(3), grav_curve=-1,
@@ -819,7 +837,7 @@ def shell_model(x0, conn, card: dict, thickness: float, *, fibre_dir=(1.0, 0.0, 
                  pl_curve=zi, dq=np.zeros((n, 0)), dq_dof=zi, dq_curve=zi, bc_node=zi, bc_dof=zi, bc_type=zi,
                  bc_curve=zi, bc_scale=zf, bc_group=zi, part_names=["part"],
                  mat_names=["material"], curve_names=[f"c{i}" for i in range(len(curves))],
-                 bc_group_names=[], sets={}, control={"dt_scale": dt_scale})
+                 bc_group_names=[], sets={}, control={"dt_scale": dt_scale}))
 
 
 def add_constraints(model: Model, nodes, dofs, kind="fixed", curve=-1, scale=0.0, group=None):

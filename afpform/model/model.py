@@ -92,6 +92,13 @@ class Model:
     # its node -> element CSR, each element once per node (physics.selective_mass.node_elements)
     sms_ptr: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
     sms_elem: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    # the non-local shear angle of afp_ud plies with shear.nonlocal_length
+    # (physics.nonlocal_shear): the regularised elements (m,), their neighbours' CSR (m+1,),
+    # (nnz,) and weights (nnz,); empty = none
+    nl_elem: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    nl_ptr: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
+    nl_idx: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    nl_w: np.ndarray = field(default_factory=lambda: np.zeros(0))
     # mirror planes through the nodes (fix: xsymm / ysymm / zsymm): bit k set for the plane
     # normal to axis k (n,) int64; empty = none (edges along a plane are no free boundary)
     node_mirror: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -374,7 +381,7 @@ def kernel_args(m: Model, s: State) -> tuple:
             m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g, float(m.ms_dt), s.ms_added,
             m.mass, s.ai, s.ecand, s.chunk_red, float(m.sms_beta), float(m.sms_tol),
             int(m.sms_maxit), m.sms_fix, m.sms_ptr, m.sms_elem, s.sms_buf, s.sms_dvec,
-            s.sms_pbar)
+            s.sms_pbar, m.nl_ptr, m.nl_idx, m.nl_w, m.nl_elem)
 
 
 assert NREF == 16

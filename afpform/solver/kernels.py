@@ -30,6 +30,7 @@ from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
 from ..physics.mass_scaling import add_element_mass, follow_area
 from ..physics.materials.slots import CWOUT, TEXP
+from ..physics.nonlocal_shear import average_shear
 from ..physics.selective_mass import selective_mass_update
 from ..physics.shell_bt import REF_T0, area_ratio, shell_forces
 from .clock import cycles
@@ -62,6 +63,10 @@ SC_SMS_CLK = SC_WMS + 5          # cycles of the solve (part of the 'nodes' phas
 # near the stability limit (seen in a ply localising under transverse tension)
 DT_GROWTH = 1e-4
 NSC = 36
+# the non-local shear angle is averaged every NL_EVERY steps: on the 2 mm quarter hemisphere
+# (34 neighbours an element) an average costs 1.3 ms on one thread, a quarter of the element
+# pass; the angles move by about 1e-5 rad a step, so 8 steps lag it by about 1e-4 rad
+NL_EVERY = 8
 
 ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE, ST_SOLVE = 0, 1, 2, 3, 4, 5
 
@@ -282,7 +287,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
             fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai, ecand, chunk_red,
             sms_beta, sms_tol, sms_maxit, sms_fix, sms_ptr, sms_elem, sms_buf, sms_dvec,
-            sms_pbar):
+            sms_pbar, nl_ptr, nl_idx, nl_w, nl_elem):
     """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
 
     ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
@@ -300,6 +305,10 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
     sqrt(1 + sms_beta) (solver.integrator). A solve that does not converge stops the run
     (ST_SOLVE).
 
+    nl_*: the non-local shear angle (physics.nonlocal_shear; nl_elem empty: none), averaged
+    from the last element pass's angles before every NL_EVERY-th element pass (part of the
+    elements phase).
+
     reac (ngroups,6) holds the reaction forces of the last step. Returns
     (status, index): status ST_*; index is the offending element for
     ST_INVERTED/ST_COLLAPSE, -1 otherwise (NaN nodes are located by the caller).
@@ -312,6 +321,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             return ST_TARGET, -1
         dt_prev = sc[SC_DTP]
         c0 = cycles()
+        if nl_elem.shape[0] > 0 and int(sc[SC_STEP]) % NL_EVERY == 0:
+            average_shear(nl_ptr, nl_idx, nl_w, nl_elem, hist)
         dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
                                   dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte,
                                   chunk_ptr, fint, direct, ai, ms_dt, dt_scale, ecand, chunk_red)

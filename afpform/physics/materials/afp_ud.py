@@ -38,7 +38,8 @@ Membrane force per current length N = t sigma.
 
 History (hist[e, :]): 0 status (0 intact, 1 transverse separated, 2 eroded),
 1 eps1, 2 eps2, 3 gamma [rad], 4 sigma1, 5 sigma2, 6 tau, 7 viscous tau (Maxwell),
-8 gamma of the last step, 9 largest eps2 so far.
+8 gamma of the last step, 9 largest eps2 so far, 10 the non-local shear angle gbar [rad]
+(physics.nonlocal_shear; with shear.nonlocal_length G is G(gbar)).
 """
 
 from __future__ import annotations
@@ -69,13 +70,13 @@ from .slots import (
 from .slots import G13 as sG13
 from .slots import G23 as sG23
 
-NHIST = 10
-H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX = range(NHIST)
+NHIST = 11
+H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX, H_GBAR = range(NHIST)
 
 # law slots
 (P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
  P_GAMLOCK, P_COUPLED, P_NU, P_G0, P_VMODEL, P_ETA, P_N, P_LAMBDA, P_ETAINF, P_GV, P_SEPMODE,
- P_SEPSTRAIN, P_BIMOD, P_E2T, P_E2CLIM) = range(12, 40)
+ P_SEPSTRAIN, P_BIMOD, P_E2T, P_E2CLIM, P_NLOC) = range(12, 41)
 VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}
 SEP = {"none": 0, "zero_transverse": 1, "erode": 2}
 
@@ -159,6 +160,7 @@ def pack(card: dict, ctx) -> np.ndarray:
     row[P_LAMBDA] = float(visc.get("lambda") or 0.0)
     row[P_ETAINF] = float(visc.get("eta_inf") or 0.0)
     row[P_GV] = float(visc.get("modulus") or 10.0 * max(G0, 1e-30))
+    row[P_NLOC] = float(sh.get("nonlocal_length") or 0.0)
     sep = card.get("separation") or {}
     row[P_SEPMODE] = SEP[sep.get("mode") or "none"]
     row[P_SEPSTRAIN] = float(sep.get("strain") or 0.3)
@@ -322,7 +324,10 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
         wgt = _step_weight(e2, E2_BAND)
         s2 = wgt * s2 + (1.0 - wgt) * _transverse_compression(props, e2)
     # shear: elastic part from the total angle, Maxwell viscous part from its rate
-    tau = _shear_modulus(props, cx, cy, coff, gam) * tg
+    # the secant modulus at the neighbourhood's mean angle (physics.nonlocal_shear) when the
+    # card has a nonlocal_length, else at the element's own
+    gmod = h[H_GBAR] if props[P_NLOC] > 0.0 else gam
+    tau = _shear_modulus(props, cx, cy, coff, gmod) * tg
     tv = h[H_TAUV]
     if props[P_VMODEL] > 0.0 and dt > 0.0:
         rate = (gam - h[H_GPREV]) / dt
