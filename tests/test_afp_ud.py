@@ -271,13 +271,16 @@ def test_maxwell_viscous_shear_approaches_eta_rate_with_its_time_constant():
     assert np.abs(taus - ref).max() < 0.01 * eta * rate
 
 
-def _afp_strip(mesh, load=8.0):
-    """Self-weight cantilever of AFP tape (fibres along x, soft fibres for a fast test)."""
+def _afp_strip(mesh, load=8.0, spread=1.0):
+    """Self-weight cantilever of AFP tape (fibres along x, soft fibres for a fast test); with
+    spread > 1 the tows start spread apart across the fibres to that many times their width
+    (the transverse curve scaled to nothing, so that they stay so)."""
     x, conn = mesh
     L, t, rho, g = 100.0, 1.0, 1.193e-6, 9.81e-3
     Eb1 = 12 * L ** 3 * rho * g * t / (load * t ** 3)      # L^3 w / B = load
     card = afp_card(density=rho, fibre={"E1": 0.05, "compression_modulus": 0.05},
-                    bending={"E1": Eb1, "E2": Eb1 / 100})
+                    bending={"E1": Eb1, "E2": Eb1 / 100},
+                    **({"transverse": {"scale": 1e-6}} if spread != 1.0 else {}))
     omega1 = 3.516 * np.sqrt(g / (8 * L))
     T1 = 2 * np.pi / omega1
     model = shell_model(x, conn, card, t, curves=[([0.0, 3 * T1, 1e9], [0.0, 1.0, 1.0])])
@@ -288,6 +291,7 @@ def _afp_strip(mesh, load=8.0):
     model.grav_curve = 0
     set_damping(model, 1.6 * omega1)
     it = Integrator(model)
+    it.state.x[:, 1] *= spread
     it.advance(5 * T1)
     return it.state.x[tip].mean(axis=0)
 
@@ -304,6 +308,19 @@ def test_bending_does_not_depend_on_mesh_orientation():
     xr, zr = _elastica_tip(8.0)
     for tip in (tip_a, tip_d):
         assert abs(tip[0] / 100 - xr) < 0.02 and abs(tip[2] / 100 - zr) < 0.02
+
+
+def test_spread_tows_bend_as_the_tows_do():
+    """A tape whose tows are spread to 3x its width (the hemisphere's pole spreads them up to
+    18x) is still the same tows: its self-weight cantilever must sag as the tape does, to the
+    elastica (scipy BVP) within 2 % of the length. The element's out-of-plane stiffness is
+    therefore the tows' times their coverage A0 / A (physics.shell_bt); with t0 over the whole
+    spread area it was 3x too stiff (the tip at z = -0.31 L against the elastica's -0.64 L)."""
+    from .test_shell import _elastica_tip
+    m = plate_mesh((100.0, 10.0), elements=(40, 4))
+    tip = _afp_strip((m.x, m.conn), spread=3.0)
+    xr, zr = _elastica_tip(8.0)
+    assert abs(tip[0] / 100 - xr) < 0.02 and abs(tip[2] / 100 - zr) < 0.02, (tip, xr, zr)
 
 
 def test_transverse_tension_strip_10x6_follows_curve(capsys):
@@ -507,3 +524,30 @@ def test_step_of_a_deformed_ply_element_holds_its_modes(state):
     assert est >= 0.7 * crit, (est, crit)
     if state == "square":      # the build's estimate is the kernel's in the reference state
         assert model.dt_elem0[0] == pytest.approx(est, rel=1e-3)
+
+
+@pytest.mark.parametrize("spread", [5.0, 18.0])
+def test_step_of_a_spread_tow_with_the_inertia_that_follows_its_area(spread):
+    """A 2 mm UD element (the decks' card and size) whose tows are spread to 5x and 18x their
+    width (transverse log strain 1.6 and 2.9, the hemisphere's pole), with the rotational
+    inertia the run gives it (mass_scaling.follow_area: m (A / 8 + t0^2 / 12)): its step
+    estimate must hold against 2 / omega_max of its finite-difference stiffness. With the
+    out-of-plane stiffness of t0 over the whole area the w mode of the transverse shear grew
+    as A / A0 against fixed masses: est / crit 1.23 and 2.07 (the 2 mm quarter hemisphere
+    with the non-local shear blew up at the pole at 117 ms at dt_scale 0.8). With the tows'
+    coverage A0 / A the spread element's critical step is 1.25x the square's."""
+    card = afp_card(fibre={"E1": 2.5, "compression_modulus": 0.25},
+                    transverse={"compression_modulus": 0.1})
+    m = plate_mesh((2.0, 2.0), elements=(1, 1))
+    model = shell_model(m.x, m.conn, card, 0.23)
+    s = init_state(model)
+    crit0 = _critical_step(model, s, m.x.copy())
+    a0 = model.eref[0, 8]
+    s.ai[0] = spread * a0
+    model.inertia[:] = model.mass * (spread * a0 / 8.0 + 0.23 ** 2 / 12.0)
+    x = m.x.copy()
+    x[:, 1] *= spread
+    crit = _critical_step(model, s, x)
+    est = float(s.dte[0])
+    assert est <= crit, (est, crit)
+    assert crit >= crit0, (crit, crit0)           # a spread tow does not shorten the step

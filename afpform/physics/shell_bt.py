@@ -232,6 +232,18 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                 Nm[e, 1] = N22
                 Nm[e, 2] = N12
                 thick[e] = tcur
+                # fibre coverage of a ply whose tows spread apart (a directional law, area A > A0
+                # by its thickness law): the tows keep their thickness t0 and cover A0 / A of
+                # the element, so its out-of-plane stiffness (bending, transverse shear) and its
+                # hourglass resistance are the tows' times A0 / A, and the element's total stays
+                # that of its tows. With t0 over the whole area they grew as A / A0 against the
+                # nodes' fixed masses: a tow spread 18x (the hemisphere's pole) had 1/2 of the
+                # step estimate's critical step (tests/test_afp_ud.py)
+                cover = 1.0
+                if props[CWOUT] > 0.0 and props[TEXP] > 0.0 and tcur > 0.0:
+                    jarea = area_ratio(t0, tcur, props[TEXP])
+                    if jarea > 1.0:
+                        cover = 1.0 / jarea
                 # ---- local nodal velocities and spins
                 v1x = v[i1, 0] * e1x + v[i1, 1] * e1y + v[i1, 2] * e1z
                 v2x = v[i2, 0] * e1x + v[i2, 1] * e1y + v[i2, 2] * e1z
@@ -272,7 +284,7 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                 ss = s * s
                 cs = c * s
                 # bending: rotate the curvature increment to the fibre frame, D there, back
-                dt3 = dt_prev * t0 * t0 * t0 / 12.0
+                dt3 = dt_prev * t0 * t0 * t0 / 12.0 * cover
                 k1 = cc * kxx + ss * kyy + cs * kxy
                 k2 = ss * kxx + cc * kyy - cs * kxy
                 k12 = -2.0 * cs * kxx + 2.0 * cs * kyy + (cc - ss) * kxy
@@ -283,7 +295,7 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                 mom[e, 1] += ss * m1 + cc * m2 + 2.0 * cs * m12
                 mom[e, 2] += cs * (m1 - m2) + (cc - ss) * m12
                 # transverse shear in the fibre frame
-                kst = eref[e, REF_SHEAR] * t0 * dt_prev
+                kst = eref[e, REF_SHEAR] * t0 * dt_prev * cover
                 g1 = c * gxz + s * gyz
                 g2 = -s * gxz + c * gyz
                 q1 = kst * props[G13] * g1
@@ -321,19 +333,21 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                           + by1 * by1 + by2 * by2 + by3 * by3 + by4 * by4)
                     p = epart[e]
                     ehg = props[EHG]
-                    km = phg[p, 1] * ehg * t0 * area * bb * 0.125
-                    kw = phg[p, 2] * eref[e, REF_SHEAR] * props[G13] * t0 * t0 * t0 * bb / 12.0
+                    km = phg[p, 1] * ehg * t0 * area * bb * 0.125 * cover
+                    kw = phg[p, 2] * eref[e, REF_SHEAR] * props[G13] * t0 * t0 * t0 * bb / 12.0 * cover
                     # rotation modes are bending-like: their stiffness follows the bending moduli
                     # (for elastic laws the same as EHG; for an AFP ply the fibre bending modulus,
                     # not the soft matrix one, which left a hanging tow free to sag in hourglass)
-                    kr = phg[p, 3] * max(props[DB11], props[DB22]) * t0 * t0 * t0 * area * bb / 192.0
+                    kr = (phg[p, 3] * max(props[DB11], props[DB22]) * t0 * t0 * t0 * area * bb / 192.0
+                          * cover)
                     Q1 = hgq[e, 0]
                     Q2 = hgq[e, 1]
                     Q3 = hgq[e, 2]
                     Q4 = hgq[e, 3]
                     Q5 = hgq[e, 4]
                     # membrane modes: along the fibre with EHG1 (when the law gives one), across with EHG
-                    kf = phg[p, 1] * props[EHG1] * t0 * area * bb * 0.125 if props[EHG1] > 0.0 else km
+                    kf = (phg[p, 1] * props[EHG1] * t0 * area * bb * 0.125 * cover if props[EHG1] > 0.0
+                          else km)
                     fca = eref[e, REF_CA]
                     fsa = eref[e, REF_SA]
                     qf = fca * qd1 + fsa * qd2
@@ -426,7 +440,7 @@ def shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist, dt_p
                     sxy = bx1 * by1 + bx2 * by2 + bx3 * by3 + bx4 * by4
                     lw = 0.5 * (sxx + syy) + np.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
                     xout = props[CWOUT] * eref[e, REF_SHEAR] * (
-                        lw + 3.0 * area / (eref[e, REF_A0] * ai[e]))
+                        lw + 3.0 * cover * area / (eref[e, REF_A0] * ai[e]))
                     xin = (props[CWAVE] * cfac * sf + props[CWIN] / (lc * lc)
                            + phg[epart[e], 1] * max(props[EHG1], props[EHG]) * (sxx + syy) * 0.03125)
                     dte[e] = np.sqrt(eref[e, REF_RHO] / max(xin, xout))
