@@ -352,7 +352,8 @@ def test_compare_end_to_end(results_dir, tmp_path):
         assert name in text
     line_a1 = next(li for li in text.splitlines() if li.startswith("A1 "))
     assert line_a1.split() == ["A1", "ud0", "16", "19.00", "0.50", "20.00",
-                               f"{float(rows['A1']['simulated_std']):.2f}", "1.00"]
+                               f"{float(rows['A1']['simulated_std']):.2f}", "1.00", "1.00"]
+    assert float(rows["A1"]["fibre_coverage"]) == pytest.approx(1.0, rel=1e-12)  # flat, as laid
     # A1: 4 columns at 18.5, 19.5, 20.5, 21.5 deg: RMS spread sqrt(1.25)
     assert float(rows["A1"]["simulated_std"]) == pytest.approx(math.sqrt(1.25), rel=1e-3)
     assert f"mean |deviation|: {np.mean(devs):.2f} deg over {len(devs)} areas" in text
@@ -597,3 +598,51 @@ def test_overlap_weights_count_a_spread_tow_with_its_own_fibres(tmp_path):
     # by centres only the middle element is inside, and it counts alone
     (row,) = compare_results(tmp_path, csv_path).rows
     assert row.n_elements == 1 and row.mean == pytest.approx(30.0, abs=1e-9)
+    # the fibre coverage is the weighting's own: fibres 0.4 + 10 / 10 + 0.4 on 10.8 of surface
+    for wgt in ("overlap", "area", "count"):
+        (row,) = compare_results(tmp_path, csv_path, weight=wgt).rows
+        assert row.coverage == pytest.approx(1.8 / 10.8, rel=1e-12), wgt
+
+
+@pytest.mark.parametrize("beta", [0.0, 50.0])
+def test_fibre_coverage_of_a_ply_spread_across_its_fibres(tmp_path, beta):
+    """A 20 x 20 plate of 2 x 2 elements (fibres along x) stretched s = 4 across the fibres
+    (log strain ln 4 in the frame's strain field) and tilted by beta about the fibres: its tows
+    cover 1/s of its surface wherever an area lies on it, whatever the tilt (the projection
+    scales the overlap and the surface alike); the unstretched plate covers 1. The command
+    warns below one half and writes the column."""
+    s = 4.0
+    pts, conn = grid(10, 10, 20.0, 20.0 * s)
+    c, sn = math.cos(math.radians(beta)), math.sin(math.radians(beta))
+    pts = pts @ np.array([[1.0, 0.0, 0.0], [0.0, c, sn], [0.0, -sn, c]])
+    ne = conn.shape[0]
+    f1 = np.tile([1.0, 0.0, 0.0], (ne, 1))
+    for name, ln in (("spread", math.log(s)), ("laid", 0.0)):
+        out = tmp_path / name
+        out.mkdir()
+        h = HistoryWriter(out / "results.h5", {"parts": json.dumps(["tow"])})
+        fw = FrameWriter(out, "plate", conn)
+        h.add_frame(1.0, fw.write(1.0, pts, {}, {"fibre1": f1, "part_id": np.zeros(ne, np.int32),
+                                                   "strain": np.tile([0.0, ln, 0.0], (ne, 1))}))
+        h.close()
+    csv_path = tmp_path / "a.csv"
+    y = 40.0 * c                                    # the plate's projected centre line
+    csv_path.write_text(f"name,x,y,size,ply,axis,measured\nA,10,{y!r},7,tow,x,0\n"
+                        f"B,3.3,{0.3 * y!r},5,tow,x,0\n")
+    for wgt in ("overlap", "area"):
+        spread = compare_results(tmp_path / "spread", csv_path, weight=wgt).rows
+        laid = compare_results(tmp_path / "laid", csv_path, weight=wgt).rows
+        for r, q in zip(spread, laid, strict=True):
+            assert r.coverage == pytest.approx(1.0 / s, rel=1e-9), (wgt, r.name)
+            assert q.coverage == pytest.approx(1.0, rel=1e-9), (wgt, q.name)
+    r = CliRunner().invoke(compare, [str(tmp_path / "spread"), "--measured", str(csv_path),
+                                     "--out", str(tmp_path / "cmp")])
+    assert r.exit_code == 0, r.output
+    assert "the ply's tows cover 25 % of its surface there (tow gaps)" in r.stderr
+    assert "cover" in r.output.splitlines()[2]
+    with open(tmp_path / "cmp" / "compare.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [float(row["fibre_coverage"]) for row in rows] == pytest.approx([0.25, 0.25])
+    r = CliRunner().invoke(compare, [str(tmp_path / "laid"), "--measured", str(csv_path),
+                                     "--out", str(tmp_path / "cmp")])
+    assert r.exit_code == 0 and "tow gaps" not in r.stderr

@@ -30,6 +30,7 @@ import numpy as np
 
 from afpform.errors import DeckError
 from afpform.post import fibre_angles as fa
+from afpform.post.cell_regions import cell_areas
 
 __all__ = ["compare", "compare_results", "read_measured", "CompareError", "MeasuredArea",
            "AreaResult", "CompareReport"]
@@ -42,7 +43,12 @@ IGNORED_COLUMNS = ("note", "comment")
 WEIGHTS = ("area", "count", "overlap")
 
 OUTPUT_COLUMNS = ("area", "ply", "frame", "x", "y", "n_elements", "measured", "measured_std",
-                  "simulated_mean", "simulated_std", "deviation", "abs_deviation")
+                  "simulated_mean", "simulated_std", "deviation", "abs_deviation",
+                  "fibre_coverage")
+
+#: below this fibre coverage an area is more tow gap than tow: the run warns that its mean
+#: rests on few fibres (docs/compare.md)
+THIN_COVERAGE = 0.5
 
 
 class CompareError(DeckError):
@@ -327,6 +333,11 @@ class AreaResult:
     std: float  # simulated axial std, deg
     deviation: float  # mean - measured wrapped into (-90, 90]; NaN for an empty area
     line: int = 0
+    #: share of the ply's surface inside the area that its tows cover: the reference (fibre)
+    #: area of the overlapping elements over their current area there (1 as laid, 1/s where
+    #: the tows spread s-fold into gaps, > 1 where the ply gathered); NaN where no element
+    #: overlaps
+    coverage: float = math.nan
 
     @property
     def abs_deviation(self) -> float:
@@ -414,23 +425,25 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
     for k in sorted({main} | {r[3] for r in resolved}):
         fr = _read_frame(res, k)
         xy = fa.project(fa.element_centres(fr.points, fr.conn), basis)
-        w = (fa.projected_areas(fr.points, fr.conn, basis) if weight == "area"
-             else np.ones(fr.conn.shape[0]))
+        proj = fa.projected_areas(fr.points, fr.conn, basis)
+        w = proj if weight == "area" else np.ones(fr.conn.shape[0])
         ang0 = fa.projected_angles(fr.fibre1, basis, 0.0)
         ne = fr.conn.shape[0]
         report.frames[k] = fr
         report.fields[k] = {"fibre_angle": ang0,
                             "angle_deviation": np.full(ne, np.nan),
                             "compare_area": np.full(ne, -1, dtype=np.int32)}
-        fibre_area = None
-        if weight == "overlap":
-            fibre_area = _fibre_areas(fr) / np.maximum(fa.projected_areas(fr.points, fr.conn,
-                                                                          basis), 1e-300)
-        geo[k] = (xy, w, ang0, fibre_area)
+        # per element: reference (fibre) and current area per projected area, so that an
+        # element's projected overlap with an area converts to either
+        aproj = np.maximum(proj, 1e-300)
+        surface_area = cell_areas(fr.points, fr.conn)
+        fibre_area = _fibre_areas(fr, surface_area) / aproj
+        surface_area = surface_area / aproj
+        geo[k] = (xy, w, ang0, fibre_area, surface_area)
 
     for a, pid, pname, k in resolved:
         fr = report.frames[k]
-        xy, w, ang0, fibre_area = geo[k]
+        xy, w0, ang0, fibre_area, surface_area = geo[k]
         inside = (fr.part_id == pid) & fa.area_mask(xy, (a.x, a.y), a.size, a.shape)
         ang = fa.fold_axial(ang0 - a.axis_deg)
         nx, ny = a.split
@@ -448,17 +461,20 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
                     cy = a.y + (j + 0.5 - 0.5 * ny) * a.size / ny
                     hx, hy = 0.5 * a.size / nx, 0.5 * a.size / ny
                     clips = [poly, fa.rectangle((cx - hx, cy - hy), (cx + hx, cy + hy))]
+                ov = fa.overlap_areas(fr.points, fr.conn, basis, clips,
+                                      np.flatnonzero(fr.part_id == pid))
+                surf = float(np.dot(ov, surface_area))
+                coverage = float(np.dot(ov, fibre_area)) / surf if surf > 0.0 else math.nan
+                w = w0
                 if weight == "overlap":
-                    w = fa.overlap_areas(fr.points, fr.conn, basis, clips,
-                                         np.flatnonzero(fr.part_id == pid))
-                    sel = w > 0.0
-                    w = w * fibre_area
+                    sel = ov > 0.0
+                    w = ov * fibre_area
                 mean, std, n = fa.axial_mean(ang[sel], w[sel])
                 dev = float(fa.fold_axial(mean - a.measured)) if n else math.nan
                 row = AreaResult(name=name, ply=pname, part_id=pid, frame=k, x=cx, y=cy,
                                  n_elements=n, n_inside=int(sel.sum()), measured=a.measured,
                                  measured_std=a.std, mean=mean, std=std, deviation=dev,
-                                 line=a.line)
+                                 line=a.line, coverage=coverage)
                 f = report.fields[k]
                 f["angle_deviation"][sel] = fa.fold_axial(ang[sel] - a.measured)
                 f["compare_area"][sel] = len(report.rows)
@@ -466,12 +482,11 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
     return report
 
 
-def _fibre_areas(fr: _Frame) -> np.ndarray:
+def _fibre_areas(fr: _Frame, a: np.ndarray) -> np.ndarray:
     """Reference (undeformed) area of each element of a frame, its fibre content: the current
     area over the membrane J = exp(e_xx + e_yy) of the frame's log strain (`strain`, det of the
-    stretch = exp of its log's trace); the current area where the frame has no strain field."""
-    from afpform.post.cell_regions import cell_areas
-    a = cell_areas(fr.points, fr.conn)
+    stretch = exp of its log's trace); the current area where the frame has no strain field.
+    a: (e,) the current areas (cell_regions.cell_areas)."""
     st = fr.mesh.cell_data.get("strain")
     if st is None:
         return a
@@ -495,12 +510,13 @@ def _fmt(v: float, nd: int = 2, axial: bool = False) -> str:
 
 def format_table(report: CompareReport) -> str:
     """The printed table: one line per area."""
-    head = ("area", "ply", "n", "measured", "meas std", "sim mean", "sim std", "|dev|")
+    head = ("area", "ply", "n", "measured", "meas std", "sim mean", "sim std", "|dev|", "cover")
     lines = []
     for r in report.rows:
         lines.append((r.name, r.ply, str(r.n_elements), _fmt(r.measured),
                       "" if not math.isfinite(r.measured_std) else _fmt(r.measured_std),
-                      _fmt(r.mean, axial=True), _fmt(r.std), _fmt(r.abs_deviation)))
+                      _fmt(r.mean, axial=True), _fmt(r.std), _fmt(r.abs_deviation),
+                      _fmt(r.coverage)))
     wid = [max(len(h), *(len(li[c]) for li in lines)) for c, h in enumerate(head)]
     left = 2  # area and ply left-aligned, numbers right-aligned
 
@@ -524,7 +540,7 @@ def write_csv(report: CompareReport, path: Path) -> None:
     for r in report.rows:
         wr.writerow([r.name, r.ply, r.frame, num(r.x), num(r.y), r.n_elements, num(r.measured),
                      num(r.measured_std), num(r.mean), num(r.std), num(r.deviation),
-                     num(r.abs_deviation)])
+                     num(r.abs_deviation), num(r.coverage)])
     path.write_text(buf.getvalue(), encoding="utf-8")
 
 
@@ -590,6 +606,10 @@ def _run(results, measured_path, frame, normal, weight, out_dir) -> None:
                    f"{r.n_inside} elements inside, but their fibres are normal to the plane")
             click.echo(f"warning: area {r.name!r} (ply {r.ply}, frame {r.frame}): {why}; "
                        f"reported as NaN", err=True)
+        elif r.coverage < THIN_COVERAGE:
+            click.echo(f"warning: area {r.name!r} (ply {r.ply}, frame {r.frame}): the ply's "
+                       f"tows cover {100 * r.coverage:.0f} % of its surface there (tow gaps): "
+                       f"its mean rests on few fibres", err=True)
     n_ok = len(rep.rows) - rep.n_empty
     click.echo(f"mean |deviation|: {_fmt(rep.mean_abs_deviation)} deg over {n_ok} area"
                f"{'' if n_ok == 1 else 's'} with elements; {rep.n_empty} empty area"
