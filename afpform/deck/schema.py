@@ -634,6 +634,21 @@ def _part() -> dict:
                                     "for a ply meshed along its own fibres.", default="axis"),
             "shear_factor": quantity("dimensionless", "Transverse shear correction factor (> 0).",
                                      default=5 / 6, exclusiveMinimum=0),
+            "tows": obj(
+                "The AFP tows of the ply (afp_ud materials): straight boundaries along the "
+                "fibres, width apart, through the point boundary_at, in the reference "
+                "configuration. An element that a boundary crosses has its transverse tension "
+                "scaled by boundary_strength, so the ply splits at its tow boundaries, not at an "
+                "element row that the mesh picks; null: a continuous ply.",
+                {"width": quantity("length", "Tow width (> 0), e.g. 6.35 mm.",
+                                   exclusiveMinimum=0),
+                 "boundary_at": vector("length", 3, "A point on a tow boundary [x, y, z].",
+                                       default=[0.0, 0.0, 0.0]),
+                 "boundary_strength": quantity("dimensionless", "Transverse tension of the "
+                                               "elements on a boundary over the card's curve "
+                                               "(0 < s <= 1).", default=0.9,
+                                               exclusiveMinimum=0, maximum=1)},
+                required=["width"], nullable=True),
         },
         required=["material", "thickness"],
     )

@@ -567,6 +567,7 @@ def build_model(deck) -> Model:
     # parts (rigid parts are tools: surfaces for contact, not shells)
     meshes, offsets = {}, []
     xs, conns, eparts, emats, thick, fibres, shear, nparts, phg = [], [], [], [], [], [], [], [], []
+    tow_weak = []
     noff = eoff = 0
     rigid = {}
     for name, spec in d["parts"].items():
@@ -604,6 +605,8 @@ def build_model(deck) -> Model:
             normal_to = np.linalg.norm(np.cross(nrm, a), axis=1) < 1e-3
             fib[normal_to] = -np.sin(beta) * np.asarray(ax) + np.cos(beta) * np.asarray(ay)
             fibres.append(fib)
+        tow_weak.append(_tow_weakness(deck, name, sec, mesh, fibres[-1],
+                                      laws[emats[-1][0]]))
         nparts.append(np.full(mesh.x.shape[0], p))
         hg = spec.get("hourglass") or {}
         phg.append([HG_TYPES[hg.get("type", "stiffness")], hg.get("membrane", 0.05),
@@ -755,7 +758,35 @@ def build_model(deck) -> Model:
     if sms_beta > 0.0:
         _selective_mass(deck, model, sms)
     nonlocal_shear_fields(model)
+    if any(w.any() for w in tow_weak):
+        model.tow_weak = np.concatenate(tow_weak)
     return model
+
+
+def _tow_weakness(deck, name: str, sec: dict, mesh, fibre: np.ndarray, law_id: int) -> np.ndarray:
+    """(e,) weakness 1 - s of a part's elements under section.tows (zeros without): an element
+    is on a tow boundary when one of the lines eta = eta_P + k w (k integer) crosses it, eta the
+    reference coordinate across the fibres (X . (n x a), n the element normal, a its fibre) and
+    P = boundary_at; crossing means eta_min < eta_P + k w <= eta_max over its nodes, so a
+    boundary on a node line belongs to one element row."""
+    from ..physics.materials import LAW_AFP
+    from .mesh import element_normals
+    ne = mesh.conn.shape[0]
+    tows = sec.get("tows")
+    if not tows:
+        return np.zeros(ne)
+    if law_id != LAW_AFP:
+        raise deck.error(("parts", name, "section", "tows"),
+                         f"tows need an afp_ud material; {sec['material']!r} is not one")
+    w = float(tows["width"])
+    s = float(tows.get("boundary_strength", 0.9))
+    pt = np.asarray(tows.get("boundary_at", [0.0, 0.0, 0.0]), dtype=np.float64)
+    b = np.cross(element_normals(mesh.x, mesh.conn), fibre)
+    b /= np.linalg.norm(b, axis=1)[:, None]
+    eta = np.einsum("eak,ek->ea", mesh.x[mesh.conn], b) - (b @ pt)[:, None]
+    k_lo = np.floor(eta.min(axis=1) / w)
+    k_hi = np.floor(eta.max(axis=1) / w)
+    return np.where(k_hi > k_lo, 1.0 - s, 0.0)
 
 
 def nonlocal_shear_fields(model: Model) -> Model:

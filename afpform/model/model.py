@@ -99,6 +99,10 @@ class Model:
     nl_ptr: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
     nl_idx: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     nl_w: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    # tow boundaries of afp_ud plies with section.tows: each element's weakness 1 - s (e,)
+    # (0 off the boundaries), copied into hist[:, afp_ud.H_TOWW] when a state is made;
+    # empty = no tows
+    tow_weak: np.ndarray = field(default_factory=lambda: np.zeros(0))
     # mirror planes through the nodes (fix: xsymm / ysymm / zsymm): bit k set for the plane
     # normal to axis k (n,) int64; empty = none (edges along a plane are no free boundary)
     node_mirror: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -290,7 +294,7 @@ def init_state(model: Model) -> State:
     eye[:, 3] = 1.0
     return State(
         x=model.x0.copy(), v=z((n, 3)), w=z((n, 3)), rot=z((n, 3)),
-        hist=z((e, max(model.nhist, 1))), Nm=z((e, 3)), mom=z((e, 3)), qs=z((e, 2)),
+        hist=_hist0(model), Nm=z((e, 3)), mom=z((e, 3)), qs=z((e, 2)),
         hgq=z((e, 5)), Fst=eye, thick=model.eref[:, 11].copy(), fe=z((e, 4, 6)), dte=z(e),
         fext=z((n, 6)), fint=z((n, 6)), vold=z((n, 3)), wold=z((n, 3)), qnode=z((n, 2)),
         reac=z((max(len(model.bc_group_names), 1), 6)), bc_vprev=z(len(model.bc_node)), sc=z(NSC),
@@ -340,6 +344,16 @@ def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
     n = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]])
     with np.errstate(invalid="ignore", divide="ignore"):
         return n / np.linalg.norm(n, axis=1)[:, None]
+
+
+def _hist0(model: Model) -> np.ndarray:
+    """Material history at the start (e, nhist): zeros, but the tow-boundary weakness of the
+    afp_ud elements of plies with section.tows (model.tow_weak)."""
+    h = np.zeros((model.n_elems, max(model.nhist, 1)))
+    if model.tow_weak.size:
+        from ..physics.materials.afp_ud import H_TOWW
+        h[:, H_TOWW] = model.tow_weak
+    return h
 
 
 def _aux(ns: int, naux: int) -> np.ndarray:

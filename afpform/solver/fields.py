@@ -88,10 +88,14 @@ def forming_fields(model, state) -> dict[str, np.ndarray]:
     s22 = s_ * s_ * sig[:, 0] + c * c * sig[:, 1] - 2 * c * s_ * sig[:, 2]
     s12 = -c * s_ * sig[:, 0] + c * s_ * sig[:, 1] + (c * c - s_ * s_) * sig[:, 2]
     eps2 = np.log(l2)
-    return {"fibre1": fibre1, "fibre2": fibre2, "shear_angle": np.degrees(gam),
-            "eps1": np.log(l1), "eps2": eps2, "stress_fibre": np.stack([s11, s22, s12], axis=1),
-            "rupture": (eps2 > model.mprops[model.emat, RUPT]).astype(np.int32),
-            "status": state.hist[:, 0].astype(np.int32)}
+    out = {"fibre1": fibre1, "fibre2": fibre2, "shear_angle": np.degrees(gam),
+           "eps1": np.log(l1), "eps2": eps2, "stress_fibre": np.stack([s11, s22, s12], axis=1),
+           "rupture": (eps2 > model.mprops[model.emat, RUPT]).astype(np.int32),
+           "status": state.hist[:, 0].astype(np.int32)}
+    if model.tow_weak.size:
+        # the elements on a tow boundary (section.tows), where the plies are meant to split
+        out["tow_boundary"] = (model.tow_weak > 0.0).astype(np.int32)
+    return out
 
 
 def node_field(model, state, name: str) -> np.ndarray:

@@ -39,7 +39,9 @@ Membrane force per current length N = t sigma.
 History (hist[e, :]): 0 status (0 intact, 1 transverse separated, 2 eroded),
 1 eps1, 2 eps2, 3 gamma [rad], 4 sigma1, 5 sigma2, 6 tau, 7 viscous tau (Maxwell),
 8 gamma of the last step, 9 largest eps2 so far, 10 the non-local shear angle gbar [rad]
-(physics.nonlocal_shear; with shear.nonlocal_length G is G(gbar)).
+(physics.nonlocal_shear; with shear.nonlocal_length G is G(gbar)), 11 the element's tow-boundary
+weakness 1 - s (section.tows, set when the state is made: sigma2 in tension is s times the
+card's curve on an element that a tow boundary crosses; 0 elsewhere).
 """
 
 from __future__ import annotations
@@ -70,8 +72,9 @@ from .slots import (
 from .slots import G13 as sG13
 from .slots import G23 as sG23
 
-NHIST = 11
-H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX, H_GBAR = range(NHIST)
+NHIST = 12
+(H_STATUS, H_E1, H_E2, H_GAM, H_S1, H_S2, H_TAU, H_TAUV, H_GPREV, H_E2MAX, H_GBAR,
+ H_TOWW) = range(NHIST)
 
 # law slots
 (P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
@@ -314,6 +317,7 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
             s2 = curve_value(cx, cy, coff, c2, e2max) * e2 / e2max
         else:
             s2 = curve_value(cx, cy, coff, c2, e2)
+        s2 *= 1.0 - h[H_TOWW]                     # a tow boundary crosses the element
     else:
         s2 = props[P_E2T] * e2                    # the curve's initial slope continued
     if e2 < 8.0 * E2_BAND:
