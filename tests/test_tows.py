@@ -76,6 +76,8 @@ def test_the_elements_a_tow_boundary_crosses(tmp_path, angle, nx, ny, normal):
     state = init_state(model)
     assert np.array_equal(state.hist[:, afp_ud.H_TOWW], model.tow_weak)
     assert np.array_equal(forming_fields(model, state)["tow_boundary"], ref.astype(np.int32))
+    assert f"{nx * ny} shells, mass" in model.summary()
+    assert f"added mass 0, {int(ref.sum())} shells on tow boundaries" in model.summary()
 
 
 def test_tows_need_an_afp_ply_and_a_positive_width(tmp_path):

@@ -178,8 +178,10 @@ class Model:
         for p, name in enumerate(self.part_names):
             ne = int(np.sum(self.epart == p))
             nn = int(np.sum(self.node_part == p))
+            tows = (f", {int(np.sum((self.epart == p) & (self.tow_weak > 0.0)))} shells on tow "
+                    f"boundaries" if self.tow_weak.size else "")
             lines.append(f"  part {name}: {nn} nodes, {ne} shells, mass {self.part_mass[p]:.6g}"
-                         f", added mass {self.added_mass[p]:.6g}")
+                         f", added mass {self.added_mass[p]:.6g}{tows}")
         for name, (kind, idx) in self.sets.items():
             lines.append(f"  set {name}: {len(idx)} {kind}")
         dt = self.control.get("dt_scale", 0.9) * float(np.min(self.dt_elem0)) if self.n_elems else 0.0
