@@ -45,20 +45,28 @@ def _load(deck_path, overrides):
               help="Output folder (default: output.dir of the deck).")
 @click.option("--threads", type=int, default=None, help="Number of threads (default: all cores).")
 @click.option("--progress/--no-progress", default=None, help="Progress display.")
-def run(deck_path, overrides, out_dir, threads, progress):
+@click.option("--resume", is_flag=True,
+              help="Go on from the restart file of the output folder (the same deck; "
+                   "control.end_time may be raised).")
+def run(deck_path, overrides, out_dir, threads, progress, resume):
     """Run the simulation described by DECK."""
+    from .solver.interrupts import Terminated, terminate_on_sigterm
     from .solver.run import run_deck
+    terminate_on_sigterm()
     try:
         deck = _load(deck_path, overrides)
         res = run_deck(deck, out_dir, threads, progress,
-                       command_line=" ".join(shlex.quote(a) for a in sys.argv))
+                       command_line=" ".join(shlex.quote(a) for a in sys.argv), resume=resume)
     except DeckError as exc:
         _fail(exc, 2)
     except SolverError as exc:
-        _fail(f"run stopped: {exc}\n  results so far are in the output folder", 3)
-    except KeyboardInterrupt:
-        click.echo("afpform: interrupted; results so far are written and readable", err=True)
-        sys.exit(130)
+        _fail(f"run stopped: {exc}\n  results so far are in the output folder; the restart "
+              f"file (if any) holds the last output time before it", 3)
+    except KeyboardInterrupt as exc:
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        click.echo(f"afpform: {what}; results so far are written and readable; the same "
+                   f"command with --resume goes on from where it stopped", err=True)
+        sys.exit(143 if isinstance(exc, Terminated) else 130)
     en = res.energies
     click.echo(f"completed: t = {res.time:.6g} in {res.steps} steps, {res.wall_s:.2f} s wall "
                f"({res.steps / max(res.wall_s, 1e-9):,.0f} steps/s)")

@@ -402,7 +402,7 @@ def test_run_example_exit_and_message(example_run):
     assert "balance error" in res.stdout
     assert f"results: {out}/results.h5" in res.stdout
     assert sorted(p.name for p in out.iterdir()) == ["cantilever_plate.pvd", "frames",
-                                                     "results.h5"]
+                                                     "restart.npz", "results.h5"]
 
 
 def test_run_example_histories(example_run):

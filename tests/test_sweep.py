@@ -184,6 +184,28 @@ workers: 2
     assert res.output.count("skip (completed earlier)") == 2
 
 
+def test_interrupted_run_goes_on_from_its_restart_file(local_sweep):
+    """A run the sweep records as interrupted, with a restart file, is resumed (afpform run
+    --resume) on the next sweep, not started again; the summary is the same."""
+    folder, sf, _ = local_sweep
+    out = folder / "out"
+    rows = read_csv(out / "summary.csv")
+    run_dir = out / rows[1]["run"]
+    assert (run_dir / "restart.npz").is_file()
+    rec = json.loads((run_dir / "sweep_run.json").read_text())
+    (run_dir / "sweep_run.json").write_text(json.dumps(dict(rec, status="interrupted")))
+    res = invoke(sf)
+    assert res.exit_code == 0, res.output
+    assert "1 completed earlier, 1 to run" in res.output
+    rec = json.loads((run_dir / "sweep_run.json").read_text())
+    assert rec["status"] == "completed" and rec["command"].endswith("--resume")
+    rows2 = read_csv(out / "summary.csv")
+    for key in ("tip_final", "ke_max", "sxx_max"):
+        assert rows2[1][key] == rows[1][key], key
+    with h5py.File(run_dir / "results.h5", "r") as f:
+        assert json.loads(f["meta"].attrs["resumed"])[0]["time"] == pytest.approx(0.05)
+
+
 # ================================================================================ sweep files
 
 def test_dry_run_lists_runs(tmp_path):

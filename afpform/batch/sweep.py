@@ -57,6 +57,7 @@ RESERVED = ("run", "status", "exit_code", "wall_s", "reused", "message")
 RUN_FILE = "sweep_run.json"
 LOG_FILE = "run.log"
 RESULTS_FILE = "results.h5"
+RESTART_FILE = "restart.npz"      # afpform.output.restart.RESTART_FILE (kept import-free)
 SUMMARY_FILE = "summary.csv"
 FAILED_FILE = "failed.txt"
 LOG_TAIL = 10
@@ -517,16 +518,20 @@ def execute_run(job: dict, procs: _Procs | None = None) -> dict:
     """
     d = Path(job["dir"])
     d.mkdir(parents=True, exist_ok=True)
-    for stale in (d / RESULTS_FILE,):
-        try:
-            stale.unlink()
-        except FileNotFoundError:
-            pass
+    resume = resumable(d, job)
+    if not resume:
+        for stale in (d / RESULTS_FILE, d / RESTART_FILE):
+            try:
+                stale.unlink()
+            except FileNotFoundError:
+                pass
     threads = int(job.get("threads") or 1)
     cmd = _afpform_cmd() + ["run", job["deck"]]
     for ov in job["overrides"]:
         cmd += ["--set", ov]
     cmd += ["--out", str(d), "--threads", str(threads), "--no-progress"]
+    if resume:
+        cmd.append("--resume")
     record = {"afpform_sweep": 1, "name": job["name"], "index": job.get("index"),
               "deck": job["deck"], "overrides": job["overrides"], "values": job.get("values", {}),
               "status": "running", "exit_code": None, "wall_s": None, "message": "",
@@ -597,6 +602,16 @@ def execute_run(job: dict, procs: _Procs | None = None) -> dict:
     _write_json(d / RUN_FILE, record)
     return {"name": job["name"], "status": status, "exit_code": rc, "wall_s": wall,
             "message": message, "host": record["host"]}
+
+
+def resumable(run_dir: Path, job: dict) -> bool:
+    """An earlier run of the same deck and overrides in run_dir was interrupted (Ctrl-C of the
+    sweep, SIGTERM) and left a restart file: the run goes on from it (afpform run --resume)
+    instead of starting again. Runs that failed or timed out start again."""
+    rec = read_run_record(run_dir)
+    return bool(rec and rec.get("status") == "interrupted"
+                and rec.get("deck") == job["deck"] and rec.get("overrides") == job["overrides"]
+                and (Path(run_dir) / RESTART_FILE).is_file())
 
 
 def completed_earlier(run: Run, sw: Sweep) -> dict | None:

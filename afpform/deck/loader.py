@@ -1333,6 +1333,7 @@ def _complete(data: dict, ld: _Loader) -> None:
     out.setdefault("name", stem)
     out["histories"].setdefault("every", end / 200)
     out["frames"].setdefault("every", end / 20)
+    out["restart"].setdefault("every", out["frames"]["every"] or end / 20)
     for kind, fields in (("nodes", _schema.NODE_DEFAULT_FIELDS),
                          ("elements", _schema.ELEMENT_FIELDS)):
         for h in out["histories"][kind]:

@@ -1269,6 +1269,18 @@ def _output() -> dict:
                                     "ply and the 0 ply next to it.",
                      "type": "object", "additionalProperties": name_ref("part", "a part name"),
                      "default": {}, "x-expected": "a mapping {ply: reference ply}"}}),
+            "restart": obj(
+                "Restart file <output dir>/restart.npz: the solver's whole state, from which "
+                "afpform run --resume goes on as if the run had not stopped (docs/results-"
+                "format.md). Written at output times, when the run ends, and when it is "
+                "interrupted (Ctrl-C, SIGTERM); never when it fails.",
+                {"write": {"description": "Write restart files.", "type": "boolean",
+                           "default": True},
+                 "every": quantity("time", "Simulation time between restart files (> 0); "
+                                   "written at the first history or frame time after each "
+                                   "interval, so they never change the steps. Default: "
+                                   "output.frames.every (end_time/20 when that is 0).",
+                                   exclusiveMinimum=0)}),
             "progress": {"description": "Progress display on a terminal.", "type": "boolean",
                          "default": True},
         },

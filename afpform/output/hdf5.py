@@ -275,6 +275,11 @@ class HistoryWriter:
         """Rows appended so far (on file and buffered)."""
         return self._nrows + self._nbuf
 
+    @property
+    def nframes(self) -> int:
+        """Frames recorded so far (on file)."""
+        return self._nframes
+
     def _update_buffer_limit(self) -> None:
         rowbytes = 8 + sum(s.rowbytes for s in self._series.values())
         self._max_buf_rows = max(16, min(1 << 16, _MAX_BUFFER_BYTES // rowbytes))

@@ -199,6 +199,12 @@ class FrameWriter:
         self._write_pvd()
         return rel
 
+    def resume(self, frames: list[tuple[float, str]]) -> None:
+        """Take over the frames (time, path relative to outdir) of the run a resumed run goes
+        on from: the .pvd lists them, and the next frame takes the next number."""
+        self.frames = [(float(t), str(f)) for t, f in frames]
+        self._write_pvd()
+
     def _write_pvd(self) -> None:
         lines = [
             '<?xml version="1.0"?>',

@@ -33,6 +33,11 @@ class Integrator:
         self._args = kernel_args(model, self.state)
         self._initial_energy_pending = True
 
+    def resumed(self) -> None:
+        """The state was loaded from a restart file (solver.run): its initial kinetic energy
+        is in the balance already."""
+        self._initial_energy_pending = self.steps == 0
+
     # -- time stepping
     @property
     def time(self) -> float:

@@ -4,7 +4,13 @@ Monitors between chunks (PyFR-style): output times are registered up front and
 the integrator advances *to* each one; the progress display, the energy check
 and the failure handling run in Python between chunks of jitted steps. Every
 history row and frame is written as soon as it exists; any exit (success,
-SolverError, Ctrl-C, crash) closes the files with a /summary of what happened.
+SolverError, Ctrl-C, SIGTERM, crash) closes the files with a /summary of what happened.
+
+Restart files (output.restart, afpform.output.restart): the whole state at output times,
+at the end and at an interrupt, written without adding steps or output times; a resumed
+run (resume=True) rebuilds the model from the same deck, takes the state back, copies the
+history rows and frames written up to it into a new results.h5 and goes on: its results
+are those of the run that never stopped, bit for bit on the same thread count.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import os
 import sys
 import time
 from dataclasses import dataclass, field
@@ -26,7 +33,7 @@ from ..model.model import Model
 from . import fields
 from . import kernels as K
 from .integrator import Integrator
-from .interrupts import deferred_interrupt
+from .interrupts import Terminated, deferred_interrupt
 
 log = logging.getLogger(__name__)
 
@@ -50,13 +57,15 @@ class RunResult:
 class Progress:
     """Progress on a terminal (one updating line) or plain log lines every 10 s."""
 
-    def __init__(self, end_time: float, enabled: bool, stream=None):
+    def __init__(self, end_time: float, enabled: bool, stream=None, t_start: float = 0.0,
+                 steps_start: int = 0):
         self.end = end_time
         self.stream = stream if stream is not None else sys.stderr
         self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
         self.enabled = enabled
         self.t_wall0 = time.perf_counter()
         self.last = 0.0
+        self.t_start, self.steps_start = t_start, steps_start    # where a resumed run began
 
     def update(self, t: float, steps: int, dt: float, force: bool = False):
         if not self.enabled:
@@ -67,8 +76,9 @@ class Progress:
         self.last = now
         el = now - self.t_wall0
         frac = t / self.end if self.end > 0 else 1.0
-        eta = el * (1 - frac) / frac if frac > 0 else math.inf
-        rate = steps / el if el > 0 else 0.0
+        done = (t - self.t_start) / (self.end - self.t_start) if self.end > self.t_start else 1.0
+        eta = el * (1 - done) / done if done > 0 else math.inf
+        rate = (steps - self.steps_start) / el if el > 0 else 0.0
         msg = (f"t = {t:.5g} / {self.end:.5g} ({100 * frac:5.1f} %)  step {steps}  dt {dt:.3g}  "
                f"{rate:,.0f} steps/s  ETA {eta:,.0f} s")
         if self.tty:
@@ -92,8 +102,12 @@ def output_times(end: float, every: float) -> np.ndarray:
 
 
 def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None,
-             progress: bool | None = None, command_line: str = "") -> RunResult:
-    """Build and run a validated deck. Raises SolverError after flushing outputs on failure."""
+             progress: bool | None = None, command_line: str = "",
+             resume: bool = False) -> RunResult:
+    """Build and run a validated deck. Raises SolverError after flushing outputs on failure.
+
+    resume: go on from the output folder's restart file (DeckError when there is none or it
+    was made with another deck; see module docstring)."""
     from ..output import FrameWriter, HistoryWriter
 
     d = deck.data
@@ -112,31 +126,44 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     integ = Integrator(model, dt_scale=control.get("dt_scale", 0.9), dt_fixed=control.get("dt_fixed") or 0.0,
                        dt_collapse=control.get("dt_collapse", 1e-3))
     warnings = _check_fixed_step(model, integ)
-    for line in integ.initial_penetrations():
-        log.warning(line)
-        warnings.append(line)
+    rinfo = _resume_state(deck, model, integ, out, end, warnings) if resume else None
+    if rinfo is None:
+        for line in integ.initial_penetrations():
+            log.warning(line)
+            warnings.append(line)
     meta = {"afpform_version": __version__, "title": d.get("title", ""), "units": deck.units,
             "deck_file": str(deck.path), "command_line": command_line, "deck_text": deck.text,
             "deck_resolved": deck.resolved_yaml(),
             "parts": json.dumps(list(model.part_names))}
+    old = None
+    if rinfo is not None:
+        old = _read_earlier_outputs(out, rinfo)
+        meta["resumed"] = json.dumps(old["resumed"] + [{"time": rinfo["time"],
+                                                        "step": rinfo["step"],
+                                                        "command_line": command_line}])
     hist = HistoryWriter(out / "results.h5", meta)
     frames = FrameWriter(out, name, model.conn)
     from .forming_fields import FormingFields
     forming = FormingFields(model, output["frames"].get("wrinkle_length"),
                             output["frames"].get("delamination_depth"),
                             output["frames"].get("tow_rotation"))
-    series = _define_series(hist, model, deck, forming)
+    wall0 = float(rinfo["wall_s"]) if rinfo else 0.0
+    series = _define_series(hist, model, deck, forming, wall0)
+    if rinfo is not None:
+        _copy_earlier_outputs(hist, frames, series, old, rinfo)
     h_times = output_times(end, float(output["histories"]["every"]))
     f_times = output_times(end, float(output["frames"]["every"]))
     targets = _merge_times(h_times, f_times, 1e-9 * end)
     show = output.get("progress", True) if progress is None else progress
-    prog = Progress(end, show)
+    prog = Progress(end, show, t_start=integ.time, steps_start=integ.steps)
     energy_limit = float(control.get("energy_error_limit", 0.10))
-    t_wall0 = time.perf_counter()
+    t_wall0 = time.perf_counter() - wall0
+    restart = _Restarts(out, output["restart"], deck, hist, integ, series, t_wall0,
+                        rinfo["time"] if rinfo else 0.0)
     status, message = "completed", ""
     chunk = 64
     try:
-        for tgt in targets:
+        for tgt in targets[targets >= integ.time * (1 - 1e-12)]:
             while True:
                 c0 = time.perf_counter()
                 done = integ.advance(tgt, chunk) if tgt > integ.time else True
@@ -150,6 +177,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
             with deferred_interrupt():   # a Ctrl-C here waits for whole rows and frames
                 _write_outputs(tgt, hist, frames, integ, model, series, forming, h_times,
                                f_times, end, energy_limit)
+                restart.due(tgt, end)
             series.output_s += time.perf_counter() - o0
         prog.update(integ.time, integ.steps, integ.dt, force=True)
     except SolverError as exc:
@@ -157,8 +185,11 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
         _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
                        forming=forming)
         raise
-    except KeyboardInterrupt:
-        status, message = "interrupted", "interrupted by the user (Ctrl-C)"
+    except KeyboardInterrupt as exc:
+        status, message = "interrupted", ("terminated (SIGTERM)" if isinstance(exc, Terminated)
+                                          else "interrupted by the user (Ctrl-C)")
+        with deferred_interrupt():       # the state as it stands: whole steps, whole rows
+            restart.write()
         _final_outputs(hist, frames, integ, model, series, status, message, t_wall0,
                        forming=forming)
         raise
@@ -176,6 +207,150 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
                      integ.energies(), message, warnings,
                      dict(integ.phase_times(), output=series.output_s))
 
+
+
+class _Restarts:
+    """Writes the restart file (output.restart) at output times `every` apart, at the end and
+    on demand (an interrupt); what the run loop needs besides the state goes with it."""
+
+    def __init__(self, out, cfg, deck, hist, integ, series, t_wall0, t_last):
+        from ..output.restart import restart_path
+        self.path = restart_path(out)
+        self.on = bool(cfg["write"])
+        self.every = float(cfg["every"])
+        self.deck, self.hist, self.integ, self.series = deck, hist, integ, series
+        self.t_wall0 = t_wall0
+        self.t_last = t_last
+
+    def due(self, tgt, end):
+        if tgt >= end * (1 - 1e-12) or tgt - self.t_last >= self.every * (1 - 1e-9):
+            self.write()
+
+    def write(self):
+        if not self.on or not np.isfinite(self.integ.state.x).all():
+            return
+        import numba
+
+        from ..output.restart import write_restart
+        self.hist.flush()              # the rows it counts are on file before it exists
+        s = self.series
+        write_restart(self.path, self.integ.state, {
+            "afpform_version": __version__, "time": self.integ.time, "step": self.integ.steps,
+            "nrows": self.hist.nrows, "nframes": self.hist.nframes,
+            "last_step": s.last_step, "last_frame_step": s.last_frame_step,
+            "output_s": s.output_s, "wall_s": time.perf_counter() - self.t_wall0,
+            "threads": numba.get_num_threads(), "deck": deck_fingerprint(self.deck.data)})
+        self.t_last = self.integ.time
+
+
+# the keys a resumed run may change: they do not enter the steps
+RESUME_FREE_KEYS = (("control", "end_time"), ("control", "threads"), ("output", "dir"),
+                    ("output", "progress"), ("output", "restart"))
+# State arrays that hold nothing between steps, sized by the thread count (model.init_state)
+_SCRATCH = ("cbuf", "tacc", "tsc")
+
+
+def deck_fingerprint(data: dict) -> dict:
+    """The deck data as JSON-like values, without the keys a resumed run may change."""
+    d = json.loads(json.dumps(data, default=str))
+    for sect, key in RESUME_FREE_KEYS:
+        d.get(sect, {}).pop(key, None)
+    return d
+
+
+def _resume_state(deck, model, integ, out, end, warnings) -> dict:
+    """Load the restart file of `out` into integ.state; its info. DeckError when there is
+    none, it is not readable, it was made with another deck, or it lies past end_time."""
+    import numba
+
+    from ..output.restart import (
+        RestartFileError,
+        first_difference,
+        read_restart,
+        restart_path,
+        restore_state,
+    )
+    path = restart_path(out)
+    try:
+        arrays, info = read_restart(path)
+    except RestartFileError as exc:
+        raise DeckError(f"cannot resume: {exc} (a run writes it at output times unless "
+                        f"output.restart.write is false; run without --resume to start "
+                        f"afresh)", file="--resume") from None
+    diff = first_difference(info.get("deck"), deck_fingerprint(deck.data))
+    if diff is not None:
+        key = ".".join(str(k) for k in diff)
+        raise deck.error(diff, f"cannot resume: {key} differs from the deck that {path} was "
+                               f"made with (only control.end_time, control.threads and "
+                               f"output.dir, progress and restart may change; an interval "
+                               f"left to its default follows end_time: give it in the deck)")
+    t = float(info["time"])
+    if t > end * (1 + 1e-12):
+        raise deck.error(("control", "end_time"), f"cannot resume: control.end_time = {end:g} "
+                         f"lies before the restart time {t:g} of {path}")
+    try:
+        kept = restore_state(integ.state, arrays, _SCRATCH)
+    except RestartFileError as exc:
+        raise DeckError(f"cannot resume: {exc}", file=str(path)) from None
+    if kept or int(info["threads"]) != numba.get_num_threads():
+        warnings.append(f"resumed on {numba.get_num_threads()} threads, the restart was made on "
+                        f"{info['threads']}: the results differ from those of an uninterrupted "
+                        f"run at the level of rounding")
+        log.warning(warnings[-1])
+    integ.resumed()
+    log.info("resuming at t = %g, step %d, from %s", t, int(info["step"]), path)
+    return info
+
+
+def _read_earlier_outputs(out: Path, info: dict) -> dict:
+    """The history rows and frames of results.h5 up to the restart (what a resumed run keeps),
+    read before the new results.h5 replaces it; the old file is kept as
+    results.before-resume.h5 until they are copied."""
+    import h5py
+    path = out / "results.h5"
+    n, nf = int(info["nrows"]), int(info["nframes"])
+    try:
+        with h5py.File(path, "r") as f:
+            h = f["histories"]
+            have = int(h.attrs.get("nrows", h["time"].shape[0]))
+            if have < n or int(f["frames"].attrs.get("nframes", 0)) < nf:
+                raise OSError(f"it holds {have} history rows, the restart file counts {n}")
+            rows = {"time": np.asarray(h["time"][:n])}
+
+            def visit(name, obj):
+                if isinstance(obj, h5py.Dataset) and name != "time":
+                    rows[name] = np.asarray(obj[:n])
+            h.visititems(visit)
+            frames = list(zip(np.asarray(f["frames/time"][:nf]).tolist(),
+                              f["frames/file"].asstr()[:nf].tolist(), strict=True))
+            resumed = json.loads(f["meta"].attrs.get("resumed", "[]"))
+    except (OSError, KeyError, ValueError) as exc:
+        raise DeckError(f"cannot resume: the results of the earlier run, {path}, are not "
+                        f"readable ({exc})", file="--resume") from None
+    backup = out / "results.before-resume.h5"
+    os.replace(path, backup)
+    return {"rows": rows, "frames": frames, "resumed": resumed, "backup": backup}
+
+
+def _copy_earlier_outputs(hist, frames, series, old, info):
+    """Put the earlier run's rows and frames into the new results.h5 and .pvd, and the run
+    loop's bookkeeping where the restart left it."""
+    rows = old["rows"]
+    names = [name for name, _ in series]
+    missing = [k for k in names if k not in rows]
+    if missing:
+        raise DeckError(f"cannot resume: the earlier results.h5 has no history {missing[0]}",
+                        file="--resume")
+    for i, t in enumerate(rows["time"]):
+        hist.append(float(t), {k: rows[k][i] for k in names})
+    for t, rel in old["frames"]:
+        hist.add_frame(t, rel)
+    frames.resume(old["frames"])
+    hist.flush()
+    old["backup"].unlink()
+    series.last_step = int(info["last_step"])
+    series.last_frame_step = int(info["last_frame_step"])
+    series.output_s = float(info["output_s"])
 
 
 def _write_outputs(tgt, hist, frames, integ, model, series, forming, h_times, f_times, end,
@@ -241,8 +416,9 @@ def added_mass(model: Model, integ: Integrator) -> np.ndarray:
     return model.added_mass + integ.state.ms_added
 
 
-def _define_series(hist, model: Model, deck, forming=None) -> list:
-    """Register all history series; returns [(name, getter)]."""
+def _define_series(hist, model: Model, deck, forming=None, wall0: float = 0.0) -> list:
+    """Register all history series; returns [(name, getter)]. wall0: wall time [s] of the
+    run before this process (a resumed run)."""
     units = deck.units
     eu, fu = units.get("energy", ""), units.get("force", "")
     series = _Series()
@@ -256,9 +432,10 @@ def _define_series(hist, model: Model, deck, forming=None) -> list:
     # run diagnostics: how fast the run goes and how often the contact searches ran
     hist.add_series("run/steps", 1, "", description="steps taken")
     series.append(("run/steps", lambda i: float(i.steps)))
-    t_start = time.perf_counter()
+    t_start = time.perf_counter() - wall0
     hist.add_series("run/wall_time", 1, "s", description="wall-clock time since the histories "
-                    "were defined (just before the first step)")
+                    "were defined (just before the first step; a resumed run adds the time of "
+                    "the run it goes on from)")
     series.append(("run/wall_time", lambda i: time.perf_counter() - t_start))
     hist.add_series("run/searches", 2, "", ["tool", "shell"],
                     description="contact searches run so far (tool and shell contacts)")

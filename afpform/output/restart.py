@@ -1,0 +1,121 @@
+"""Restart files: the whole solver state of a run, so that `afpform run --resume` goes on
+from it as if the run had never stopped.
+
+One file per output folder, ``<out>/restart.npz`` (numpy's uncompressed npz): every array
+of :class:`afpform.model.model.State` under its field name, and ``__info__``, a JSON
+string with what the run loop needs besides the arrays (time, step, the rows and frames
+already written, wall time so far, the thread count, the deck it was made with). It is
+replaced atomically (written to a temporary file, fsync'ed, renamed), so a run killed
+while writing one keeps the previous one.
+
+Size: about 1.5 kB per shell with its contact entries: 34 MB for the 2 mm quarter
+hemisphere deck (2.25e4 shells), about 135 MB for the full one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+RESTART_FILE = "restart.npz"
+FORMAT = "afpform-restart"
+FORMAT_VERSION = 1
+_INFO = "__info__"
+
+
+def restart_path(out_dir: Path) -> Path:
+    """The restart file of an output folder."""
+    return Path(out_dir) / RESTART_FILE
+
+
+def write_restart(path: Path, state, info: dict) -> None:
+    """Write every array of `state` (a State dataclass) and `info` (JSON-able) to `path`,
+    atomically: a reader sees the old file or the new one, never a part of one."""
+    path = Path(path)
+    arrays = {f.name: getattr(state, f.name) for f in dataclasses.fields(state)}
+    meta = dict(info, format=FORMAT, format_version=FORMAT_VERSION)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays, **{_INFO: np.array(json.dumps(meta))})
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+class RestartFileError(Exception):
+    """A restart file that cannot be read or is not one."""
+
+
+def read_restart(path: Path) -> tuple[dict[str, np.ndarray], dict]:
+    """(arrays by State field name, info) of a restart file; RestartFileError when it is
+    missing, unreadable or of another format."""
+    path = Path(path)
+    if not path.is_file():
+        raise RestartFileError(f"no restart file {path}")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (OSError, ValueError, EOFError) as exc:
+        raise RestartFileError(f"cannot read the restart file {path}: {exc}") from None
+    try:
+        info = json.loads(str(arrays.pop(_INFO)))
+    except (KeyError, ValueError):
+        raise RestartFileError(f"{path} is not an afpform restart file") from None
+    if info.get("format") != FORMAT:
+        raise RestartFileError(f"{path} is not an afpform restart file")
+    if int(info.get("format_version", 0)) > FORMAT_VERSION:
+        raise RestartFileError(f"{path} has restart format {info.get('format_version')}; this "
+                               f"afpform reads up to {FORMAT_VERSION}")
+    return arrays, info
+
+
+def restore_state(state, arrays: dict[str, np.ndarray], scratch: tuple[str, ...] = ()) -> list[str]:
+    """Copy the saved arrays into `state` in place (the kernels hold references to them).
+
+    Every field must be in the file with its shape and dtype, except those in `scratch`
+    (buffers that hold nothing between steps and whose size depends on the thread count),
+    which keep the fresh state's arrays when their shape differs. Returns the scratch
+    fields kept; raises RestartFileError naming the first field that does not fit."""
+    kept = []
+    for f in dataclasses.fields(state):
+        cur = getattr(state, f.name)
+        if f.name not in arrays:
+            raise RestartFileError(f"the restart file has no array {f.name!r}")
+        a = arrays[f.name]
+        if a.shape != cur.shape or a.dtype != cur.dtype:
+            if f.name in scratch:
+                kept.append(f.name)
+                continue
+            raise RestartFileError(f"array {f.name!r} of the restart file has shape {a.shape} "
+                                   f"({a.dtype}); this model's has {cur.shape} ({cur.dtype})")
+        cur[...] = a
+    return kept
+
+
+def first_difference(a, b, path: tuple = ()) -> tuple | None:
+    """The key path of the first place where two JSON-like trees differ (None if equal)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in list(a) + [k for k in b if k not in a]:
+            if k not in a or k not in b:
+                return path + (k,)
+            d = first_difference(a[k], b[k], path + (k,))
+            if d is not None:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return path
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            d = first_difference(x, y, path + (i,))
+            if d is not None:
+                return d
+        return None
+    return None if a == b else path
