@@ -201,6 +201,24 @@ def test_resume_errors_name_the_cause(tack_whole, tmp_path):
     assert "output.histories.every differs" in res.output and "give it in the deck" in res.output
 
 
+def test_a_run_goes_on_with_a_shorter_step(tack_whole, tmp_path):
+    """control.dt_scale may change on --resume (going on past a failure from the last
+    restart): the first part is the deck's run, the rest takes more, shorter steps."""
+    out = tmp_path / "b"
+    ok(run(TACK, out, "--set", "control.end_time=0.3"))
+    ok(run(TACK, out, "--resume", "--set", "control.dt_scale=0.45"))
+    a, b = outputs(tack_whole), outputs(out)
+    _, info = read_restart(out / RESTART_FILE)
+    k = int(np.searchsorted(a["time"], 0.3 + 1e-9))
+    assert np.array_equal(a["energy/internal"][:k], b["energy/internal"][:k])
+    assert np.array_equal(a["time"], b["time"])
+    n_first = int(a["run/steps"][k - 1])
+    # half the step: twice the steps, less the rounding up of each 0.002 ms history interval
+    # to whole steps (ceil(11.1) = 12 of the deck's steps, ceil(22.2) = 23 of the halved ones)
+    ratio = (b["run/steps"][-1] - n_first) / (a["run/steps"][-1] - n_first)
+    assert 1.85 < ratio <= 2.0, ratio
+
+
 def test_restart_files_can_be_switched_off(tmp_path):
     out = tmp_path / "o"
     ok(run(TACK, out, "--set", "control.end_time=0.1", "--set", "output.restart.write=false"))

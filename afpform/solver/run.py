@@ -243,9 +243,11 @@ class _Restarts:
         self.t_last = self.integ.time
 
 
-# the keys a resumed run may change: they do not enter the steps
+# the keys a resumed run may change: they do not enter the steps, or (the step's controls) they
+# are what a user changes to go on past a failure from the last restart file before it
 RESUME_FREE_KEYS = (("control", "end_time"), ("control", "threads"), ("output", "dir"),
-                    ("output", "progress"), ("output", "restart"))
+                    ("output", "progress"), ("output", "restart"), ("control", "dt_scale"),
+                    ("control", "dt_collapse"), ("control", "energy_error_limit"))
 # State arrays that hold nothing between steps, sized by the thread count (model.init_state)
 _SCRATCH = ("cbuf", "tacc", "tsc")
 
@@ -281,9 +283,10 @@ def _resume_state(deck, model, integ, out, end, warnings) -> dict:
     if diff is not None:
         key = ".".join(str(k) for k in diff)
         raise deck.error(diff, f"cannot resume: {key} differs from the deck that {path} was "
-                               f"made with (only control.end_time, control.threads and "
-                               f"output.dir, progress and restart may change; an interval "
-                               f"left to its default follows end_time: give it in the deck)")
+                               f"made with (only control.end_time, threads, dt_scale, "
+                               f"dt_collapse and energy_error_limit and output.dir, progress "
+                               f"and restart may change; an interval left to its default "
+                               f"follows end_time: give it in the deck)")
     t = float(info["time"])
     if t > end * (1 + 1e-12):
         raise deck.error(("control", "end_time"), f"cannot resume: control.end_time = {end:g} "
