@@ -139,10 +139,13 @@ def test_a_run_stopped_between_output_times_resumes_bit_for_bit(tmp_path, monkey
     assert_same_run(whole, out)
 
 
-def test_sigterm_leaves_a_restart_file_and_the_run_goes_on(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["SIGTERM", "SIGKILL"])
+def test_a_killed_run_goes_on_from_its_restart_file(tmp_path, sig):
     """SIGTERM (timeout, a batch scheduler) ends a run like a Ctrl-C: exit 143, summary
-    'interrupted', readable files, a restart file; --resume goes on from it with the rows
-    up to it kept and the frames numbered on."""
+    'interrupted', readable files, a restart file where it stopped. After a SIGKILL (the OOM
+    killer, a power cut of the process) the restart file of the last output time is there.
+    Either way --resume goes on from it with the rows up to it kept and the frames numbered
+    on."""
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "afpform.cli", "run", str(LONG), "--out", str(out),
            "--no-progress", "--threads", "1"]
@@ -154,18 +157,25 @@ def test_sigterm_leaves_a_restart_file_and_the_run_goes_on(tmp_path):
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() - t0 < 120, "no restart file after 120 s"
             time.sleep(0.1)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         stdout, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.communicate()
-    assert proc.returncode == 143, (proc.returncode, stdout, stderr)
-    assert "terminated (SIGTERM)" in stderr and "Traceback" not in stderr
     _, info = read_restart(out / RESTART_FILE)
     with h5py.File(out / "results.h5", "r") as f:
-        assert f["summary"].attrs["status"] == "interrupted"
-        assert f["summary"].attrs["message"] == "terminated (SIGTERM)"
+        if sig == signal.SIGTERM:
+            assert proc.returncode == 143, (proc.returncode, stdout, stderr)
+            assert "terminated (SIGTERM)" in stderr and "Traceback" not in stderr
+            assert f["summary"].attrs["status"] == "interrupted"
+            assert f["summary"].attrs["message"] == "terminated (SIGTERM)"
+        else:
+            assert proc.returncode == -signal.SIGKILL
+            assert f["summary"].attrs["status"] == "running"
+            # the last restart is at an output time, its rows on file
+            assert info["time"] / 0.5 == pytest.approx(round(info["time"] / 0.5))
+        assert int(f["histories"].attrs["nrows"]) >= info["nrows"]
         before = f["histories/energy/internal"][: info["nrows"]]
     t_r = info["time"]
     end = 0.5 * np.ceil(t_r / 0.5) + 2.0
