@@ -297,8 +297,8 @@ def _top_draw_in(f, axis: str) -> float:
 @pytest.mark.regress
 @pytest.mark.parametrize("name", ["hemisphere", "hemisphere_quarter"])
 def test_full_hemisphere_deck(tmp_path, name):
-    """The shipped decks (2 mm shells, 4 plies; make regress; the quarter 131 440 steps, 35 min
-    on 2 threads; the full model 4x that): the
+    """The shipped decks (2 mm shells, 4 plies; make regress; on 2 threads the quarter about
+    133 000 steps in 25-35 min, the full deck 148 987 steps in 114 min): the
     same checks as the short variant against the
     taut-path draw-in of the top ply (over a stack of four plies at the entry radius), and
     their stored reference histories."""
