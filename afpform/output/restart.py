@@ -9,7 +9,8 @@ replaced atomically (written to a temporary file, fsync'ed, renamed), so a run k
 while writing one keeps the previous one.
 
 Size: about 1.5 kB per shell with its contact entries: 34 MB for the 2 mm quarter
-hemisphere deck (2.25e4 shells), about 135 MB for the full one.
+hemisphere deck (2.25e4 shells; 0.07 s to write with the fsync, 0.05 s to read), about
+135 MB for the full one.
 """
 
 from __future__ import annotations
