@@ -37,6 +37,7 @@ import click
 
 from ..deck.yaml_marks import MarkMap, describe_value, make_excerpt, parse_scalar, parse_yaml
 from ..errors import DeckError
+from ..output.restart import RESTART_FILE
 from ..post.cell_regions import cell_areas, regions_above
 
 __all__ = ["Sweep", "Run", "SummaryItem", "SweepError", "load_sweep", "plan_runs", "execute_run",
@@ -57,7 +58,6 @@ RESERVED = ("run", "status", "exit_code", "wall_s", "reused", "message")
 RUN_FILE = "sweep_run.json"
 LOG_FILE = "run.log"
 RESULTS_FILE = "results.h5"
-RESTART_FILE = "restart.npz"      # afpform.output.restart.RESTART_FILE (kept import-free)
 SUMMARY_FILE = "summary.csv"
 FAILED_FILE = "failed.txt"
 LOG_TAIL = 10
