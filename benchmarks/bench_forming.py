@@ -118,7 +118,7 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     search = _best_ms(lambda: CR.search(
         s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool, m.contact_cell,
         2.0 * m.contact_margin, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
-        s.ct_cand, s.ct_ncand), 3)
+        s.ct_cand, s.ct_ncand, s.ct_aux), 3)
     ssearch = _best_ms(lambda: CS.shell_search(
         s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell, 2.0 * m.shell_margin,
         s.sgrid_count, s.sgrid_start, s.sgrid_facets, s.sfacet_hash, s.st_cand, s.st_ncand,

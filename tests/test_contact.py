@@ -5,7 +5,7 @@ import pytest
 
 from afpform.model.build import add_rigid_contact, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.physics.contact_rigid import friction_row
+from afpform.physics.contact_rigid import ACC_DISS, friction_row
 from afpform.solver.integrator import Integrator
 
 G = 9.81e-3
@@ -288,3 +288,51 @@ output: {{histories: {{every: 0.5}}, frames: {{every: 0}}}}
     v1 = -(g / q) * (1.0 - np.exp(-q * t1))
     s = t[-1] - t1
     assert uz[-1] == pytest.approx(z1 + v1 * s - 0.5 * g * s * s, rel=2e-3)
+
+
+def _plate_between_moving_planes(full, t_end=3.0):
+    """A steel plate (6 x 6 shells) flying down at a speed that varies across it towards a
+    rigid plane that rises at 1 mm/ms (prescribed by a curve), a fixed plane above it facing
+    down, friction 0.3. Returns (states at 40 times, skipped tool-entry evaluations)."""
+    from afpform.solver import kernels as K
+    m = plate_mesh((10.0, 10.0), elements=(6, 6), origin=(-5.0, -5.0, 0.0))
+    model = shell_model(m.x, m.conn, STEEL0, 0.5,
+                        curves=[(np.array([0.0, 3.0]), np.array([0.0, 3.0]))])
+    nodes = np.arange(model.n_nodes)
+    rx, rtri = _plane(40.0, 4, np.eye(3))
+    add_rigid_contact(model, rx - [0.0, 0.0, 3.0], rtri, nodes, friction_row(0.3), half=0.25,
+                      margin=1.0, cell=12.0, depth=2.0, name="lower", tool="lower")
+    add_rigid_contact(model, rx[:, [1, 0, 2]] + [0.0, 0.0, 2.0], rtri, nodes, friction_row(0.3),
+                      half=0.25, margin=1.0, cell=12.0, depth=2.0, name="upper", tool="upper")
+    model.rig_curve[0, 2] = 0
+    model.rig_scale[0, 2] = 1.0                      # the lower plane rises at 1 mm/ms
+    it = Integrator(model)
+    x0 = model.x0
+    it.state.v[:, 2] = -0.5 - 0.3 * np.sin(x0[:, 0]) * np.cos(0.7 * x0[:, 1])
+    it.state.v[:, 0] = 0.05 * np.sin(x0[:, 1])
+    it.state.sc[K.SC_FULL_CONTACT] = 1.0 if full else 0.0
+    out = []
+    for tt in np.linspace(t_end / 40, t_end, 40):
+        it.advance(tt)
+        s = it.state
+        out.append((s.x.copy(), s.v.copy(), s.w.copy(), s.ct_fn.copy(), s.ct_ft.copy(),
+                    s.cp_acc.copy()))
+    return out, it.state.sc[K.SC_NTSKIP]
+
+
+def test_far_tool_contact_entries_wait_and_the_run_is_the_same_to_the_bit():
+    """Tool-contact entries too far to touch (physics.contact_rigid, "Far entries") are not
+    evaluated until the search travel has covered half their clearance: the plate and the
+    rising plane close 2.75 mm, the plate bounces off it (its friction dissipates) and flies
+    up towards the upper plane, and every position, velocity, contact force and pair sum is
+    bit-identical to the run that evaluates every entry in every step."""
+    ref, nskip_ref = _plate_between_moving_planes(True)
+    got, nskip = _plate_between_moving_planes(False)
+    assert nskip_ref == 0.0
+    assert ref[-1][1][:, 2].mean() > 1.0              # bounced: up at about 1.5 mm/ms
+    assert ref[-1][5][0, ACC_DISS] > 0.0              # with friction on the lower plane
+    steps = 3.0 / 2.9e-4
+    assert nskip > 0.5 * 2 * 49 * steps               # most evaluations waited
+    for a, b in zip(ref, got, strict=True):
+        for u, w in zip(a, b, strict=True):
+            assert np.array_equal(u, w)

@@ -82,9 +82,11 @@ def test_tool_search_returns_the_own_tools_facets_only():
     cp_tool = np.arange(4, dtype=np.int64)
     margin = 0.25
     cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
+    aux = np.zeros((len(nodes), NAUX))
     search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell, margin, gc, gs, gf, fh, cand,
-           ncand)
+           ncand, aux)
     assert ncand.max() < KMAX and ncand.sum() > len(nodes)
+    assert (aux[:, AUX_SKIP] == -1.0).all()          # every entry evaluated at the next call
     allx = np.concatenate([pts, x])              # brute force on one vertex array
     for s in range(len(nodes)):
         got = sorted(cand[s, :ncand[s]].tolist())

@@ -404,12 +404,13 @@ assert NREF == 16
 
 
 def tool_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
-    """Arguments of physics.contact_rigid.contact_forces (penetration check, benchmarks)."""
+    """Arguments of physics.contact_rigid.contact_forces (penetration check, benchmarks):
+    every entry evaluated (no far-entry skip)."""
     return (s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
             m.cp_fric, s.rig_x, m.rig_tri, s.rig_n, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v,
             s.tool_w, s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, s.ct_aux, float(dt), m.contact_depth,
             bool(init), m.cx, m.cy, m.coff, fext, s.cp_force, s.cp_acc, s.cs_touch, s.cbuf,
-            s.tacc, s.tsc)
+            s.tacc, s.tsc, m.rig_rot, -1.0, 0.0)
 
 
 def ply_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:

@@ -33,7 +33,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
         facet_normals(s.rig_x, m.rig_tri, m.rig_ftool, m.rig_rot, s.rig_n, True)
         search(s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool,
                m.contact_cell, 2.0 * m.contact_margin, s.grid_count, s.grid_start,
-               s.grid_facets, s.facet_hash, s.ct_cand, s.ct_ncand)
+               s.grid_facets, s.facet_hash, s.ct_cand, s.ct_ncand, s.ct_aux)
         contact_forces(*tool_contact_args(m, s, dt, True, scratch))
         s.ct_fn[:] = 0.0
         s.ct_ft[:] = 0.0

@@ -34,6 +34,16 @@ Search: facets binned by centroid into a hashed uniform grid (cell >= largest fa
 2 margin), each slave node checks the 27 cells around it; candidates (up to KMAX per
 node) are kept until the travel since the last search exceeds the margin. Cost O(n).
 
+Far entries: an entry that found no contact, whose candidates' planes all lie D > h in front
+of the node (D the smallest signed distance (x_s - q) . n over its candidates, h the half
+thickness), is not evaluated again until the search travel (the bound on the motion of any
+slave node relative to its pair's tool since the last search) has grown by half of D - h:
+touching needs d < h, and d is at least the plane distance, which changes by no more than
+the relative motion (tools that only translate; entries of a rotating tool are evaluated in
+every step). The forces are those of evaluating every entry in every step (tests); only such
+an entry's gap (AUX_GAP, the frames' contact gap) is the one of its last evaluation. The
+search resets it (its candidates change there). Same idea as contact_shell's "far entries".
+
 Arrays: rig_x0 (nm,3) tool vertices at t = 0, rig_x (nm,3) current; rig_vtool (nm,) and
 rig_ftool (nf,) tool of each vertex / facet; rig_tri (nf,3); rig_curve, rig_scale (ntool,3);
 rig_ref (ntool,3) reference points; rig_rot (ntool,5) rotation axis (unit), curve id, scale;
@@ -57,8 +67,8 @@ HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
  FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE) = range(15)
 NFRIC = 16
 # per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3),
-# and (ply contact) the search travel up to which the entry is too far to touch (AUX_SKIP,
-# contact_shell: such entries are not evaluated; < 0: evaluate)
+# and the search travel up to which the entry is too far to touch (AUX_SKIP: such entries are
+# not evaluated, "Far entries" above and contact_shell; < 0: evaluate)
 AUX_GAP, AUX_SLIP, AUX_P0, AUX_N, AUX_SKIP = 0, 1, 2, 3, 6
 NAUX = 7
 # per-pair accumulators: sum f_n, sum friction force (3), dissipation, moment (3)
@@ -444,9 +454,10 @@ def gather_candidates(x, n, skip, group, fgroup, xv, tri, cell_h, margin, grid_s
 
 @kernel(parallel=True)
 def search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, cell_h, margin,
-           grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand):
+           grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand, ct_aux):
     """Rebuild the candidate facets of every slave entry: facets of its pair's tool only
-    (preallocated buffers only; the entries in parallel, each writing its own row)."""
+    (preallocated buffers only; the entries in parallel, each writing its own row); every
+    entry is evaluated again at the next force call (ct_aux[:, AUX_SKIP] = -1)."""
     hash_facets(rig_x, rig_tri, rig_ftool, cell_h, facet_hash, grid_count, grid_start,
                 grid_facets)
     T = grid_count.shape[0]
@@ -455,6 +466,7 @@ def search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, cell_h, marg
         ct_ncand[s] = gather_candidates(x, cs_node[s], -1, cp_tool[cs_pair[s]], rig_ftool, rig_x,
                                         rig_tri, cell_h, margin, grid_start, grid_facets, T,
                                         ct_cand, s)
+        ct_aux[s, AUX_SKIP] = -1.0
 
 
 @kernel
@@ -511,9 +523,11 @@ def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
 def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
                    rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
                    ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force,
-                   cp_acc, cs_touch, cbuf, tacc, tsc):
+                   cp_acc, cs_touch, cbuf, tacc, tsc, rig_rot, travel, tstep):
     """Normal and friction forces of all slave nodes; returns (friction and damping
-    dissipation of the step, largest slave speed relative to a tool). cp_force (np,3)
+    dissipation of the step, largest slave speed relative to a tool, entries skipped as too
+    far to touch). travel: the search travel now (>= 0; < 0 evaluates every entry), tstep:
+    the bound on the relative motion of the step, see "Far entries" above. cp_force (np,3)
     receives the force on each pair's tool, cp_acc (np,NACC) the pair sums (dissipation
     accumulates over the run). init: first evaluation (records ignored penetrations).
     The entries run in parallel in ranges (range_entry), each summing into its own buffers
@@ -527,13 +541,14 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
         _tool_range(1, ns, 0, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
                     cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w,
                     ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf,
-                    tacc, tsc)
+                    tacc, tsc, rig_rot, travel, tstep)
     else:
         for t in prange(nr):
             _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half,
                         cs_area, cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_n,
                         rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft,
-                        ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc)
+                        ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, rig_rot,
+                        travel, tstep)
     add_node_buffers(cs_touch, cbuf, nr, fext)
     for p in range(npair):
         for d in range(3):
@@ -549,20 +564,24 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
                 cp_force[p, d] += tacc[t, p, NACC + d]
     diss = 0.0
     vmax = 0.0
+    nskip = 0.0
     for t in range(nr):
         diss += tsc[t, RED_DISS]
         vmax = max(vmax, tsc[t, RED_VMAX])
-    return diss, vmax
+        nskip += tsc[t, RED_SKIP]
+    return diss, vmax, nskip
 
 
 @kernel
 def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
                 cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
-                ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc):
+                ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc,
+                rig_rot, travel, tstep):
     """The contact entries of range t of nr (range_entry) of contact_forces, ns in all, their
     forces into the buffers of range t (the speed and energy sums into tsc[t] at the end)."""
     vmax = 0.0
     diss = 0.0
+    nskip = 0
     for i in range(ns):
         s = range_entry(i, t, nr)
         if s >= ns:
@@ -574,6 +593,9 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
         sp = np.sqrt((v[n, 0] - tool_v[tk0, 0]) ** 2 + (v[n, 1] - tool_v[tk0, 1]) ** 2
                      + (v[n, 2] - tool_v[tk0, 2]) ** 2)
         vmax = max(vmax, sp)
+        if travel >= 0.0 and travel + tstep < ct_aux[s, AUX_SKIP]:
+            nskip += 1          # too far to touch ("Far entries"): its ct_fn, ct_ft are 0
+            continue
         best = -1
         bd = 0.0
         br = 1e300
@@ -584,6 +606,7 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
         bqy = 0.0
         bqz = 0.0
         gmin = np.inf
+        dpmin = np.inf           # the nearest candidate plane in front of the node
         for r in range(ct_ncand[s]):
             f = ct_cand[s, r]
             i1 = rig_tri[f, 0]
@@ -605,6 +628,7 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
                                               cx_, cy_, cz_)
             rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz,
                                                      nx, ny, nz)
+            dpmin = min(dpmin, d)
             if lat > 1e-6 * h and (d >= 0.0 or lat > -d):
                 # beside the facet (over a convex edge between facets, or by a free edge of
                 # the tool, more beside than behind): the node's ball of radius h touches the
@@ -646,7 +670,11 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
             ct_ft[s, 0] = 0.0
             ct_ft[s, 1] = 0.0
             ct_ft[s, 2] = 0.0
+            if travel >= 0.0:
+                ct_aux[s, AUX_SKIP] = (_skip_until(travel, dpmin, h)
+                                       if best < 0 and rig_rot[tk0, 3] < 0.0 else -1.0)
             continue
+        ct_aux[s, AUX_SKIP] = -1.0
         tk = rig_ftool[best]
         k = cp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
         # relative velocity to the tool point q (translation + rotation about c + u)
@@ -690,6 +718,18 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
         tacc[t, pr, ACC_M + 2] -= ox * gy - oy * gx
     tsc[t, RED_VMAX] = vmax
     tsc[t, RED_DISS] = diss
+    tsc[t, RED_SKIP] = nskip
+
+
+@kernel
+def _skip_until(travel, dmin, hsum):
+    """The search travel up to which an entry whose nearest candidate lies dmin away cannot
+    touch (touching needs a distance below hsum, 1 + 1e-6 for rounding): half of the clearance
+    on top of the travel now (-1: evaluate it next step). Shared with contact_shell."""
+    clear = dmin - hsum * (1.0 + 1e-6)
+    if clear > 0.0:
+        return travel + 0.5 * clear
+    return -1.0
 
 
 def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=0.1,

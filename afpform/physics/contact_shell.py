@@ -74,6 +74,7 @@ from .contact_rigid import (
     RED_VMAX,
     _closest_on_triangle,
     _offset_from,
+    _skip_until,
     add_node_buffers,
     clear_reductions,
     entry_ranges,
@@ -361,14 +362,3 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
     tsc[t, RED_DISS] = diss
     tsc[t, RED_COH] = coh
     tsc[t, RED_SKIP] = nskip
-
-
-@kernel
-def _skip_until(travel, dmin, hsum):
-    """The search travel up to which an entry whose nearest candidate is dmin away cannot touch
-    (touching needs a distance below hsum, 1 + 1e-6 for the normal branch's rounding): half
-    of the clearance on top of the travel now (-1: evaluate it next step)."""
-    clear = dmin - hsum * (1.0 + 1e-6)
-    if clear > 0.0:
-        return travel + 0.5 * clear
-    return -1.0

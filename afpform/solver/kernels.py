@@ -47,9 +47,10 @@ PHASES = ("elements", "tool_search", "tool_contact", "ply_search", "ply_contact"
 SC_CLK_STEP = SC_CLK + len(PHASES)
 # kinetic energy taken out by mass added during the run (physics.mass_scaling)
 SC_WMS = SC_CLK_STEP + 1
-# SC_FULL_CONTACT: 1 evaluates every ply-contact entry in every step (0, the default: entries
-# too far to touch wait, physics.contact_shell "far entries"; tests compare the two);
-# SC_NSKIP: ply-contact entry evaluations skipped so far (diagnostics)
+# SC_FULL_CONTACT: 1 evaluates every contact entry in every step (0, the default: entries
+# too far to touch wait, physics.contact_shell "far entries", physics.contact_rigid "Far
+# entries"; tests compare the two);
+# SC_NSKIP / SC_NTSKIP: ply- / tool-contact entry evaluations skipped so far (diagnostics)
 SC_FULL_CONTACT = SC_WMS + 1
 SC_NSKIP = SC_WMS + 2
 # selective mass scaling (physics.selective_mass): conjugate-gradient iterations in all, and
@@ -57,6 +58,7 @@ SC_NSKIP = SC_WMS + 2
 SC_SMS_IT = SC_WMS + 3
 SC_SMS_MAX = SC_WMS + 4
 SC_SMS_CLK = SC_WMS + 5          # cycles of the solve (part of the 'nodes' phase)
+SC_NTSKIP = SC_WMS + 6
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
@@ -397,19 +399,28 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 c2 = cycles()
                 search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, contact_cell,
                        2.0 * contact_margin,
-                       grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand)
+                       grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand, ct_aux)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
                 sc[SC_TRAVEL] = 0.0
                 sc[SC_NSEARCH] += 1.0
                 sc[SC_CLK + PH_TOOL_SEARCH] += cycles() - c2
             c2 = cycles()
-            dfric, vmax = contact_forces(x, v, cmass, cs_node, cs_half, cs_area, cs_pair, cs_fib,
-                                         cp_tool, cp_fric, rig_x, rig_tri, rig_n, rig_ftool,
-                                         rig_ref,
-                                         tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft, ct_fn,
-                                         ct_aux, dt, contact_depth, sc[SC_STEP] == 0.0, cx, cy,
-                                         coff, fext, cp_force, cp_acc, cs_touch, cbuf, tacc,
-                                         tsc)
+            ttravel = sc[SC_TRAVEL]
+            if sc[SC_FULL_CONTACT] != 0.0:
+                ttravel = -1.0
+            # the step's relative motion of a node and a tool: at most the largest node speed
+            # (at the last update) and the fastest tool's, twice (as the ply contact's)
+            vtool = 0.0
+            for k in range(tool_v.shape[0]):
+                vtool = max(vtool, np.sqrt(tool_v[k, 0] ** 2 + tool_v[k, 1] ** 2
+                                           + tool_v[k, 2] ** 2))
+            dfric, vmax, ntskip = contact_forces(
+                x, v, cmass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric, rig_x,
+                rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
+                ct_ft, ct_fn, ct_aux, dt, contact_depth, sc[SC_STEP] == 0.0, cx, cy, coff, fext,
+                cp_force, cp_acc, cs_touch, cbuf, tacc, tsc, rig_rot, ttravel,
+                2.0 * (sc[SC_VMAX] + vtool) * dt)
+            sc[SC_NTSKIP] += ntskip
             sc[SC_WFRIC] += dfric
             sc[SC_TRAVEL] += vmax * dt
             sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2

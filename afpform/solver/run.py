@@ -444,6 +444,11 @@ def _define_series(hist, model: Model, deck, forming=None, wall0: float = 0.0) -
                     description="contact searches run so far (tool and shell contacts)")
     series.append(("run/searches", lambda i: np.array([i.state.sc[K.SC_NSEARCH],
                                                        i.state.sc[K.SC_NSSEARCH]])))
+    if len(model.cs_node):
+        hist.add_series("run/tool_entries_skipped", 1, "",
+                        description="tool-contact entry evaluations skipped so far as too far to "
+                                    "touch (of steps x entries; physics.contact_rigid)")
+        series.append(("run/tool_entries_skipped", lambda i: float(i.state.sc[K.SC_NTSKIP])))
     if len(model.sh_node):
         hist.add_series("run/ply_entries_skipped", 1, "",
                         description="ply-contact entry evaluations skipped so far as too far to "
