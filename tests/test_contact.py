@@ -290,6 +290,63 @@ output: {{histories: {{every: 0.5}}, frames: {{every: 0}}}}
     assert uz[-1] == pytest.approx(z1 + v1 * s - 0.5 * g * s * s, rel=2e-3)
 
 
+def test_carried_tool_follows_its_carrier_then_rests_with_its_weight_and_force(tmp_path):
+    """A light pressing tool (0.01 g, free along z, a force of 0.05 N down besides its weight)
+    hung on a carrier that descends at 0.5 mm/ms from 1 mm above a ply on a base: the force
+    (5 mm/ms^2 on that mass) catches the carrier up in 0.2 ms and would drive it ahead, so
+    until it lands it moves with the carrier exactly (u = -0.5 t); then the ply holds it and
+    the carrier goes on without it, and the ply carries the tool's weight + force, the base
+    that plus the ply's weight (statics)."""
+    text = """
+afpform: 1
+curves:
+  lower: {x: [0, 4], y: [0, 1]}
+materials:
+  ply: {type: elastic, density: 1.193e-6, E: 20, nu: 0.3}
+parts:
+  sheet:
+    mesh: {plate: {size: [10, 10], elements: [5, 5]}}
+    section: {material: ply, thickness: 0.23}
+  base:
+    rigid: {surface: {rectangle: {size: 20, h: 5, origin: [5, 5, -0.115]}}}
+  weight:
+    rigid:
+      surface: {rectangle: {size: 8, h: 4, origin: [5, 5, 1.115], normal: "-z"}}
+      free: [uz]
+      mass: "0.01 g"
+      force: [0, 0, "-0.05 N"]
+      carrier: {uz: {curve: lower, scale: -2}}
+sets:
+  all: {part: sheet, select: {all: true}}
+boundary:
+  - {set: all, fix: [ux, uy, rx, ry, rz]}
+loads:
+  gravity: {acceleration: [0, 0, "-9.81 m/s^2"]}
+  damping: [{q: 2.0}]
+contacts:
+  - {slave: sheet, master: base, friction: 0.2}
+  - {slave: sheet, master: weight, friction: 0.2, damping: 0.5}
+control: {end_time: 8}
+output: {histories: {every: 0.1}, frames: {every: 0}}
+"""
+    import h5py
+    with h5py.File(_run_deck_text(tmp_path, text, "carried.yaml")) as f:
+        t = f["histories/time"][:]
+        uz = f["histories/tool/weight/displacement"][:, 2]
+        on_weight = f["histories/contact/sheet-weight/force"][-1]
+        on_base = f["histories/contact/sheet-base/force"][-1]
+    g = 9.81e-3
+    before = (t >= 0.3) & (t <= 1.8)                   # caught up at 0.2 ms, lands at 2 ms
+    # on the carrier, within one step's travel (dt = 4.2e-4 ms: 2.1e-4 mm)
+    np.testing.assert_allclose(uz[before], -0.5 * t[before], atol=2.5e-4)
+    assert np.ptp(uz[before] + 0.5 * t[before]) < 1e-9      # the same lag all the way
+    assert uz[-1] == pytest.approx(-1.0, abs=0.01)     # at rest on the ply, not at -2
+    push = 5e-5 + 1e-5 * g                             # force + weight [kN]
+    m_ply = 1.193e-6 * 0.23 * 100.0
+    assert on_weight[2] == pytest.approx(push, rel=0.01)
+    assert -on_base[2] == pytest.approx(push + m_ply * g, rel=0.01)
+
+
 def _plate_between_moving_planes(full, t_end=3.0):
     """A steel plate (6 x 6 shells) flying down at a speed that varies across it towards a
     rigid plane that rises at 1 mm/ms (prescribed by a curve), a fixed plane above it facing

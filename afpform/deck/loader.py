@@ -1275,6 +1275,17 @@ def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:
             raise ld.error(at + ("free", i), f"{ax} is prescribed in motion and cannot be free too")
         if r.get("mass") is None:
             raise ld.error(at + ("free", i), "a tool with free axes needs a 'mass'")
+    for i, fi in enumerate(r.get("force") or [0, 0, 0]):
+        if fi != 0.0 and ("ux", "uy", "uz")[i] not in (r.get("free") or []):
+            raise ld.error(at + ("force", i), f"a force acts on free axes, and "
+                           f"{('ux', 'uy', 'uz')[i]} is not free (add it to 'free' or give 0)")
+    for ax, c in (r.get("carrier") or {}).items():
+        if c is None:
+            continue
+        if ax not in (r.get("free") or []):
+            raise ld.error(at + ("carrier", ax), f"a carrier moves a free axis, and {ax} is not "
+                           f"free (add it to 'free')", at="key")
+        _require_name(ld, curves, c["curve"], at + ("carrier", ax, "curve"), "curve", "curves")
     damp = r.get("damping")
     if damp is not None:
         if not r.get("free"):

@@ -894,18 +894,33 @@ def _rigid() -> dict:
     motion = obj("Prescribed rigid motion of the tool: translations ux, uy, uz and a rotation; "
                  "axes not given stay fixed.", axis,
                  default={"ux": None, "uy": None, "uz": None, "rotation": None})
+    carrier = obj(
+        "A carrier for free axes: the tool hangs on a carrier that moves as scale x curve(t) "
+        "along the axis; it cannot get ahead of the carrier in the carrier's direction of "
+        "travel (the sign of scale) but lags behind it where its contacts hold it back (a "
+        "blankholder lowered with the punch that comes to rest on the laminate under its "
+        "weight, without falling onto it); null: no carrier.",
+        {a: obj(f"Carrier along {a[1]} (the axis must be free); null: none.",
+                {"curve": name_ref("curve", "Name of a curve (the carrier's time history)."),
+                 "scale": _length("Multiplies the curve (a length).", default=1)},
+                required=["curve"], nullable=True) for a in ("ux", "uy", "uz")},
+        nullable=True)
     free = {"description": "Axes along which the tool moves freely under gravity and its contact "
                            "forces (e.g. a blankholder resting on the laminate: [uz]); needs "
                            "'mass'. An axis may be free or prescribed, not both.",
             "type": "array", "items": {"enum": ["ux", "uy", "uz"]}, "uniqueItems": True,
             "default": []}
     return obj("A rigid tool: its surface, prescribed motion and free axes.",
-               {"surface": surface, "motion": motion, "free": free,
+               {"surface": surface, "motion": motion, "free": free, "carrier": carrier,
                 "centre": vector("length", 3, "Reference point of the tool: the centre of its "
                                  "rotation and of the contact moment in the histories; null: "
                                  "the centroid of the surface's vertices.", nullable=True),
                 "mass": quantity("mass", "Mass of the tool (for free axes).", nullable=True,
                                  exclusiveMinimum=0),
+                "force": vector("force", 3, "A constant force on the tool's free axes besides "
+                                "its weight (e.g. a blankholder's pressing force on a small "
+                                "mass that its carrier lowers); components on fixed or "
+                                "prescribed axes must be 0.", default=[0, 0, 0]),
                 "damping": obj("Mass-proportional damping of the free axes, f = -m q v (e.g. a "
                                "blankholder lowered onto the laminate in a damped settling "
                                "stage); null: none.",

@@ -350,11 +350,15 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
         e = np.linalg.norm(mesh.x[mesh.conn] - np.roll(mesh.x[mesh.conn], -1, axis=1), axis=2)
         sizes.append(e.max())
         motion = spec.get("motion") or {}
-        curves.append([curve_id((motion.get(a) or {}).get("curve")) for a in ("ux", "uy", "uz")])
-        scales.append([float((motion.get(a) or {}).get("scale", 1.0) or 1.0) for a in ("ux", "uy", "uz")])
+        # a free axis's curve is its carrier's (solver.kernels.free_tools)
+        drive = {a: motion.get(a) or (spec.get("carrier") or {}).get(a) or {}
+                 for a in ("ux", "uy", "uz")}
+        curves.append([curve_id(drive[a].get("curve")) for a in ("ux", "uy", "uz")])
+        scales.append([float(drive[a].get("scale", 1.0) or 1.0) for a in ("ux", "uy", "uz")])
         damp = spec.get("damping") or {}
         free.append([1.0 if a in (spec.get("free") or []) else 0.0 for a in ("ux", "uy", "uz")]
-                    + [float(damp.get("q") or 0.0), float(curve_id(damp.get("curve")))])
+                    + [float(damp.get("q") or 0.0), float(curve_id(damp.get("curve")))]
+                    + [float(f) for f in (spec.get("force") or [0.0, 0.0, 0.0])])
         tmass.append(float(spec.get("mass") or 1.0))
         vtool.append(np.full(len(mesh.x), k))
         centre = spec.get("centre")
@@ -953,7 +957,7 @@ def add_rigid_contact(model: Model, tool_x, tool_tri, slave_nodes, fric, *, half
     model.rig_vtool = np.concatenate([model.rig_vtool, np.full(len(tool_x), k, np.int64)])
     model.rig_curve = grow(model.rig_curve, np.full((1, 3), -1, np.int64))
     model.rig_scale = grow(model.rig_scale, np.zeros((1, 3)))
-    model.rig_free = grow(model.rig_free, np.array([[0.0, 0.0, 0.0, 0.0, -1.0]]))
+    model.rig_free = grow(model.rig_free, np.array([[0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]))
     model.rig_mass = grow(model.rig_mass, np.ones(1))
     model.rig_ref = grow(model.rig_ref, tool_x.mean(axis=0)[None, :])
     model.rig_rot = grow(model.rig_rot, np.array([[0.0, 0.0, 1.0, -1.0, 0.0]]))

@@ -187,10 +187,15 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
 
 @kernel
 def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, free_u, free_v,
-               cx, cy, coff, t):
+               cx, cy, coff, t, rig_curve, rig_scale):
     """Central-difference update of the free axes of rigid tools: m a = contact forces of this
     step (cp_force at t^n, summed over the tool's pairs) + m g (the shells' gravity curve)
-    - m q(t) v^{n-1/2} (rig_free (ntool,5): flags of ux, uy, uz, damping rate q, its curve).
+    - m q(t) v^{n-1/2} + F (rig_free (ntool,8): flags of ux, uy, uz, damping rate q, its
+    curve, the constant force F (3), rigid.force).
+    A free axis with a curve (rig_curve >= 0: its carrier, rigid.carrier) cannot get ahead
+    of u_c = rig_scale curve(t) in the direction of the scale's sign: an update that would
+    is put back onto the carrier, u^{n+1} = u_c(t^{n+1}), v^{n+1/2} = (u^{n+1} - u^n) / dt (the
+    tool rides on it; the carrier's force is what that takes).
     free_u, free_v (ntool,3) hold u^{n+1} and v^{n+1/2}; the loop copies them into the tool
     motion at the start of the next step."""
     dta = 0.5 * (dt + dt_prev)
@@ -201,12 +206,19 @@ def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, fre
         for d in range(3):
             if rig_free[k, d] == 0.0:
                 continue
-            f = rig_mass[k] * (gs * grav[d] - q * free_v[k, d])
+            f = rig_mass[k] * (gs * grav[d] - q * free_v[k, d]) + rig_free[k, 5 + d]
             for p in range(cp_tool.shape[0]):
                 if cp_tool[p] == k:
                     f += cp_force[p, d]
+            u0 = free_u[k, d]
             free_v[k, d] += dta * f / rig_mass[k]
             free_u[k, d] += dt * free_v[k, d]
+            c = rig_curve[k, d]
+            if c >= 0:
+                uc = rig_scale[k, d] * curve_value(cx, cy, coff, c, t + dt)
+                if (free_u[k, d] - uc) * rig_scale[k, d] > 0.0:
+                    free_u[k, d] = uc
+                    free_v[k, d] = (uc - u0) / dt
 
 
 @kernel
@@ -426,7 +438,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2
             free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
                        curve_value(cx, cy, coff, grav_curve, t), dt, dt_prev, tool_free_u,
-                       tool_free_v, cx, cy, coff, t)
+                       tool_free_v, cx, cy, coff, t, rig_curve, rig_scale)
         if sh_node.shape[0] > 0:
             if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
