@@ -16,8 +16,18 @@
 #   die is the same everywhere), normals down; pushed down by 50.85 mm, from its lowest point
 #   0.1 mm above the top ply to the closed tool.
 # - blankholder: the double sine outside that disc, offset 1.75 mm the same way, starting
-#   with its lowest point 0.1 mm above the top ply; it follows the punch (the same stroke
-#   curve), so it closes on the laminate's outer zone with the stack's clearance at the end.
+#   with its lowest point 0.1 mm above the top ply. It presses the laminate with the weight
+#   of the hemisphere's 5 kg ring (49.05 N, as a force on a light 0.01 kg ring) and hangs on
+#   a carrier that moves with the punch (the stroke curve, rigid.carrier): it follows the
+#   punch until the outer zone holds it up with that force, and then rests on it. Until
+#   2026-12-23 it followed the punch by displacement down to the stack's clearance, and on
+#   the 2 mm and 3 mm quarters a late event set in once the outer zone had wrinkled: at
+#   188 ms (2 mm), 207 ms (3 mm) the clamp force rose to 26 N on the quarter (3 mm) and the
+#   prescribed ring did 0.02 J of work in 3 ms at the stroke's speed, the laminate's kinetic
+#   energy rising 5x; the 2 mm run stopped at 200 ms (negative internal energy). From the same
+#   restart at 203 ms (3 mm) the pressing ring keeps its force at 10-13 N, lifts 0.2 mm off
+#   its carrier and the kinetic energy falls instead (docs/validation.md, "The Double Sine's
+#   late event").
 #
 # Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
 # settling stage, and a blankholder that follows the punch"):
@@ -89,7 +99,10 @@ parts:
       surface: {double_sine_blankholder: {wavelength: 159.59, amplitude: 12.7, size: 320, h: 4,
                                           origin: [0, 0, 50.88], peak_at_origin: true,
                                           inner_radius: 112, clearance: 1.75}}
-      motion: {uz: {curve: stroke, scale: -50.85}}     # follows the punch (see the header)
+      free: [uz]                                       # pressed with 5 kg's weight, lowered
+      mass: 0.01 kg                                    # with the punch (see the header)
+      force: [0, 0, -49.05 N]
+      carrier: {uz: {curve: stroke, scale: -50.85}}
 sets:
   top_xmin: {part: ply4, select: {box: {min: [-150.5, -5.5, -100], max: [-149.5, 5.5, 100]}}}
   top_xmax: {part: ply4, select: {box: {min: [149.5, -5.5, -100], max: [150.5, 5.5, 100]}}}

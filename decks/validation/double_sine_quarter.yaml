@@ -10,7 +10,8 @@
 # - mirror conditions on the planes x = 0 (fix: xsymm, i.e. ux, ry, rz) and y = 0 (ysymm:
 #   uy, rx, rz) for every ply; the mirror edges are no free edges for the draw-in field;
 # - the tools are cropped to the quarter and a 10 mm strip past the mirror planes (the
-#   blankholder follows the punch as in the full deck);
+#   blankholder is carried and pressed as in the full deck, with a quarter of its mass and
+#   force: 0.0025 kg, 12.26 N);
 # - draw-in histories at the two edge midpoints of the quarter (x = 150, y = 0 and x = 0,
 #   y = 150); the full deck's x- and y- edges are their mirror images.
 # Energies, reactions and the tool forces are those of the quarter (a quarter of the full
@@ -32,7 +33,9 @@ parts:
   # tools' search took 18 % of the run
   punch: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
   die: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
-  blankholder: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}}}
+  # a quarter of the full deck's ring and of its pressing force
+  blankholder: {rigid: {crop: {min: [-10, -10, -100], max: [200, 200, 200]}, mass: 0.0025 kg,
+                        force: [0, 0, -12.2625 N]}}
 sets:
   top_xmin: null
   top_ymin: null
