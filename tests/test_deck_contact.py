@@ -66,7 +66,8 @@ def test_rigid_part_and_contact_normalised(tmp_path):
                                   "normal": "+z"}},
         "motion": {"ux": None, "uy": None, "uz": {"curve": "down", "scale": 20.0},
                    "rotation": None},
-        "free": [], "mass": None, "damping": None, "crop": None}}
+        "free": [], "carrier": None, "mass": None, "force": [0.0, 0.0, 0.0], "damping": None,
+        "crop": None}}
     # deformable parts are as before (no rigid key)
     plate = data["parts"]["plate"]
     assert set(plate) == {"mesh", "section", "hourglass", "damping"}
