@@ -22,12 +22,13 @@
 #   punch until the outer zone holds it up with that force, and then rests on it. Until
 #   2026-12-23 it followed the punch by displacement down to the stack's clearance, and on
 #   the 2 mm and 3 mm quarters a late event set in once the outer zone had wrinkled: at
-#   188 ms (2 mm), 207 ms (3 mm) the clamp force rose to 26 N on the quarter (3 mm) and the
-#   prescribed ring did 0.02 J of work in 3 ms at the stroke's speed, the laminate's kinetic
-#   energy rising 5x; the 2 mm run stopped at 200 ms (negative internal energy). From the same
-#   restart at 203 ms (3 mm) the pressing ring keeps its force at 10-13 N, lifts 0.2 mm off
-#   its carrier and the kinetic energy falls instead (docs/validation.md, "The Double Sine's
-#   late event").
+#   188 ms (2 mm), 207 ms (3 mm): on the 3 mm quarter the clamp force rose to 26 N while the
+#   external work rose at 0.0041 J/ms against 0.0012 before (0.0125 J/ms is 26 N at the
+#   stroke's 0.48 mm/ms), and on 2 mm the kinetic energy rose 5x in 2 ms and the run stopped
+#   at 200 ms (negative internal energy). From the same restart at 203 ms (3 mm) the pressed
+#   ring keeps its force at 10-13 N, lifts up to 0.5 mm off its carrier, and the kinetic
+#   energy falls instead (docs/validation.md, "The Double Sine's late event"; the event is
+#   marginal: a 3 mm run of this deck to the end had none, its ring never lifting).
 #
 # Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
 # settling stage, and a blankholder that follows the punch"):
