@@ -119,7 +119,9 @@ class Model:
     rig_ftool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     rig_curve: np.ndarray = field(default_factory=lambda: np.full((1, 3), -1, np.int64))
     rig_scale: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))
-    # free axes ux, uy, uz (1: free), damping rate q of the free axes, its curve id (-1: none)
+    # free axes ux, uy, uz (1: free), damping rate q of the free axes, its curve id (-1: none),
+    # the constant force on the free axes (3, rigid.force); a free axis's rig_curve / rig_scale
+    # are its carrier's (rigid.carrier; -1: none)
     rig_free: np.ndarray = field(default_factory=lambda: np.array([[0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]))
     rig_mass: np.ndarray = field(default_factory=lambda: np.ones(1))
     rig_vtool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))   # tool of each vertex
