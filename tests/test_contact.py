@@ -182,39 +182,46 @@ def _run_deck_text(tmp_path, text: str, name: str):
     return tmp_path / "out" / "results.h5"
 
 
+def _weight_on_ply_deck(curve: str, z: float, weight: str, gravity: str) -> str:
+    """A ply (5 x 5 shells, only uz free) on a rigid base with a rigid weight over it, free
+    along z: the deck text, with the curve line, the weight's origin z, its further keys and
+    the gravity's extra keys given."""
+    return f"""
+afpform: 1
+curves:
+  {curve}
+materials:
+  ply: {{type: elastic, density: 1.193e-6, E: 20, nu: 0.3}}
+parts:
+  sheet:
+    mesh: {{plate: {{size: [10, 10], elements: [5, 5]}}}}
+    section: {{material: ply, thickness: 0.23}}
+  base:
+    rigid: {{surface: {{rectangle: {{size: 20, h: 5, origin: [5, 5, -0.115]}}}}}}
+  weight:
+    rigid:
+      surface: {{rectangle: {{size: 8, h: 4, origin: [5, 5, {z}], normal: "-z"}}}}
+      free: [uz]
+{weight}sets:
+  all: {{part: sheet, select: {{all: true}}}}
+boundary:
+  - {{set: all, fix: [ux, uy, rx, ry, rz]}}
+loads:
+  gravity: {{acceleration: [0, 0, "-9.81 m/s^2"]{gravity}}}
+  damping: [{{q: 2.0}}]
+contacts:
+  - {{slave: sheet, master: base, friction: 0.2}}
+  - {{slave: sheet, master: weight, friction: 0.2, damping: 0.5}}
+control: {{end_time: 8}}
+output: {{histories: {{every: 0.1}}, frames: {{every: 0}}}}
+"""
+
+
 def test_free_tool_rests_on_the_ply_under_its_own_weight(tmp_path):
     """A blankholder-like weight (free along z, 1 g) settles on a ply lying on a rigid base:
     the ply carries the weight and the base carries weight + ply."""
-    text = """
-afpform: 1
-curves:
-  ramp: {x: [0, 2], y: [0, 1]}
-materials:
-  ply: {type: elastic, density: 1.193e-6, E: 20, nu: 0.3}
-parts:
-  sheet:
-    mesh: {plate: {size: [10, 10], elements: [5, 5]}}
-    section: {material: ply, thickness: 0.23}
-  base:
-    rigid: {surface: {rectangle: {size: 20, h: 5, origin: [5, 5, -0.115]}}}
-  weight:
-    rigid:
-      surface: {rectangle: {size: 8, h: 4, origin: [5, 5, 0.115], normal: "-z"}}
-      free: [uz]
-      mass: "1 g"
-sets:
-  all: {part: sheet, select: {all: true}}
-boundary:
-  - {set: all, fix: [ux, uy, rx, ry, rz]}
-loads:
-  gravity: {acceleration: [0, 0, "-9.81 m/s^2"], curve: ramp}
-  damping: [{q: 2.0}]
-contacts:
-  - {slave: sheet, master: base, friction: 0.2}
-  - {slave: sheet, master: weight, friction: 0.2, damping: 0.5}
-control: {end_time: 8}
-output: {histories: {every: 0.1}, frames: {every: 0}}
-"""
+    text = _weight_on_ply_deck("ramp: {x: [0, 2], y: [0, 1]}", 0.115, '      mass: "1 g"\n',
+                               ", curve: ramp")
     import h5py
     with h5py.File(_run_deck_text(tmp_path, text, "weight.yaml")) as f:
         on_weight = f["histories/contact/sheet-weight/force"][-1]
@@ -297,38 +304,9 @@ def test_carried_tool_follows_its_carrier_then_rests_with_its_weight_and_force(t
     until it lands it moves with the carrier exactly (u = -0.5 t); then the ply holds it and
     the carrier goes on without it, and the ply carries the tool's weight + force, the base
     that plus the ply's weight (statics)."""
-    text = """
-afpform: 1
-curves:
-  lower: {x: [0, 4], y: [0, 1]}
-materials:
-  ply: {type: elastic, density: 1.193e-6, E: 20, nu: 0.3}
-parts:
-  sheet:
-    mesh: {plate: {size: [10, 10], elements: [5, 5]}}
-    section: {material: ply, thickness: 0.23}
-  base:
-    rigid: {surface: {rectangle: {size: 20, h: 5, origin: [5, 5, -0.115]}}}
-  weight:
-    rigid:
-      surface: {rectangle: {size: 8, h: 4, origin: [5, 5, 1.115], normal: "-z"}}
-      free: [uz]
-      mass: "0.01 g"
-      force: [0, 0, "-0.05 N"]
-      carrier: {uz: {curve: lower, scale: -2}}
-sets:
-  all: {part: sheet, select: {all: true}}
-boundary:
-  - {set: all, fix: [ux, uy, rx, ry, rz]}
-loads:
-  gravity: {acceleration: [0, 0, "-9.81 m/s^2"]}
-  damping: [{q: 2.0}]
-contacts:
-  - {slave: sheet, master: base, friction: 0.2}
-  - {slave: sheet, master: weight, friction: 0.2, damping: 0.5}
-control: {end_time: 8}
-output: {histories: {every: 0.1}, frames: {every: 0}}
-"""
+    text = _weight_on_ply_deck("lower: {x: [0, 4], y: [0, 1]}", 1.115,
+                               '      mass: "0.01 g"\n      force: [0, 0, "-0.05 N"]\n'
+                               '      carrier: {uz: {curve: lower, scale: -2}}\n', "")
     import h5py
     with h5py.File(_run_deck_text(tmp_path, text, "carried.yaml")) as f:
         t = f["histories/time"][:]
