@@ -15,15 +15,16 @@ CARD = {"type": "elastic", "density": 1.193e-6, "E": 20.0, "nu": 0.3}   # E as t
 T = 0.23
 
 
-def _stack(n_plies, size=6.0, ne=6, gap=0.0, curves=(), beside=None):
+def _stack(n_plies, size=6.0, ne=6, gap=0.0, curves=(), beside=None, shape=None):
     """n plies of size x size (ne x ne shells) stacked along z, mid-surfaces T + gap apart;
-    beside=g puts them side by side in one plane instead, their edges g apart along x."""
+    beside=g puts them side by side in one plane instead, their edges g apart along x;
+    shape(x, k) -> x maps ply k's flat node positions (n,3) to its reference shape."""
     xs, conns, part = [], [], []
     off = 0
     for k in range(n_plies):
         origin = (0.0, 0.0, k * (T + gap)) if beside is None else (k * (size + beside), 0.0, 0.0)
         m = plate_mesh((size, size), elements=(ne, ne), origin=origin)
-        xs.append(m.x)
+        xs.append(m.x if shape is None else shape(m.x.copy(), k))
         conns.append(m.conn + off)
         part.append(np.full(len(m.conn), k))
         off += len(m.x)
@@ -113,6 +114,44 @@ def test_a_ply_edge_is_rounded_a_node_beside_it_is_pushed_in_plane_never_through
     assert v[nodes[0], 0].mean() < -0.25
     assert v[nodes[1], 0].mean() > v[nodes[0], 0].mean()
     assert (m * v[:, 0]).sum() == pytest.approx(-0.5 * m[nodes[1]].sum(), rel=1e-6)
+
+
+def test_a_node_in_a_sharp_groove_keeps_its_side_when_its_closest_facet_changes_wall():
+    """Two plies folded into nested V grooves (walls at 50 deg: their normals 100 deg apart),
+    T + 0.001 mm apart along the walls' normals, the upper one 0.0005 mm off centre, pressed
+    in and moving across at 0.01 mm/ms. Its groove nodes come to the bisector, where their
+    closest facet changes from one wall to the other while they touch. The side is the one
+    they are on: with the side of their last push (whose dot with the new wall's normal is
+    cos 100 deg < 0) they were put behind the other wall, 2T deep, and launched at 555 mm/ms
+    (in a 2 mm Double Sine fold at 60 mm/ms, at walls 90 deg apart)."""
+    beta, off = np.radians(50.0), 0.0005
+
+    def groove(x, k):
+        x[:, 0] -= off * k                                    # the upper ply off centre
+        x[:, 2] += np.abs(x[:, 0] - 3.0 + off * k) * np.tan(beta)
+        return x
+
+    model, nodes, elems = _stack(2, gap=T * (1.0 / np.cos(beta) - 1.0) + 0.001,
+                                 curves=[([0, 1e9], [1, 1])], shape=groove)
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.0), name="upper-lower")
+    add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
+    _press_top(model, elems[1], 1e-6)
+    it = Integrator(model)
+    it.state.v[nodes[1], 0] = 0.01
+    walls = np.array([[np.sin(beta), 0.0, np.cos(beta)], [-np.sin(beta), 0.0, np.cos(beta)]])
+    corner = np.array([3.0, 0.0, 0.0])
+    groove_nodes = nodes[1][np.abs(model.x0[nodes[1], 0] - (3.0 - off)) < 1e-9]
+    vmax, dmin, crossed = 0.0, np.inf, False
+    for tt in np.linspace(0.01, 2.0, 200):
+        it.advance(tt)
+        x = it.state.x
+        vmax = max(vmax, np.abs(it.state.v[nodes[1]]).max())
+        # distance of the upper ply's nodes to the lower ply's walls (the nearer one)
+        dmin = min(dmin, ((x[nodes[1]] - corner) @ walls.T).min(axis=1).min())
+        crossed |= bool(np.any(x[groove_nodes, 0] > 3.0))
+    assert crossed                                            # the closest wall changed
+    assert vmax < 0.5                                         # nothing launched (0.09)
+    assert 0.9 * T < dmin < T                                 # on the walls, never through
 
 
 def test_a_one_way_pair_sees_a_fast_master_ply_coming():

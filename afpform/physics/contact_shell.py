@@ -5,8 +5,12 @@ symmetric contact lists both orders). Facets are the triangles of the master
 elements (quads split along d13), moving with their nodes. Both shells are
 two-sided: the contact surfaces sit at the slave's and the master's half
 thickness. The side is where the node is while it is not touching, and while it touches the
-side its last push came from (so it follows the node onto another facet, also onto a facet
-turned over, the other leg of a fold): a node can never be pulled through a ply, and a node
+side its last push came from when the closest facet is turned by less than 60 degrees from that
+push (or the node was pushed past the mid-surface), so a node can never be pulled through a
+ply; when the closest facet changes to one turned by more (the other wall of a sharp crease or
+groove of a folded ply) the push names no side (at 90 degrees its sign is rounding, and a
+tack-bonded node in a 2 mm Double Sine fold was put behind the facet and launched at
+60 mm/ms), and the node, less deep than the mid-surface, is on the side where it is. A node
 that goes round the ply's edge changes side.
 
   gap      g = |x_s - c| - (h_s + h_m) along (x_s - c) / |x_s - c| on the node's side (c the
@@ -87,6 +91,9 @@ from .contact_rigid import (
 from .jit import kernel
 
 SELF_RATIO = 0.5
+# the closest facet turned by less than acos(SIDE_COS) = 60 deg from a touching node's last push
+# keeps the side of that push (see 'side' in the module docstring)
+SIDE_COS = 0.5
 
 
 @kernel(parallel=True)
@@ -243,12 +250,20 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         qy = bqy
         qz = bqz
         rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz, nx, ny, nz)
-        if st_fn[s] != 0.0 or st_bond[s] == 1.0:
-            # in contact last step: the side its push came from (AUX_N still holds it), so
-            # the side follows the node when the closest facet changes, even to a facet
-            # turned over (the other leg of a fold)
-            sd = 1.0 if (nx * st_aux[s, AUX_N] + ny * st_aux[s, AUX_N + 1]
-                         + nz * st_aux[s, AUX_N + 2]) >= 0.0 else -1.0
+        push = nx * st_aux[s, AUX_N] + ny * st_aux[s, AUX_N + 1] + nz * st_aux[s, AUX_N + 2]
+        if (st_fn[s] != 0.0 or st_bond[s] == 1.0) and (
+                push >= SIDE_COS or st_aux[s, AUX_GAP] < -(sh_half[s] + sh_fhalf[f])):
+            # in contact last step, and the facet turned by less than acos(SIDE_COS) from
+            # its last push (AUX_N still holds it), or the node was past the mid-surface: the
+            # side its push came from, so a node pushed past the mid-surface is never pulled
+            # through
+            sd = 1.0 if push >= 0.0 else -1.0
+        elif st_fn[s] != 0.0 or st_bond[s] == 1.0:
+            # in contact, but the closest facet changed to one turned by more than that (the
+            # other wall of a sharp crease or of a fold's groove): the push gives no side there
+            # (at 90 deg its sign is rounding; beyond, it names the wrong one), and a node less
+            # deep than the mid-surface is on the side where it is
+            sd = 1.0 if d >= 0.0 else -1.0
         else:
             # not touching: it is on the side where it is (a step moves it far less than
             # the thickness, so a node that comes into contact has not passed through)
