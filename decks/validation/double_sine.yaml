@@ -29,6 +29,10 @@
 #   ring keeps its force at 10-13 N, lifts up to 0.5 mm off its carrier, and the kinetic
 #   energy falls instead (docs/validation.md, "The Double Sine's late event"; the event is
 #   marginal: a 3 mm run of this deck to the end had none, its ring never lifting).
+#   The 2 mm quarter of this deck still went violent at 196 ms, with the ring's force at
+#   0.2-0.6 N. The cause there was the ply contact: nodes in the outer zone's sharp folds were
+#   put on the wrong side of a facet and launched (docs/validation.md, "The 2 mm Double
+#   Sine's late event is the ply contact's side"). One mechanism is fixed; another is not yet.
 #
 # Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
 # settling stage, and a blankholder that follows the punch"):
