@@ -154,6 +154,38 @@ def test_a_node_in_a_sharp_groove_keeps_its_side_when_its_closest_facet_changes_
     assert 0.9 * T < dmin < T                                 # on the walls, never through
 
 
+def test_a_node_between_two_layers_of_a_folded_ply_is_on_the_side_where_it_is():
+    """A ply between two layers of a ply folded over itself (a Z fold: the layers face the same
+    way), squeezed by 0.002 mm: it touches the lower layer (0.0015 mm deep), which pushes it up.
+    When it passes the middle its closest facet changes to the upper layer, whose normal is
+    the push's (0 deg apart), but the node is below that layer: the push's side put it
+    behind, 2T deep (as the back of a layer of ply 1's fold did to a ply-2 node in the 2 mm
+    Double Sine, whose gap went from -0.001 to -0.46 mm in one step), and launched it. It is on
+    the side where it is: it stays between the layers, at the speed the squeeze gives it."""
+    z = (0.0, T - 0.0015, 2.0 * T - 0.002)
+
+    def layers(x, k):
+        x[:, 2] = z[k]
+        return x
+
+    model, nodes, elems = _stack(3, shape=layers)
+    add_shell_contact(model, nodes[1], np.concatenate([elems[0], elems[2]]), friction_row(0.0),
+                      name="ply-fold")
+    add_constraints(model, np.concatenate([nodes[0], nodes[2]]),
+                    ["ux", "uy", "uz", "rx", "ry", "rz"], group="fold")
+    it = Integrator(model)
+    vmax, zlo, zhi, crossed = 0.0, np.inf, -np.inf, False
+    for tt in np.linspace(0.005, 1.0, 200):
+        it.advance(tt)
+        zs = it.state.x[nodes[1], 2]
+        vmax = max(vmax, np.abs(it.state.v[nodes[1]]).max())
+        zlo, zhi = min(zlo, zs.min()), max(zhi, zs.max())
+        crossed |= bool(zs.max() > 0.5 * (z[0] + z[2]))
+    assert crossed                                     # the closest layer changed
+    assert vmax < 1.0                                  # 0.38 (the push's side: 546 mm/ms)
+    assert T - 0.0025 < zlo and zhi < T + 0.0005      # never 0.0025 mm into either layer
+
+
 def test_a_one_way_pair_sees_a_fast_master_ply_coming():
     """One-way pair (the upper ply's nodes on the lower ply's shells), the upper ply at rest,
     the lower one coming up at 1 mm/ms from 3 mm away: out of reach of the first search. The

@@ -6,12 +6,14 @@ elements (quads split along d13), moving with their nodes. Both shells are
 two-sided: the contact surfaces sit at the slave's and the master's half
 thickness. The side is where the node is while it is not touching, and while it touches the
 side its last push came from when the closest facet is turned by less than 60 degrees from that
-push (or the node was pushed past the mid-surface), so a node can never be pulled through a
-ply; when the closest facet changes to one turned by more (the other wall of a sharp crease or
-groove of a folded ply) the push names no side (at 90 degrees its sign is rounding, and a
-tack-bonded node in a 2 mm Double Sine fold was put behind the facet and launched at
-60 mm/ms), and the node, less deep than the mid-surface, is on the side where it is. A node
-that goes round the ply's edge changes side.
+push and that side gives a gap within half the thickness sum of the last step's (or the node
+was pushed past the mid-surface), so a node can never be pulled through a ply. Otherwise the
+node, less deep than the mid-surface, is on the side where it is: when the closest facet
+changes to one turned by more (the other wall of a sharp crease or groove of a folded ply: at
+90 degrees the push's sign is rounding, and a tack-bonded node in a 2 mm Double Sine fold was
+put behind the facet and launched at 60 mm/ms), or to a facet of another layer of a folded
+ply whose back the node touches (the push's side made the gap jump from -0.001 to -0.46 mm
+in one step there). A node that goes round the ply's edge changes side.
 
   gap      g = |x_s - c| - (h_s + h_m) along (x_s - c) / |x_s - c| on the node's side (c the
            closest point: the contact surface is the offset of the master's mid-surface,
@@ -251,18 +253,21 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         qz = bqz
         rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz, nx, ny, nz)
         push = nx * st_aux[s, AUX_N] + ny * st_aux[s, AUX_N + 1] + nz * st_aux[s, AUX_N + 2]
+        hs = sh_half[s] + sh_fhalf[f]
+        gprev = st_aux[s, AUX_GAP]
         if (st_fn[s] != 0.0 or st_bond[s] == 1.0) and (
-                push >= SIDE_COS or st_aux[s, AUX_GAP] < -(sh_half[s] + sh_fhalf[f])):
-            # in contact last step, and the facet turned by less than acos(SIDE_COS) from
-            # its last push (AUX_N still holds it), or the node was past the mid-surface: the
-            # side its push came from, so a node pushed past the mid-surface is never pulled
-            # through
+                gprev < -hs or (push >= SIDE_COS and (d >= 0.0 or d - hs >= gprev - 0.5 * hs))):
+            # in contact last step (AUX_N and AUX_GAP still hold its push and gap), and either
+            # past the mid-surface, or the facet is turned by less than acos(SIDE_COS) from
+            # the push and the push's side gives a gap within hs/2 of the last one: the side
+            # its push came from, so a node pushed past the mid-surface is never pulled through
             sd = 1.0 if push >= 0.0 else -1.0
         elif st_fn[s] != 0.0 or st_bond[s] == 1.0:
-            # in contact, but the closest facet changed to one turned by more than that (the
-            # other wall of a sharp crease or of a fold's groove): the push gives no side there
-            # (at 90 deg its sign is rounding; beyond, it names the wrong one), and a node less
-            # deep than the mid-surface is on the side where it is
+            # in contact, but the closest facet is turned by more than that (the other wall
+            # of a sharp crease or groove: at 90 deg the push's sign is rounding, beyond it
+            # names the wrong side), or the push's side would put the node deeper by more
+            # than hs/2 in one step (a facet of another layer of a folded ply, whose back the
+            # node touches): a node less deep than the mid-surface is where it is
             sd = 1.0 if d >= 0.0 else -1.0
         else:
             # not touching: it is on the side where it is (a step moves it far less than
