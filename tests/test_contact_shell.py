@@ -186,6 +186,42 @@ def test_a_node_between_two_layers_of_a_folded_ply_is_on_the_side_where_it_is():
     assert T - 0.0025 < zlo and zhi < T + 0.0005      # never 0.0025 mm into either layer
 
 
+def test_a_node_pressed_into_a_groove_takes_both_walls_and_comes_to_rest():
+    """A ply folded into a V groove (walls at 45 deg: their normals 90 deg apart) pressed at
+    1 MPa into the same groove of a fixed ply, under mass damping 2 /ms. Its crease nodes are
+    pressed into both walls at once. With one facet pushing per step (the closest, which
+    changes wall from step to step) they jittered at the velocity change one wall's force
+    gives in one step, and the contact's damping took out energy that the switching force
+    put in (the closing pockets of the 2 mm Double Sine: 16 mm/ms, a dissipation counter of
+    2.4 J against 0.08 J of external work). With both walls pushing, the ply comes to rest in
+    the groove: its speed, and the contact dissipation after the first millisecond, decay
+    to nothing."""
+    beta = np.radians(45.0)
+
+    def groove(x, k):
+        x[:, :2] = 3.0 + (x[:, :2] - 3.0) * (1.0 - 0.2 * k)     # the upper ply inside the lower
+        x[:, 2] += np.abs(x[:, 0] - 3.0) * np.tan(beta) + k * T / np.cos(beta)
+        return x
+
+    model, nodes, elems = _stack(2, gap=-T, curves=[([0, 1e9], [1, 1])], shape=groove)
+    add_shell_contact(model, nodes[1], elems[0], friction_row(0.0), name="upper-lower")
+    add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
+    _press_top(model, elems[1], 1e-3)
+    it = Integrator(model)
+    crease = nodes[1][np.abs(model.x0[nodes[1], 0] - 3.0) < 1e-9]
+    vlate, d1 = 0.0, None
+    for tt in np.linspace(0.02, 3.0, 150):
+        it.advance(tt)
+        if tt > 2.0:
+            vlate = max(vlate, np.abs(it.state.v[crease]).max())
+        if d1 is None and tt >= 1.0:
+            d1 = it.energies()["contact_dissipation"]
+    d3 = it.energies()["contact_dissipation"]
+    # one wall per step: 0.26 mm/ms, and the dissipation grew by 3.7e-5 J/ms without end
+    assert vlate < 1e-3
+    assert d3 - d1 < 0.01 * d1
+
+
 def test_a_one_way_pair_sees_a_fast_master_ply_coming():
     """One-way pair (the upper ply's nodes on the lower ply's shells), the upper ply at rest,
     the lower one coming up at 1 mm/ms from 3 mm away: out of reach of the first search. The

@@ -28,6 +28,14 @@ in one step there). A node that goes round the ply's edge changes side.
   friction elastic-slip Coulomb as in contact_rigid (elliptic along/across the slave's fibres,
            static ratio, multiplier curves), stiffening penalty and ignored initial
            penetrations as there
+  pocket   a node pressed into its closest facet (g < 0) is also pushed by up to POCKET_WALLS
+           other candidate facets it penetrates, the nearest first, whose push
+           (x_s - c) / |x_s - c| is turned by more than 60 degrees from the closest facet's and
+           from each other (the other walls of a groove, the other leg of a hairpin fold):
+           the normal law along that push, no friction, no tack. With the closest facet
+           alone, a node in a pocket got one wall per step, the wall changing from step to
+           step, and jittered (16 mm/ms in the closing folds of the 2 mm Double Sine, where
+           the contact's damping took out 2.4 J that the switching force put in)
   self     (a part against its own shells, folds) a facet counts only where the surfaces
            have come together: the current distance to it is below SELF_RATIO times the
            distance in the reference configuration (a flat or smoothly curved sheet never
@@ -96,6 +104,8 @@ SELF_RATIO = 0.5
 # the closest facet turned by less than acos(SIDE_COS) = 60 deg from a touching node's last push
 # keeps the side of that push (see 'side' in the module docstring)
 SIDE_COS = 0.5
+# at most this many walls of a pocket besides the closest facet push a node (see 'pocket')
+POCKET_WALLS = 2
 
 
 @kernel(parallel=True)
@@ -304,19 +314,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             elif -gap < st_aux[s, AUX_P0]:
                 st_aux[s, AUX_P0] = max(-gap, 0.0)
             gap += st_aux[s, AUX_P0]
-        # barycentric weights of the closest point
-        px = qx - x[a, 0]
-        py = qy - x[a, 1]
-        pz = qz - x[a, 2]
-        d00 = abx * abx + aby * aby + abz * abz
-        d01 = abx * acx + aby * acy + abz * acz
-        d11 = acx * acx + acy * acy + acz * acz
-        d20 = px * abx + py * aby + pz * abz
-        d21 = px * acx + py * acy + pz * acz
-        den = d00 * d11 - d01 * d01
-        wb = (d11 * d20 - d01 * d21) / den
-        wc = (d00 * d21 - d01 * d20) / den
-        wa = 1.0 - wb - wc
+        wa, wb, wc = _barycentric(x, a, b, c, qx, qy, qz)
         sigma = sp_fric[pr, FR_TACK]
         if gap >= 0.0 and not (st_bond[s] == 1.0 and sigma > 0.0):
             st_fn[s] = 0.0
@@ -378,7 +376,131 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         cbuf[t, c, 0] -= wc * gx
         cbuf[t, c, 1] -= wc * gy
         cbuf[t, c, 2] -= wc * gz
+        if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0:
+            # a node pressed into the closest facet: the other walls of its pocket too
+            fw, dw = _pocket_walls(n, s, f, nx, ny, nz, x, x0, v, mass, sh_half, sh_fhalf,
+                                   sh_tri, st_cand, st_ncand, selfc, k,
+                                   KCAP * mass[n] / (dt * dt), sp_fric[pr, FR_PREF],
+                                   sp_fric[pr, FR_ZETA], dt, cbuf, t)
+            tacc[t, pr, ACC_FN] += fw
+            tacc[t, pr, ACC_DISS] += dw
+            diss += dw
     tsc[t, RED_VMAX] = vmax
     tsc[t, RED_DISS] = diss
     tsc[t, RED_COH] = coh
     tsc[t, RED_SKIP] = nskip
+
+
+@kernel
+def _barycentric(x, a, b, c, qx, qy, qz):
+    """Barycentric weights (wa, wb, wc) of the point q in the triangle of nodes a, b, c."""
+    abx = x[b, 0] - x[a, 0]
+    aby = x[b, 1] - x[a, 1]
+    abz = x[b, 2] - x[a, 2]
+    acx = x[c, 0] - x[a, 0]
+    acy = x[c, 1] - x[a, 1]
+    acz = x[c, 2] - x[a, 2]
+    px = qx - x[a, 0]
+    py = qy - x[a, 1]
+    pz = qz - x[a, 2]
+    d00 = abx * abx + aby * aby + abz * abz
+    d01 = abx * acx + aby * acy + abz * acz
+    d11 = acx * acx + acy * acy + acz * acz
+    d20 = px * abx + py * aby + pz * abz
+    d21 = px * acx + py * acy + pz * acz
+    den = d00 * d11 - d01 * d01
+    wb = (d11 * d20 - d01 * d21) / den
+    wc = (d00 * d21 - d01 * d20) / den
+    return 1.0 - wb - wc, wb, wc
+
+
+@kernel
+def _pocket_walls(n, s, best, p1x, p1y, p1z, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_cand,
+                  st_ncand, selfc, k, kcap, pref, zeta, dt, cbuf, t):
+    """The other walls of a pocket that node n (entry s) is pressed into, besides its closest
+    facet best, whose push is the unit vector p1: up to POCKET_WALLS candidate facets, the
+    nearest first, that the node penetrates (distance below the thickness sum) and that
+    push it along a direction turned by more than acos(SIDE_COS) from p1 and from each
+    other (so another facet of the same wall, or the two facets at a convex crease, never
+    counts twice). Each pushes along (x_n - c) / |x_n - c| with the normal law (spring and
+    damping, compression only), balanced on its three nodes; no friction, no tack.
+    Returns (sum of their normal forces, energy their damping dissipated in the step)."""
+    ftot = 0.0
+    diss = 0.0
+    w1x = 0.0
+    w1y = 0.0
+    w1z = 0.0
+    for wall in range(POCKET_WALLS):
+        bw = -1
+        bd = 1e300
+        cqx = 0.0
+        cqy = 0.0
+        cqz = 0.0
+        for r in range(st_ncand[s]):
+            f = st_cand[s, r]
+            if f == best:
+                continue
+            a = sh_tri[f, 0]
+            b = sh_tri[f, 1]
+            c = sh_tri[f, 2]
+            qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                              x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+            rx = x[n, 0] - qx
+            ry = x[n, 1] - qy
+            rz = x[n, 2] - qz
+            dist = np.sqrt(rx * rx + ry * ry + rz * rz)
+            if dist >= sh_half[s] + sh_fhalf[f] or dist >= bd or dist < 1e-9:
+                continue
+            if (rx * p1x + ry * p1y + rz * p1z) >= SIDE_COS * dist:
+                continue                  # the closest facet's own wall
+            if wall > 0 and (rx * w1x + ry * w1y + rz * w1z) >= SIDE_COS * dist:
+                continue                  # the wall already taken
+            if selfc:
+                px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0],
+                                                  x0[a, 1], x0[a, 2], x0[b, 0], x0[b, 1],
+                                                  x0[b, 2], x0[c, 0], x0[c, 1], x0[c, 2])
+                dref = np.sqrt((x0[n, 0] - px) ** 2 + (x0[n, 1] - py) ** 2 + (x0[n, 2] - pz) ** 2)
+                if dist >= SELF_RATIO * dref:
+                    continue
+            bw = f
+            bd = dist
+            cqx = qx
+            cqy = qy
+            cqz = qz
+        if bw < 0:
+            break
+        a = sh_tri[bw, 0]
+        b = sh_tri[bw, 1]
+        c = sh_tri[bw, 2]
+        ux = (x[n, 0] - cqx) / bd
+        uy = (x[n, 1] - cqy) / bd
+        uz = (x[n, 2] - cqz) / bd
+        w1x = ux
+        w1y = uy
+        w1z = uz
+        wa, wb, wc = _barycentric(x, a, b, c, cqx, cqy, cqz)
+        vn = ((v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[c, 0])) * ux
+              + (v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[c, 1])) * uy
+              + (v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[c, 2])) * uz)
+        fdamp = -2.0 * zeta * np.sqrt(k * mass[n]) * vn
+        fn = penalty_spring(sh_half[s] + sh_fhalf[bw] - bd, k, kcap, pref) + fdamp
+        if fn <= 0.0:
+            continue
+        diss -= fdamp * vn * dt
+        ftot += fn
+        gx = fn * ux
+        gy = fn * uy
+        gz = fn * uz
+        cbuf[t, n, 0] += gx
+        cbuf[t, n, 1] += gy
+        cbuf[t, n, 2] += gz
+        cbuf[t, a, 0] -= wa * gx
+        cbuf[t, a, 1] -= wa * gy
+        cbuf[t, a, 2] -= wa * gz
+        cbuf[t, b, 0] -= wb * gx
+        cbuf[t, b, 1] -= wb * gy
+        cbuf[t, b, 2] -= wb * gz
+        cbuf[t, c, 0] -= wc * gx
+        cbuf[t, c, 1] -= wc * gy
+        cbuf[t, c, 2] -= wc * gz
+    return ftot, diss
