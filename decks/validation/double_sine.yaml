@@ -33,10 +33,10 @@
 #   0.2-0.6 N. The cause there was the ply contact: nodes in the outer zone's sharp folds were
 #   put on the wrong side of a facet and launched (docs/validation.md, "The 2 mm Double
 #   Sine's late event is the ply contact's side"). With both side rules (2ae2140, d2c7686)
-#   the 2 mm quarter runs to 220 ms with kinetic energy below 2.7e-3 J. A contact chatter
-#   remains where the tools close (207-220 ms): nodes pressed into several facets of a fold's
-#   pocket at once jitter, and the ply pairs' dissipation counter reaches 2.4 J against 0.08 J
-#   of external work (docs/validation.md, "The 2 mm Double Sine quarter runs to the end").
+#   the 2 mm quarter runs to 220 ms with kinetic energy below 2.7e-3 J. Where the tools
+#   close (207-220 ms), nodes pressed into several facets of a fold's pocket jittered until
+#   every wall of a pocket pushed (874c6d9): the ply pairs' dissipation counter went from
+#   2.4 J to 0.096 J (docs/validation.md, "The 2 mm Double Sine quarter runs to the end").
 #
 # Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
 # settling stage, and a blankholder that follows the punch"):
