@@ -106,6 +106,9 @@ SELF_RATIO = 0.5
 SIDE_COS = 0.5
 # at most this many walls of a pocket besides the closest facet push a node (see 'pocket')
 POCKET_WALLS = 2
+# the candidate loop looks for pocket walls only when two penetrated candidates push more than
+# acos(POCKET_SCREEN_COS) = 30 deg apart from the first one (then any two are within 60 deg)
+POCKET_SCREEN_COS = 0.8660254037844387
 
 
 @kernel(parallel=True)
@@ -202,6 +205,11 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         bqz = 0.0
         dmin = np.inf            # the nearest candidate, any (before the self-contact filter)
         hfmax = 0.0              # the thickest candidate's half thickness
+        npen = 0                 # candidates the node penetrates, the first one's push u0
+        u0x = 0.0
+        u0y = 0.0
+        u0z = 0.0
+        spread = False           # one of them pushes more than 30 deg away from u0
         for r in range(st_ncand[s]):
             f = st_cand[s, r]
             a = sh_tri[f, 0]
@@ -215,6 +223,15 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             dist = np.sqrt(rx * rx + ry * ry + rz * rz)
             dmin = min(dmin, dist)
             hfmax = max(hfmax, sh_fhalf[f])
+            if dist < sh_half[s] + sh_fhalf[f] and dist > 1e-9:
+                # penetrated candidates: do their pushes spread (see _pocket_walls)?
+                if npen == 0:
+                    u0x = rx / dist
+                    u0y = ry / dist
+                    u0z = rz / dist
+                elif rx * u0x + ry * u0y + rz * u0z < POCKET_SCREEN_COS * dist:
+                    spread = True
+                npen += 1
             if selfc and dist < bdist:
                 # a fold: the sheets came together compared with the reference configuration
                 px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0],
@@ -376,8 +393,11 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         cbuf[t, c, 0] -= wc * gx
         cbuf[t, c, 1] -= wc * gy
         cbuf[t, c, 2] -= wc * gz
-        if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0:
-            # a node pressed into the closest facet: the other walls of its pocket too
+        if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0 and (spread or d * sd < 0.0):
+            # a node pressed into the closest facet: the other walls of its pocket too (when
+            # all penetrated candidates push within 30 deg of u0, any two within 60 deg, and
+            # the push, one of them unless the node is behind the mid-surface, has no other
+            # wall: the search is skipped, the forces are the same)
             fw, dw = _pocket_walls(n, s, f, nx, ny, nz, x, x0, v, mass, sh_half, sh_fhalf,
                                    sh_tri, st_cand, st_ncand, selfc, k,
                                    KCAP * mass[n] / (dt * dt), sp_fric[pr, FR_PREF],
