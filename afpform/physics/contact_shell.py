@@ -232,14 +232,8 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                 elif rx * u0x + ry * u0y + rz * u0z < POCKET_SCREEN_COS * dist:
                     spread = True
                 npen += 1
-            if selfc and dist < bdist:
-                # a fold: the sheets came together compared with the reference configuration
-                px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0],
-                                                  x0[a, 1], x0[a, 2], x0[b, 0], x0[b, 1],
-                                                  x0[b, 2], x0[c, 0], x0[c, 1], x0[c, 2])
-                dref = np.sqrt((x0[n, 0] - px) ** 2 + (x0[n, 1] - py) ** 2 + (x0[n, 2] - pz) ** 2)
-                if dist >= SELF_RATIO * dref:
-                    continue
+            if selfc and dist < bdist and not _came_together(x0, n, a, b, c, dist):
+                continue         # self contact: a neighbour on the same sheet, not a fold
             if dist < bdist:
                 bdist = dist
                 best = f
@@ -381,18 +375,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         tacc[t, pr, ACC_FT + 2] += fz
         tacc[t, pr, ACC_DISS] += dn + dd
         diss += dn + dd
-        cbuf[t, n, 0] += gx
-        cbuf[t, n, 1] += gy
-        cbuf[t, n, 2] += gz
-        cbuf[t, a, 0] -= wa * gx
-        cbuf[t, a, 1] -= wa * gy
-        cbuf[t, a, 2] -= wa * gz
-        cbuf[t, b, 0] -= wb * gx
-        cbuf[t, b, 1] -= wb * gy
-        cbuf[t, b, 2] -= wb * gz
-        cbuf[t, c, 0] -= wc * gx
-        cbuf[t, c, 1] -= wc * gy
-        cbuf[t, c, 2] -= wc * gz
+        _scatter_to_facet(cbuf, t, n, a, b, c, wa, wb, wc, gx, gy, gz)
         if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0 and (spread or d * sd < 0.0):
             # a node pressed into the closest facet: the other walls of its pocket too (when
             # all penetrated candidates push within 30 deg of u0, any two within 60 deg, and
@@ -409,6 +392,35 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
     tsc[t, RED_DISS] = diss
     tsc[t, RED_COH] = coh
     tsc[t, RED_SKIP] = nskip
+
+
+@kernel
+def _came_together(x0, n, a, b, c, dist):
+    """Self contact: is node n, at distance dist (mm) from the facet of nodes a, b, c now, a
+    fold's partner of it (closer than SELF_RATIO times its distance in the reference
+    configuration x0 (N,3)), not just a neighbour on the same sheet?"""
+    px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0], x0[a, 1], x0[a, 2],
+                                      x0[b, 0], x0[b, 1], x0[b, 2], x0[c, 0], x0[c, 1], x0[c, 2])
+    dref = np.sqrt((x0[n, 0] - px) ** 2 + (x0[n, 1] - py) ** 2 + (x0[n, 2] - pz) ** 2)
+    return dist < SELF_RATIO * dref
+
+
+@kernel
+def _scatter_to_facet(cbuf, t, n, a, b, c, wa, wb, wc, gx, gy, gz):
+    """Add the contact force g (kN) on node n into range t's buffer cbuf (R,N,3), and its
+    reaction on the facet's nodes a, b, c by their barycentric weights."""
+    cbuf[t, n, 0] += gx
+    cbuf[t, n, 1] += gy
+    cbuf[t, n, 2] += gz
+    cbuf[t, a, 0] -= wa * gx
+    cbuf[t, a, 1] -= wa * gy
+    cbuf[t, a, 2] -= wa * gz
+    cbuf[t, b, 0] -= wb * gx
+    cbuf[t, b, 1] -= wb * gy
+    cbuf[t, b, 2] -= wb * gz
+    cbuf[t, c, 0] -= wc * gx
+    cbuf[t, c, 1] -= wc * gy
+    cbuf[t, c, 2] -= wc * gz
 
 
 @kernel
@@ -475,13 +487,8 @@ def _pocket_walls(n, s, best, p1x, p1y, p1z, x, x0, v, mass, sh_half, sh_fhalf, 
                 continue                  # the closest facet's own wall
             if wall > 0 and (rx * w1x + ry * w1y + rz * w1z) >= SIDE_COS * dist:
                 continue                  # the wall already taken
-            if selfc:
-                px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0],
-                                                  x0[a, 1], x0[a, 2], x0[b, 0], x0[b, 1],
-                                                  x0[b, 2], x0[c, 0], x0[c, 1], x0[c, 2])
-                dref = np.sqrt((x0[n, 0] - px) ** 2 + (x0[n, 1] - py) ** 2 + (x0[n, 2] - pz) ** 2)
-                if dist >= SELF_RATIO * dref:
-                    continue
+            if selfc and not _came_together(x0, n, a, b, c, dist):
+                continue
             bw = f
             bd = dist
             cqx = qx
@@ -511,16 +518,5 @@ def _pocket_walls(n, s, best, p1x, p1y, p1z, x, x0, v, mass, sh_half, sh_fhalf, 
         gx = fn * ux
         gy = fn * uy
         gz = fn * uz
-        cbuf[t, n, 0] += gx
-        cbuf[t, n, 1] += gy
-        cbuf[t, n, 2] += gz
-        cbuf[t, a, 0] -= wa * gx
-        cbuf[t, a, 1] -= wa * gy
-        cbuf[t, a, 2] -= wa * gz
-        cbuf[t, b, 0] -= wb * gx
-        cbuf[t, b, 1] -= wb * gy
-        cbuf[t, b, 2] -= wb * gz
-        cbuf[t, c, 0] -= wc * gx
-        cbuf[t, c, 1] -= wc * gy
-        cbuf[t, c, 2] -= wc * gz
+        _scatter_to_facet(cbuf, t, n, a, b, c, wa, wb, wc, gx, gy, gz)
     return ftot, diss
