@@ -48,7 +48,11 @@ def _load(deck_path, overrides):
 @click.option("--resume", is_flag=True,
               help="Go on from the restart file of the output folder (the same deck; "
                    "control.end_time may be raised).")
-def run(deck_path, overrides, out_dir, threads, progress, resume):
+@click.option("--resume-from", "resume_from", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE",
+              help="Go on from this restart file instead (a kept one, output.restart.keep: "
+                   "e.g. OUT/restart-t210.npz); the results after its time are written anew.")
+def run(deck_path, overrides, out_dir, threads, progress, resume, resume_from):
     """Run the simulation described by DECK."""
     from .solver.interrupts import Terminated, terminate_on_sigterm
     from .solver.run import run_deck
@@ -56,7 +60,8 @@ def run(deck_path, overrides, out_dir, threads, progress, resume):
     try:
         deck = _load(deck_path, overrides)
         res = run_deck(deck, out_dir, threads, progress,
-                       command_line=" ".join(shlex.quote(a) for a in sys.argv), resume=resume)
+                       command_line=" ".join(shlex.quote(a) for a in sys.argv), resume=resume,
+                       resume_from=resume_from)
     except DeckError as exc:
         _fail(exc, 2)
     except SolverError as exc:

@@ -259,3 +259,62 @@ def test_first_difference():
     b = json.loads(json.dumps(a))
     b["y"]["z"].append(5)
     assert first_difference(a, b) == ("y", "z")
+
+
+def test_a_restart_of_an_older_afpform_goes_on_and_says_which_counters_start_anew(tmp_path):
+    """A restart file and results.h5 of an afpform from before the tools' and gravity's work
+    counters (a shorter run-counter array sc, no energy/tools history; made here from a run
+    of this one by cutting them out) still resume: the steps are those of the run that never
+    stopped, the new history is NaN before the resume time and counts from it, and the run
+    says so."""
+    whole, out = tmp_path / "whole", tmp_path / "old"
+    # the plane rises by 2 um over the run, against the pressed sled: the tool does work
+    lift = ("--set", "curves.lift={x: [0, 40], y: [0, 1]}",
+            "--set", "parts.plane.rigid.motion={uz: {curve: lift, scale: 0.002}}")
+    ok(run(SLED, whole, *lift))
+    ok(run(SLED, out, "--set", "control.end_time=20", *lift))
+    arrays, info = read_restart(out / RESTART_FILE)
+    from afpform.solver import kernels as K
+    arrays["sc"] = arrays["sc"][:K.SC_WTOOL]            # the older array
+    np.savez(out / RESTART_FILE, **arrays, __info__=np.array(json.dumps(info)))
+    with h5py.File(out / "results.h5", "a") as f:
+        assert "energy/tools" in f["histories"]
+        del f["histories/energy/tools"]
+    res = ok(run(SLED, out, "--resume", *lift))
+    assert "made by an older afpform" in res.output and "energy/tools" in res.output
+    a, b = outputs(whole), outputs(out)
+    t = a["time"]
+    assert np.array_equal(t, b["time"])
+    for name in a:
+        if name not in ("frames", "summary", "energy/tools"):
+            assert np.array_equal(a[name], b[name], equal_nan=True), name
+    k = int(np.searchsorted(t, 20.0 + 1e-9))            # the rows after the restart time
+    assert np.isnan(b["energy/tools"][:k]).all()
+    # the tool's work: the normal force p A (the pressure ramped over 0-5 ms) times the
+    # plane's rise at 0.002 / 40 mm/ms, over the run: p A 5e-5 (40 - 2.5) = 1.4715e-7 J
+    assert a["energy/tools"][-1] == pytest.approx(7.848e-5 * 5e-5 * 37.5, rel=0.02)
+    w0 = a["energy/tools"][k - 1]
+    assert w0 > 0.0
+    assert np.allclose(b["energy/tools"][k:], a["energy/tools"][k:] - w0, rtol=1e-12, atol=1e-15)
+
+
+def test_kept_restart_files_take_a_run_up_again_before_an_event(tack_whole, tmp_path):
+    """output.restart.keep = 3: the three newest restart files stay as restart-t<time>.npz
+    (restart.npz the newest under a second name); --resume-from an older one goes on from
+    there, and the run is the one that never stopped, bit for bit; the kept files of the
+    continuation it replaces go; a missing file is an input error."""
+    out = tmp_path / "k"
+    keep = ("--set", "output.restart.keep=3", "--set", "output.restart.every=0.1")
+    ok(run(TACK, out, *keep))
+    from afpform.output.restart import numbered_restarts
+    kept = numbered_restarts(out)
+    assert [t for t, _ in kept] == pytest.approx([0.4, 0.5, 0.6])
+    assert os.path.samefile(kept[-1][1], out / RESTART_FILE)
+    _, info = read_restart(kept[0][1])
+    assert info["time"] == pytest.approx(0.4)
+    res = ok(run(TACK, out, *keep, "--resume-from", kept[0][1]))
+    assert "completed: t = 0.6" in res.output
+    assert_same_run(tack_whole, out)
+    assert [t for t, _ in numbered_restarts(out)] == pytest.approx([0.4, 0.5, 0.6])
+    res = ok(run(TACK, out, "--resume-from", out / "restart-t9.npz"), 2)
+    assert "cannot resume: no restart file" in res.output and "--resume-from" in res.output

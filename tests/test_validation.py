@@ -106,6 +106,27 @@ def _series(f, name):
     return np.asarray(h[name][:n])
 
 
+def assert_tools_supply(f, until: float | None = None) -> float:
+    """The work that the rigid tools and gravity supply (energy/tools + energy/gravity; the
+    decks have no other loads, and their constraints do no work) is what the external work
+    counts plus what the contacts took out on the way (contact dissipation, released tack):
+    a conservation law, computed from the tools' motion on one side and the nodes' on the
+    other. The difference is the penalty energy stored in the contacts, never negative, plus
+    the discretisation's: the used part may exceed the supplied one by at most 1 % of the
+    largest supply at any output time (a contact whose switching forces do net work breaks
+    it: the 2 mm Double Sine quarter's closing pockets on d2c7686 dissipated 2.41 J in the
+    ply pairs against 0.08 J of external work). until: the rows up to that time only.
+    Returns the largest (used - supplied) / supply."""
+    keep = _series(f, "time") <= (np.inf if until is None else until + 1e-9)
+    sup = (_series(f, "energy/tools") + _series(f, "energy/gravity"))[keep]
+    used = (_series(f, "energy/external") + _series(f, "energy/contact_dissipation")
+            + _series(f, "energy/cohesive"))[keep]
+    scale = np.abs(sup).max()
+    over = float((used - sup).max() / scale)
+    assert over < 0.01, over
+    return over
+
+
 def taut_path_draw_in(R_punch, z_centre, r_fillet, x_fillet, z_fillet, a_off, b_off):
     """Draw-in of an inextensible fibre in the plane y = 0 at full depth: the taut path from
     the pole under the punch circle A (centre (0, z_centre), radius a = R + a_off), along the
@@ -152,6 +173,13 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
         dy = 0.5 * (_series(f, "nodes/top_ymin/draw_in")[-1].mean()
                     + _series(f, "nodes/top_ymax/draw_in")[-1].mean())
         last = f["frames"]["file"].asstr()[-1]
+        # to 80 ms, where this coarse deck is reproducible (see check_reference below):
+        # supplied - used never below 0; 1.3e-3 J of 0.078 J at 56 ms, 0.012 J at 57 ms while
+        # the punch's force jumps from 3.7 to 13 N (stored in the contact), 2.0e-3 J at 80 ms.
+        # After it the coarse flange snaps: under rounding-level changes of the code the law
+        # held to the end (1.2 % of 0.536 J) in one run and broke by 5.9 % at 109 ms in another
+        # (used 0.027 J over supplied: a contact pump in the snap; docs/validation.md)
+        assert_tools_supply(f, until=SHORT_UNTIL)
     # top ply of two: 0.115 from the punch; at the fillet 0.115 + 0.23 above the die
     # full depth: the pole at 1.85 - 65.2 = -63.35, the punch centre at z = 0.15; the top
     # ply (of two) 0.115 from the punch and 0.115 + 0.23 above the die's entry radius
@@ -253,6 +281,10 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
         dx = 0.5 * (_series(f, "nodes/top_xmin/draw_in")[-1].mean()
                     + _series(f, "nodes/top_xmax/draw_in")[-1].mean())
         last = f["frames"]["file"].asstr()[-1]
+        # to 180 ms (the reproducible part, as check_reference below): used - supplied at
+        # most 0.2 % of the supply, the settling stage within 0.3 %; when the tools close
+        # (200-220 ms) the squeezed stack stored 0.027 J (12 % of 0.227 J) in one run
+        assert_tools_supply(f, until=DS_SETTLE + SHORT_UNTIL)
     ref = 150.0 - sine_path_position(lam, A, 150.0)
     m = meshio.read(out / last)
     pid, conn = m.cell_data["part_id"][0], m.cells[0].data
@@ -312,6 +344,8 @@ def test_full_hemisphere_deck(tmp_path, name):
     check_reference(out, f"{name}_full", ["energy/internal", "energy/external",
                                           "nodes/top_*/draw_in"],
                     {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
+    with h5py.File(out / "results.h5", "r") as f:        # last: the checks above report first
+        assert_tools_supply(f)
 
 
 @pytest.mark.regress
@@ -338,3 +372,8 @@ def test_full_double_sine_deck(tmp_path, name):
     check_reference(out, f"{name}_full", ["energy/internal", "energy/external",
                                           "nodes/top_*/draw_in"],
                     {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
+    # last, so the checks above report first: on 26f32b4 the 2 mm quarter's closing
+    # (213-220 ms) still breaks it, its ply pairs dissipating 0.1-0.3 J against a supply of
+    # 0.14 J (docs/validation.md, "What the tools supply"); before the pocket walls 2.4 J
+    with h5py.File(out / "results.h5", "r") as f:
+        assert_tools_supply(f)

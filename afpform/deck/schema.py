@@ -1295,7 +1295,13 @@ def _output() -> dict:
                                    "written at the first history or frame time after each "
                                    "interval, so they never change the steps. Default: "
                                    "output.frames.every (end_time/20 when that is 0).",
-                                   exclusiveMinimum=0)}),
+                                   exclusiveMinimum=0),
+                 "keep": integer("How many restart files to keep: 1 keeps only the newest, "
+                                 "restart.npz; N > 1 also keeps the N newest as "
+                                 "restart-t<time>.npz (restart.npz is a second name of the "
+                                 "newest, no extra space), so a run can be taken up again "
+                                 "before an event with afpform run --resume-from FILE.",
+                                 default=1, minimum=1)}),
             "progress": {"description": "Progress display on a terminal.", "type": "boolean",
                          "default": True},
         },

@@ -1,7 +1,8 @@
 """Restart files: the whole solver state of a run, so that `afpform run --resume` goes on
 from it as if the run had never stopped.
 
-One file per output folder, ``<out>/restart.npz`` (numpy's uncompressed npz): every array
+One file per output folder, ``<out>/restart.npz`` (numpy's uncompressed npz; with
+output.restart.keep = N > 1 the N newest are also kept as ``restart-t<time>.npz``): every array
 of :class:`afpform.model.model.State` under its field name, and ``__info__``, a JSON
 string with what the run loop needs besides the arrays (time, step, the rows and frames
 already written, wall time so far, the thread count, the deck it was made with). It is
@@ -31,6 +32,45 @@ _INFO = "__info__"
 def restart_path(out_dir: Path) -> Path:
     """The restart file of an output folder."""
     return Path(out_dir) / RESTART_FILE
+
+
+def numbered_path(out_dir: Path, time: float) -> Path:
+    """The name under which a restart file of time `time` is kept (output.restart.keep)."""
+    return Path(out_dir) / f"restart-t{time:.10g}.npz"
+
+
+def numbered_restarts(out_dir: Path) -> list[tuple[float, Path]]:
+    """The kept restart files of an output folder, (time, path) oldest first."""
+    found = []
+    for p in Path(out_dir).glob("restart-t*.npz"):
+        try:
+            found.append((float(p.name[len("restart-t"):-len(".npz")]), p))
+        except ValueError:
+            continue
+    return sorted(found)
+
+
+def keep_restart(path: Path, time: float, keep: int) -> None:
+    """With keep > 1, give the restart file `path` of time `time` a second name
+    (numbered_path; a hard link, a copy where the file system has none) and delete the kept
+    files beyond the `keep` newest."""
+    if keep <= 1:
+        return
+    import shutil
+    path = Path(path)
+    name = numbered_path(path.parent, time)
+    tmp = name.with_name(f".{name.name}.{os.getpid()}.tmp")
+    try:
+        try:
+            os.link(path, tmp)
+        except OSError:
+            shutil.copyfile(path, tmp)
+        os.replace(tmp, name)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    for _, old in numbered_restarts(path.parent)[:-keep]:
+        old.unlink(missing_ok=True)
 
 
 def write_restart(path: Path, state, info: dict) -> None:
@@ -78,14 +118,18 @@ def read_restart(path: Path) -> tuple[dict[str, np.ndarray], dict]:
     return arrays, info
 
 
-def restore_state(state, arrays: dict[str, np.ndarray], scratch: tuple[str, ...] = ()) -> list[str]:
+def restore_state(state, arrays: dict[str, np.ndarray], scratch: tuple[str, ...] = (),
+                  grows: tuple[str, ...] = ()) -> tuple[list[str], list[str]]:
     """Copy the saved arrays into `state` in place (the kernels hold references to them).
 
     Every field must be in the file with its shape and dtype, except those in `scratch`
     (buffers that hold nothing between steps and whose size depends on the thread count),
-    which keep the fresh state's arrays when their shape differs. Returns the scratch
-    fields kept; raises RestartFileError naming the first field that does not fit."""
-    kept = []
+    which keep the fresh state's arrays when their shape differs, and those in `grows`
+    (1-D arrays of counters that newer versions extend at the end: solver.kernels' sc), of
+    which a shorter saved array fills the start, the new counters staying 0. Returns (the
+    scratch fields kept, the fields grown); raises RestartFileError naming the first field
+    that does not fit."""
+    kept, grown = [], []
     for f in dataclasses.fields(state):
         cur = getattr(state, f.name)
         if f.name not in arrays:
@@ -95,10 +139,15 @@ def restore_state(state, arrays: dict[str, np.ndarray], scratch: tuple[str, ...]
             if f.name in scratch:
                 kept.append(f.name)
                 continue
+            if (f.name in grows and a.ndim == 1 and cur.ndim == 1 and a.dtype == cur.dtype
+                    and a.shape[0] < cur.shape[0]):
+                cur[:a.shape[0]] = a
+                grown.append(f.name)
+                continue
             raise RestartFileError(f"array {f.name!r} of the restart file has shape {a.shape} "
                                    f"({a.dtype}); this model's has {cur.shape} ({cur.dtype})")
         cur[...] = a
-    return kept
+    return kept, grown
 
 
 def first_difference(a, b, path: tuple = ()) -> tuple | None:

@@ -375,7 +375,7 @@ def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz,
         ft[s, 0] = hx * scl
         ft[s, 1] = hy * scl
         ft[s, 2] = hz * scl
-        return hx * scl, hy * scl, hz * scl, lim * vt * dt
+        return hx * scl, hy * scl, hz * scl, -(hx * vtx + hy * vty + hz * vtz) * scl * dt
     ft[s, 0] = fx
     ft[s, 1] = fy
     ft[s, 2] = fz

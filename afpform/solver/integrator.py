@@ -145,6 +145,12 @@ class Integrator:
         constrained DOFs and of contact forces on the shells; relative_error divides by the
         largest energy term or the gross external work (sum of |work| per node and step).
         contact_dissipation: friction and contact damping (part of the external work);
+        tools: work of the rigid tools on the model (their contact forces and moments times
+        their velocities); gravity: work of gravity on the nodes (part of the external work).
+        Where no other loads or reactions do work, what the tools and gravity supply is what
+        the external work counts plus what the contacts took out on the way:
+        tools + gravity = external + contact_dissipation + cohesive + the penalty energy stored
+        in the contacts (a contact whose discrete forces do net positive work breaks it);
         mass_scaling: the kinetic energy taken out by mass added during the run (at constant
         momentum, physics.mass_scaling).
         """
@@ -163,7 +169,8 @@ class Integrator:
         return {"kinetic": ke, "internal": wint - hg, "hourglass": hg, "damping": damp,
                 "mass_scaling": wms,
                 "external": wext, "contact_dissipation": float(sc[K.SC_WFRIC]),
-                "cohesive": float(sc[K.SC_WCOH]), "error": err,
+                "cohesive": float(sc[K.SC_WCOH]), "tools": float(sc[K.SC_WTOOL]),
+                "gravity": float(sc[K.SC_WGRAV]), "error": err,
                 "relative_error": abs(err) / scale}
 
     def reactions(self) -> dict[str, np.ndarray]:

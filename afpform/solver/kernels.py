@@ -16,6 +16,7 @@ import numpy as np
 from numba import prange
 
 from ..physics.contact_rigid import (
+    ACC_M,
     apply_ties,
     contact_forces,
     facet_normals,
@@ -59,12 +60,19 @@ SC_SMS_IT = SC_WMS + 3
 SC_SMS_MAX = SC_WMS + 4
 SC_SMS_CLK = SC_WMS + 5          # cycles of the solve (part of the 'nodes' phase)
 SC_NTSKIP = SC_WMS + 6
+# work of the rigid tools on the model (contact forces and moments on the tools times the
+# tools' velocities, with the sign of the work done on the model; friction included), and of
+# gravity on the nodes (part of SC_WEXT): with no other loads or reactions that do work,
+# SC_WTOOL + SC_WGRAV = SC_WEXT + SC_WFRIC + SC_WCOH + the penalty energy stored in the
+# contacts (Integrator.energies, "supplied")
+SC_WTOOL = SC_WMS + 7
+SC_WGRAV = SC_WMS + 8
 
 # the step may fall at once but grow by at most this fraction per step: a step that
 # follows the oscillating size of a distorting element pumps energy into the modes
 # near the stability limit (seen in a ply localising under transverse tension)
 DT_GROWTH = 1e-4
-NSC = 36
+NSC = 38
 # the non-local shear angle is averaged every NL_EVERY steps: on the 2 mm quarter hemisphere
 # (34 neighbours an element) an average costs 1.3 ms on one thread, a quarter of the element
 # pass; the angles move by about 1e-5 rad a step, so 8 steps lag it by about 1e-4 rad
@@ -97,6 +105,20 @@ def _gather_node(node_ptr, node_elem, node_slot, fe, fint, n):
     fint[n, 3] = f3
     fint[n, 4] = f4
     fint[n, 5] = f5
+
+
+@kernel
+def tool_power(cp_tool, cp_force, cp_acc, tool_v, tool_w):
+    """Power of the rigid tools on the model at t^n (kN mm/ms): minus the sum over the tool
+    pairs of the force on the tool (cp_force (np,3)) times its velocity (tool_v (ntool,3))
+    and the moment about its reference point (cp_acc[:, ACC_M:ACC_M+3]) times its angular
+    velocity (tool_w (ntool,3))."""
+    p = 0.0
+    for q in range(cp_tool.shape[0]):
+        k = cp_tool[q]
+        for d in range(3):
+            p -= cp_force[q, d] * tool_v[k, d] + cp_acc[q, ACC_M + d] * tool_w[k, d]
+    return p
 
 
 @kernel(parallel=True)
@@ -136,13 +158,14 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
                               wold, fint, fext, x, rot):
     """x += dt v, rot += dt w; returns (dW_int, dW_ext, dW_damp, KE, number of non-finite
     values, sum over nodes of |external work| of the step (the scale of the energy balance),
-    largest node speed)."""
+    largest node speed, gravity's work of the step (part of dW_ext))."""
     nn = mass.shape[0]
     gross = 0.0
     v2max = 0.0
     dwi = 0.0
     dwe = 0.0
     dwd = 0.0
+    dwg = 0.0
     ke = 0.0
     nbad = 0
     for n in prange(nn):
@@ -154,6 +177,7 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
         wi = 0.0
         we = 0.0
         wd = 0.0
+        wg = 0.0
         kn = 0.0
         bad = 0
         for d in range(3):
@@ -162,6 +186,7 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
             dx = 0.5 * (dt_prev * vo + dt * vn)
             x[n, d] += dt * vn
             wi += fint[n, d] * dx
+            wg += gm * grav[d] * dx
             we += (fext[n, d] + gm * grav[d]) * dx
             wd += m * q * 0.5 * (vo + vn) * dx
             kn += 0.5 * m * vo * vn
@@ -177,12 +202,13 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
                 bad = 1
         dwi += wi
         dwe += we
+        dwg += wg
         gross += abs(we)
         dwd += wd
         ke += kn
         nbad += bad
         v2max = max(v2max, v[n, 0] * v[n, 0] + v[n, 1] * v[n, 1] + v[n, 2] * v[n, 2])
-    return dwi, dwe, dwd, ke, nbad, gross, np.sqrt(v2max)
+    return dwi, dwe, dwd, ke, nbad, gross, np.sqrt(v2max), dwg
 
 
 @kernel
@@ -434,6 +460,8 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 2.0 * (sc[SC_VMAX] + vtool) * dt)
             sc[SC_NTSKIP] += ntskip
             sc[SC_WFRIC] += dfric
+            sc[SC_WTOOL] += tool_power(cp_tool, cp_force, cp_acc, tool_v, tool_w) * 0.5 * (
+                dt + dt_prev)
             sc[SC_TRAVEL] += vmax * dt
             sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2
             free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
@@ -490,7 +518,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             sc[SC_WREAC] += apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref,
                                        rig_rot, rig_curve, rig_scale, cx, cy, coff, t, dt,
                                        dt_prev, mass, qnode, x0, x, v, reac)
-        dwi, dwe, dwd, ke, nnan, gross, vall = update_positions_and_work(
+        dwi, dwe, dwd, ke, nnan, gross, vall, dwg = update_positions_and_work(
             mass, mphys, inertia, grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, fext, x,
             rot)
         if fc_par.shape[0] > 0:
@@ -505,6 +533,7 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         sc[SC_VMAX] = vall
         sc[SC_WINT] += dwi
         sc[SC_WEXT] += dwe
+        sc[SC_WGRAV] += dwg
         sc[SC_WDAMP] += dwd
         sc[SC_KE] = ke
         sc[SC_T] = t + dt

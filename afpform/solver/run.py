@@ -103,11 +103,12 @@ def output_times(end: float, every: float) -> np.ndarray:
 
 def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None,
              progress: bool | None = None, command_line: str = "",
-             resume: bool = False) -> RunResult:
+             resume: bool = False, resume_from: str | Path | None = None) -> RunResult:
     """Build and run a validated deck. Raises SolverError after flushing outputs on failure.
 
     resume: go on from the output folder's restart file (DeckError when there is none or it
-    was made with another deck; see module docstring)."""
+    was made with another deck; see module docstring); resume_from: from that restart file
+    instead (one of the output folder's kept files, output.restart.keep)."""
     from ..output import FrameWriter, HistoryWriter
 
     d = deck.data
@@ -126,7 +127,8 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     integ = Integrator(model, dt_scale=control.get("dt_scale", 0.9), dt_fixed=control.get("dt_fixed") or 0.0,
                        dt_collapse=control.get("dt_collapse", 1e-3))
     warnings = _check_fixed_step(model, integ)
-    rinfo = _resume_state(deck, model, integ, out, end, warnings) if resume else None
+    rinfo = (_resume_state(deck, model, integ, out, end, warnings, resume_from)
+             if resume or resume_from is not None else None)
     if rinfo is None:
         for line in integ.initial_penetrations():
             log.warning(line)
@@ -138,6 +140,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     old = None
     if rinfo is not None:
         old = _read_earlier_outputs(out, rinfo)
+        old["warnings"] = warnings
         meta["resumed"] = json.dumps(old["resumed"] + [{"time": rinfo["time"],
                                                         "step": rinfo["step"],
                                                         "command_line": command_line}])
@@ -218,6 +221,7 @@ class _Restarts:
         self.path = restart_path(out)
         self.on = bool(cfg["write"])
         self.every = float(cfg["every"])
+        self.keep = int(cfg.get("keep", 1))
         self.deck, self.hist, self.integ, self.series = deck, hist, integ, series
         self.t_wall0 = t_wall0
         self.t_last = t_last
@@ -231,7 +235,7 @@ class _Restarts:
             return
         import numba
 
-        from ..output.restart import write_restart
+        from ..output.restart import keep_restart, write_restart
         self.hist.flush()              # the rows it counts are on file before it exists
         s = self.series
         write_restart(self.path, self.integ.state, {
@@ -240,6 +244,7 @@ class _Restarts:
             "last_step": s.last_step, "last_frame_step": s.last_frame_step,
             "output_s": s.output_s, "wall_s": time.perf_counter() - self.t_wall0,
             "threads": numba.get_num_threads(), "deck": deck_fingerprint(self.deck.data)})
+        keep_restart(self.path, self.integ.time, self.keep)
         self.t_last = self.integ.time
 
 
@@ -260,9 +265,10 @@ def deck_fingerprint(data: dict) -> dict:
     return d
 
 
-def _resume_state(deck, model, integ, out, end, warnings) -> dict:
-    """Load the restart file of `out` into integ.state; its info. DeckError when there is
-    none, it is not readable, it was made with another deck, or it lies past end_time."""
+def _resume_state(deck, model, integ, out, end, warnings, path=None) -> dict:
+    """Load the restart file of `out` (or `path`) into integ.state; its info. DeckError when
+    there is none, it is not readable, it was made with another deck, or it lies past
+    end_time."""
     import numba
 
     from ..output.restart import (
@@ -272,13 +278,14 @@ def _resume_state(deck, model, integ, out, end, warnings) -> dict:
         restart_path,
         restore_state,
     )
-    path = restart_path(out)
+    given = path
+    path = restart_path(out) if path is None else Path(path)
     try:
         arrays, info = read_restart(path)
     except RestartFileError as exc:
         raise DeckError(f"cannot resume: {exc} (a run writes it at output times unless "
                         f"output.restart.write is false; run without --resume to start "
-                        f"afresh)", file="--resume") from None
+                        f"afresh)", file="--resume" if given is None else "--resume-from") from None
     diff = first_difference(info.get("deck"), deck_fingerprint(deck.data))
     if diff is not None:
         key = ".".join(str(k) for k in diff)
@@ -292,14 +299,25 @@ def _resume_state(deck, model, integ, out, end, warnings) -> dict:
         raise deck.error(("control", "end_time"), f"cannot resume: control.end_time = {end:g} "
                          f"lies before the restart time {t:g} of {path}")
     try:
-        kept = restore_state(integ.state, arrays, _SCRATCH)
+        kept, grown = restore_state(integ.state, arrays, _SCRATCH, ("sc",))
     except RestartFileError as exc:
         raise DeckError(f"cannot resume: {exc}", file=str(path)) from None
+    if grown:
+        warnings.append(f"{path} was made by an older afpform with fewer run counters: the new "
+                        f"ones (energy/tools, energy/gravity) count from the resume time {t:g}")
+        log.warning(warnings[-1])
     if kept or int(info["threads"]) != numba.get_num_threads():
         warnings.append(f"resumed on {numba.get_num_threads()} threads, the restart was made on "
                         f"{info['threads']}: the results differ from those of an uninterrupted "
                         f"run at the level of rounding")
         log.warning(warnings[-1])
+    from ..output.restart import numbered_restarts
+    for tk, later in numbered_restarts(out):
+        if tk > t * (1 + 1e-12):
+            # kept restarts of the continuation this resume replaces: the run writes its
+            # own at those times (and they would count as the newest when old ones go)
+            later.unlink(missing_ok=True)
+            log.info("removed %s (after the resume time)", later)
     integ.resumed()
     log.info("resuming at t = %g, step %d, from %s", t, int(info["step"]), path)
     return info
@@ -339,11 +357,16 @@ def _copy_earlier_outputs(hist, frames, series, old, info):
     """Put the earlier run's rows and frames into the new results.h5 and .pvd, and the run
     loop's bookkeeping where the restart left it."""
     rows = old["rows"]
-    names = [name for name, _ in series]
-    missing = [k for k in names if k not in rows]
+    names = [name for name, _ in series if name in rows]
+    missing = [name for name, _ in series if name not in rows]
     if missing:
-        raise DeckError(f"cannot resume: the earlier results.h5 has no history {missing[0]}",
-                        file="--resume")
+        # the earlier run was made by an afpform that did not write these (the deck is the
+        # same): NaN before the resume time, and counters (energy/tools, ...) start from it
+        old["warnings"].append(f"the earlier results.h5 has no histories {', '.join(missing)} "
+                               f"(an older afpform): they are NaN before the resume time "
+                               f"{float(info['time']):g}, and the work counters among them "
+                               f"count from it")
+        log.warning(old["warnings"][-1])
     for i, t in enumerate(rows["time"]):
         hist.append(float(t), {k: rows[k][i] for k in names})
     for t, rel in old["frames"]:
@@ -550,6 +573,14 @@ def _define_series(hist, model: Model, deck, forming=None, wall0: float = 0.0) -
     if model.pair_names or model.shell_pair_names:
         hist.add_series("energy/contact_dissipation", 1, eu, description="friction and contact damping")
         series.append(("energy/contact_dissipation", lambda i: i.energies()["contact_dissipation"]))
+    if model.pair_names:
+        hist.add_series("energy/tools", 1, eu, description="work of the rigid tools on the model "
+                        "(their contact forces and moments times their motion; friction included)")
+        series.append(("energy/tools", lambda i: i.energies()["tools"]))
+    if np.any(model.grav != 0.0):
+        hist.add_series("energy/gravity", 1, eu, description="work of gravity on the shells "
+                        "(part of the external work)")
+        series.append(("energy/gravity", lambda i: i.energies()["gravity"]))
     requests = [dict(r) for r in deck.data["output"]["histories"].get("nodes", []) or []]
     test = deck.data.get("test") or {}
     for key in ("set", "clamp", "tip"):        # what afpform post needs of the test
