@@ -8,6 +8,7 @@ from afpform.model.mesh import plate_mesh
 from afpform.model.model import Model
 from afpform.physics.contact_rigid import friction_row
 from afpform.physics.curves import pack_curves
+from afpform.physics.loads import DQ_ALL
 from afpform.physics.materials import PackContext, get_law
 from afpform.solver.integrator import Integrator
 
@@ -62,6 +63,7 @@ def _press_top(model, top, p):
     model.pr_elem, model.pr_val = top.astype(np.int64), np.full(len(top), -p)
     model.pr_curve = np.zeros(len(top), np.int64)
     model.dq = np.full((model.n_nodes, 1), 2.0)
+    model.dq_dof = np.array([DQ_ALL])     # (it was empty: the kernel read past its end)
     model.dq_curve = np.array([-1])
 
 
@@ -400,3 +402,108 @@ def test_parallel_contact_ranges_give_the_serial_forces():
     np.testing.assert_allclose(x3, x1, rtol=0, atol=1e-9 * T)
     assert tool3 == pytest.approx(tool1, rel=1e-9)
     np.testing.assert_allclose(ply3, ply1, rtol=1e-9)
+
+
+def _closest_by_projection(p, a, b, c):
+    """Closest point of triangle abc to p, found another way than the kernels' (Ericson's
+    Voronoi regions): the projection onto the plane when it falls inside, else the nearest
+    of the three edges' clamped projections."""
+    e1, e2 = b - a, c - a
+    u, w = np.linalg.solve([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]], [e1 @ (p - a), e2 @ (p - a)])
+    if u >= 0 and w >= 0 and u + w <= 1:
+        return a + u * e1 + w * e2
+    ends = ((a, b), (b, c), (c, a))
+    qs = [s + np.clip((p - s) @ (e - s) / ((e - s) @ (e - s)), 0.0, 1.0) * (e - s) for s, e in ends]
+    return min(qs, key=lambda q: np.linalg.norm(p - q))
+
+
+def _probe_in_groove(normal):
+    """A fixed ply folded into a V groove along y at x = 3 (walls at 16 deg: their normals 32
+    deg apart, the angle between the facets whose push alternated in the 2 mm Double Sine's
+    closing), and one node of a second ply (the others 20 mm away) as the probe; the contact
+    force on every node as a function of the positions (no velocity), and k."""
+    from afpform.physics.contact_rigid import FR_ALPHA
+    from afpform.physics.contact_shell import shell_contact_forces, shell_search
+    beta = np.radians(16.0)
+
+    def shape(x, k):
+        x[:, 2] = np.abs(x[:, 0] - 3.0) * np.tan(beta) if k == 0 else x[:, 2] + 20.0
+        return x
+
+    m, nodes, elems = _stack(2, shape=shape)
+    add_shell_contact(m, nodes[1], elems[0], friction_row(0.0, smooth_max=normal == "smooth_max"),
+                      name="probe-groove")
+    s = Integrator(m).state
+    dt = 1e-3
+
+    def forces(x):
+        s.x[:] = x
+        s.v[:] = 0.0
+        s.st_fn[:] = 0.0
+        fext = np.zeros_like(s.fext)
+        shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
+                     2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
+                     s.sfacet_hash, s.st_cand, s.st_ncand, s.st_aux)
+        shell_contact_forces(s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair,
+                             s.sh_fib, m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand,
+                             s.st_side, s.st_bond, s.st_ft, s.st_fn, s.st_aux, dt,
+                             m.shell_depth, False, m.cx, m.cy, m.coff, fext, s.sp_acc,
+                             s.sh_touch, s.cbuf, s.tacc, s.tsc, -1.0, 0.0)
+        return fext
+
+    probe = nodes[1][15]
+    x = s.x.copy()
+
+    def place(px, py, depth):
+        """x with the probe at (px, py) above the groove, about depth into its wall."""
+        y = x.copy()
+        y[probe] = [px, py, abs(px - 3.0) * np.tan(beta) + (T - depth) / np.cos(beta)]
+        return y
+
+    return m, probe, place, forces, m.sp_fric[0, FR_ALPHA] * m.mass[probe] / dt ** 2
+
+
+def test_smooth_max_pushes_as_the_gradient_of_one_potential():
+    """normal: smooth_max. A node pressed into several facets (over the bisector of a 32 deg
+    groove, beside it over one wall, over a wall's vertex and edges): the contact forces on
+    the node and on every facet node are minus the gradient of W(P) = k P^2 / 2, P =
+    (sum p_i^8)^(1/8) of the penetrations p_i = T - d_i, computed here by central differences
+    with the distances to a closest point found another way. And the force is continuous
+    across the bisector, where the closest facet's jumps (the switching that pumped)."""
+    from afpform.physics.contact_shell import SMOOTH_Q
+    m, probe, place, forces, k = _probe_in_groove("smooth_max")
+
+    def energy(x):
+        pq = 0.0
+        for tri in m.sh_tri:
+            d = np.linalg.norm(x[probe] - _closest_by_projection(x[probe], *x[tri]))
+            if T - d > 0.0:
+                pq += (T - d) ** SMOOTH_Q
+        return 0.5 * k * pq ** (2.0 / SMOOTH_Q)
+
+    h = 1e-7
+    for px, py, depth in [(3.0, 2.5, 0.03), (3.02, 2.5, 0.03), (2.97, 3.0, 0.02),
+                          (3.05, 2.95, 0.04), (2.0, 2.0, 0.03)]:
+        x = place(px, py, depth)
+        f = forces(x)
+        moved = np.flatnonzero(np.abs(f).sum(axis=1))
+        assert probe in moved and len(moved) >= 4           # the probe and two facets at least
+        grad = np.zeros((len(moved), 3))
+        for i, nid in enumerate(moved):
+            for j in range(3):
+                xp, xm = x.copy(), x.copy()
+                xp[nid, j] += h
+                xm[nid, j] -= h
+                grad[i, j] = (energy(xp) - energy(xm)) / (2 * h)
+        np.testing.assert_allclose(f[moved, :3], -grad, rtol=0,
+                                   atol=2e-6 * np.abs(f[probe, :3]).max())
+        np.testing.assert_allclose(f[:, :3].sum(axis=0), 0.0, atol=1e-12)   # momentum
+    # across the bisector: smooth_max changes by O(offset), the closest facet jumps
+    jump = {}
+    for normal in ("smooth_max", "closest"):
+        _, pr, pl, fo, _ = (m, probe, place, forces, k) if normal == "smooth_max" else \
+            _probe_in_groove(normal)
+        fa, fb = fo(pl(3.0 - 1e-5, 2.5, 0.03))[pr, :3], fo(pl(3.0 + 1e-5, 2.5, 0.03))[pr, :3]
+        jump[normal] = np.linalg.norm(fa - fb) / np.linalg.norm(fa)
+    assert jump["smooth_max"] < 1e-3
+    assert jump["closest"] > 0.4                 # 2 sin 16 deg = 0.55: one wall, then the other

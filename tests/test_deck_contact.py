@@ -74,7 +74,8 @@ def test_rigid_part_and_contact_normalised(tmp_path):
     assert data["contacts"] == [{
         "slave": "plate", "master": "punch",
         "friction": {"along": 0.2, "across": 0.2, "static_ratio": 1.0, "decay": 0.0},
-        "penalty": 0.1, "damping": 0.2, "stiffening": None, "initial": "report", "tack": None,
+        "penalty": 0.1, "damping": 0.2, "stiffening": None, "initial": "report", "normal": "closest",
+        "tack": None,
         "rebond": False, "two_way": True}]
     assert data["control"]["contact"] == {"margin": None, "depth": None}
     assert list(data).index("contacts") == list(data).index("loads") + 1
@@ -251,6 +252,13 @@ def test_contact_cross_references(tmp_path):
     assert "is given twice" in err.message and err.keypath == ("contacts", 1, "master")
     err = raises(tmp_path, deck(contacts="contacts:\n  - {slave: plate}\n"))
     assert "missing required key 'master'" in err.message
+    err = raises(tmp_path, deck(contacts="contacts:\n  - {slave: plate, master: punch, "
+                                "normal: smooth_max}\n"))
+    assert "smooth_max is for ply contact" in err.message
+    assert err.keypath == ("contacts", 0, "normal") and err.line == 17 and err.col > 1
+    err = raises(tmp_path, deck(contacts="contacts:\n  - {slave: plate, master: punch, "
+                                "normal: smooth}\n"))
+    assert "expected one of closest, smooth_max" in err.message
 
 
 def test_rigid_parts_and_other_sections(tmp_path):

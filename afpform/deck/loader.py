@@ -1210,6 +1210,9 @@ def _check(data: dict, ld: _Loader) -> None:
         if c.get("tack") is not None and c["master"] in rigid:
             raise ld.error(at + ("tack",), "tack acts between two deformable parts; "
                            f"'{c['master']}' is rigid")
+        if c.get("normal") == "smooth_max" and c["master"] in rigid:
+            raise ld.error(at + ("normal",), "normal: smooth_max is for ply contact (a "
+                           f"deformable master); '{c['master']}' is rigid")
         # the passes (slave nodes, master surface) of the pair: a two-way deformable pair
         # makes both; a pass may be given only once
         passes = [(c["slave"], c["master"])]

@@ -999,6 +999,14 @@ def _contact_item() -> dict:
                          "is resisted, and the offset shrinks as the node moves out), or remove "
                          "it (the nodes are moved onto the surface before the run, stress "
                          "free).", default="report"),
+         "normal": enum(["closest", "smooth_max"],
+                        "Ply contact (a deformable master): the normal force of a node that "
+                        "penetrates several facets: the closest facet's, and the other walls "
+                        "of a pocket turned by more than 60 deg (closest), or all of them as "
+                        "the gradient of one potential of their smooth maximum penetration "
+                        "(smooth_max: no pump in closing pockets; stiffer, by up to 1.57x, "
+                        "where a node lies over a vertex of the master: take a penalty "
+                        "<= 0.05 for node-on-node stacks).", default="closest"),
          "tack": quantity("stress", "Tack between two deformable parts: touching nodes bond and "
                           "resist separation up to this stress (reference 1.0e-2 MPa); null: "
                           "none.", nullable=True, exclusiveMinimum=0),

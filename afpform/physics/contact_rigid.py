@@ -64,7 +64,7 @@ KMAX = 24
 HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 # pair row columns (cp_fric and the shell pairs' sp_fric)
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
- FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE) = range(15)
+ FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE, FR_SMOOTH) = range(16)
 NFRIC = 16
 # per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3),
 # and the search travel up to which the entry is too far to touch (AUX_SKIP: such entries are
@@ -735,14 +735,17 @@ def _skip_until(travel, dmin, hsum):
 def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=0.1,
                  damping=0.2, *, tack=0.0, rebond=False, curve_velocity=-1, curve_pressure=-1,
                  curve_hersey=-1, viscosity=0.0, penetration_ref=0.0, self_contact=False,
-                 ignore_initial=False):
+                 ignore_initial=False, smooth_max=False):
     """Pair row (NFRIC,) (FR_* columns): mu along / across the fibres, static/dynamic ratio,
     its decay with slip rate [time/length], penalty factor alpha (k = alpha m / dt^2), normal
     damping (fraction of critical), tack separation stress (0: none), rebond flag, ids of
     the multiplier curves of slip speed / contact pressure / Hersey number (-1: none), the
     viscosity of the Hersey number, reference penetration of the stiffening penalty (0:
-    linear), self-contact flag, ignore-initial-penetration flag."""
+    linear), self-contact flag, ignore-initial-penetration flag, and (ply contact) the normal
+    force of several penetrated facets as the smooth maximum (contact_shell "several facets")
+    instead of the closest facet and the pocket walls."""
     row = np.zeros(NFRIC)
+    row[FR_SMOOTH] = 1.0 if smooth_max else 0.0
     row[:FR_SELF + 2] = [mu_along, mu_along if mu_across is None else mu_across, static_ratio,
                          decay, penalty, damping, tack, 1.0 if rebond else 0.0, curve_velocity,
                          curve_pressure, curve_hersey, viscosity, penetration_ref,

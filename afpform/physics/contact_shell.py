@@ -36,6 +36,13 @@ in one step there). A node that goes round the ply's edge changes side.
            alone, a node in a pocket got one wall per step, the wall changing from step to
            step, and jittered (16 mm/ms in the closing folds of the 2 mm Double Sine, where
            the contact's damping took out 2.4 J that the switching force put in)
+  several  (normal: smooth_max, pair column FR_SMOOTH) a node pressed into more than one
+           candidate facet, not behind the closest one's mid-surface, is pushed by all of
+           them as the gradient of one potential W(P) of their smooth maximum penetration
+           P = (sum p_i^Q)^(1/Q), Q = SMOOTH_Q (_smooth_max_push), instead of the closest facet
+           and the pocket walls, whose angle thresholds make the force jump where the chosen
+           facet changes (the closing pockets of the 2 mm Double Sine still pumped with them);
+           friction at the closest facet with the sum of the normal forces
   self     (a part against its own shells, folds) a facet counts only where the surfaces
            have come together: the current distance to it is below SELF_RATIO times the
            distance in the reference configuration (a flat or smoothly curved sheet never
@@ -78,6 +85,7 @@ from .contact_rigid import (
     FR_PREF,
     FR_REBOND,
     FR_SELF,
+    FR_SMOOTH,
     FR_TACK,
     FR_ZETA,
     KCAP,
@@ -109,6 +117,8 @@ POCKET_WALLS = 2
 # the candidate loop looks for pocket walls only when two penetrated candidates push more than
 # acos(POCKET_SCREEN_COS) = 30 deg apart from the first one (then any two are within 60 deg)
 POCKET_SCREEN_COS = 0.8660254037844387
+# the exponent of the smooth maximum of the penetrations of several facets (see "several facets")
+SMOOTH_Q = 8.0
 
 
 @kernel(parallel=True)
@@ -210,6 +220,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         u0y = 0.0
         u0z = 0.0
         spread = False           # one of them pushes more than 30 deg away from u0
+        nsev = 0                 # those that pass the self-contact filter
         for r in range(st_ncand[s]):
             f = st_cand[s, r]
             a = sh_tri[f, 0]
@@ -223,7 +234,8 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             dist = np.sqrt(rx * rx + ry * ry + rz * rz)
             dmin = min(dmin, dist)
             hfmax = max(hfmax, sh_fhalf[f])
-            if dist < sh_half[s] + sh_fhalf[f] and dist > 1e-9:
+            pen = dist < sh_half[s] + sh_fhalf[f] and dist > 1e-9
+            if pen:
                 # penetrated candidates: do their pushes spread (see _pocket_walls)?
                 if npen == 0:
                     u0x = rx / dist
@@ -232,8 +244,10 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                 elif rx * u0x + ry * u0y + rz * u0z < POCKET_SCREEN_COS * dist:
                     spread = True
                 npen += 1
-            if selfc and dist < bdist and not _came_together(x0, n, a, b, c, dist):
+            if selfc and (pen or dist < bdist) and not _came_together(x0, n, a, b, c, dist):
                 continue         # self contact: a neighbour on the same sheet, not a fold
+            if pen:
+                nsev += 1
             if dist < bdist:
                 bdist = dist
                 best = f
@@ -336,27 +350,37 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                 st_aux[s, AUX_SKIP] = _skip_until(travel, dmin, sh_half[s] + hfmax)
             continue
         k = sp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
+        kcap = KCAP * mass[n] / (dt * dt)
         # velocity of the slave relative to the facet point
         rvx = v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[c, 0])
         rvy = v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[c, 1])
         rvz = v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[c, 2])
         vn = rvx * nx + rvy * ny + rvz * nz
-        fspring = penalty_spring(-gap, k, KCAP * mass[n] / (dt * dt), sp_fric[pr, FR_PREF])
-        fdamp = -2.0 * sp_fric[pr, FR_ZETA] * np.sqrt(k * mass[n]) * vn
-        fn = fspring + fdamp
         if gap < 0.0 and sigma > 0.0 and st_bond[s] == 0.0:
             st_bond[s] = 1.0
-        if fn < 0.0:
-            if st_bond[s] == 1.0:
-                lim = sigma * sh_area[s]
-                if -fn > lim:
-                    # the bond breaks: its spring energy is the cohesive energy released
-                    coh += 0.5 * k * gap * gap
-                    st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
+        several = (sp_fric[pr, FR_SMOOTH] > 0.0 and nsev > 1 and gap < 0.0 and d * sd >= 0.0
+                   and sp_fric[pr, FR_IGNORE] == 0.0)
+        if several:
+            # pressed into more than one candidate, none passed: the normal force of all of
+            # them, the gradient of one potential (see "several facets"), scattered there
+            fn, dn = _smooth_max_push(n, s, f, x, x0, v, mass, sh_half, sh_fhalf, sh_tri,
+                                      st_cand, st_ncand, selfc, k, kcap, sp_fric[pr, FR_PREF],
+                                      sp_fric[pr, FR_ZETA], dt, cbuf, t)
+        else:
+            fspring = penalty_spring(-gap, k, kcap, sp_fric[pr, FR_PREF])
+            fdamp = -2.0 * sp_fric[pr, FR_ZETA] * np.sqrt(k * mass[n]) * vn
+            fn = fspring + fdamp
+            if fn < 0.0:
+                if st_bond[s] == 1.0:
+                    lim = sigma * sh_area[s]
+                    if -fn > lim:
+                        # the bond breaks: its spring energy is the cohesive energy released
+                        coh += 0.5 * k * gap * gap
+                        st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
+                        fn = 0.0
+                else:
                     fn = 0.0
-            else:
-                fn = 0.0
-        dn = -fdamp * vn * dt if fn != 0.0 else 0.0
+            dn = -fdamp * vn * dt if fn != 0.0 else 0.0
         st_fn[s] = fn
         # friction (only in compression)
         vtx = rvx - vn * nx
@@ -366,9 +390,10 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                                          nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff)
         if fn > 0.0:
             st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
-        gx = fn * nx + fx
-        gy = fn * ny + fy
-        gz = fn * nz + fz
+        fb = 0.0 if several else fn         # (the normal forces of several are scattered)
+        gx = fb * nx + fx
+        gy = fb * ny + fy
+        gz = fb * nz + fz
         tacc[t, pr, ACC_FN] += fn
         tacc[t, pr, ACC_FT] += fx
         tacc[t, pr, ACC_FT + 1] += fy
@@ -376,15 +401,16 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         tacc[t, pr, ACC_DISS] += dn + dd
         diss += dn + dd
         _scatter_to_facet(cbuf, t, n, a, b, c, wa, wb, wc, gx, gy, gz)
-        if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0 and (spread or d * sd < 0.0):
+        if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0 and (
+                d * sd < 0.0 or (spread and sp_fric[pr, FR_SMOOTH] == 0.0)):
             # a node pressed into the closest facet: the other walls of its pocket too (when
             # all penetrated candidates push within 30 deg of u0, any two within 60 deg, and
             # the push, one of them unless the node is behind the mid-surface, has no other
-            # wall: the search is skipped, the forces are the same)
+            # wall: the search is skipped, the forces are the same); with the smooth maximum
+            # only for a node pushed behind the mid-surface
             fw, dw = _pocket_walls(n, s, f, nx, ny, nz, x, x0, v, mass, sh_half, sh_fhalf,
-                                   sh_tri, st_cand, st_ncand, selfc, k,
-                                   KCAP * mass[n] / (dt * dt), sp_fric[pr, FR_PREF],
-                                   sp_fric[pr, FR_ZETA], dt, cbuf, t)
+                                   sh_tri, st_cand, st_ncand, selfc, k, kcap,
+                                   sp_fric[pr, FR_PREF], sp_fric[pr, FR_ZETA], dt, cbuf, t)
             tacc[t, pr, ACC_FN] += fw
             tacc[t, pr, ACC_DISS] += dw
             diss += dw
@@ -444,6 +470,81 @@ def _barycentric(x, a, b, c, qx, qy, qz):
     wb = (d11 * d20 - d01 * d21) / den
     wc = (d00 * d21 - d01 * d20) / den
     return 1.0 - wb - wc, wb, wc
+
+
+@kernel
+def _smooth_max_push(n, s, best, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_cand, st_ncand,
+                     selfc, k, kcap, pref, zeta, dt, cbuf, t):
+    """The normal force of node n (entry s) pressed into several candidate facets (distance
+    d_i below the thickness sum h_i, the self filter passed; best the closest): the gradient
+    of the potential W(P), W' = penalty_spring, of their smooth maximum penetration
+    P = (sum p_i^Q)^(1/Q), p_i = h_i - d_i (mm). Facet i pushes the node along
+    u_i = (x_n - c_i) / d_i (c_i its closest point) with
+        f_i = W'(P) w_i - 2 zeta sqrt(k m_n) w_i v_i,   w_i = dP/dp_i = (p_i / P)^(Q-1)
+    (v_i the node's speed along u_i relative to c_i; compression only), balanced on the
+    facet's nodes by the barycentric weights of c_i (the exact gradient: d_i is the distance
+    to the closest point). Returns (sum of the f_i (kN), energy their damping dissipated in
+    the step (J)); the forces go into cbuf[t]."""
+    ssum = 0.0
+    for r in range(st_ncand[s]):
+        p, f, qx, qy, qz = _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand,
+                                        selfc)
+        if p > 0.0:
+            p2 = p * p
+            p4 = p2 * p2
+            ssum += p4 * p4
+    pmax = ssum ** (1.0 / SMOOTH_Q)
+    fs = penalty_spring(pmax, k, kcap, pref)
+    c = 2.0 * zeta * np.sqrt(k * mass[n])
+    ftot = 0.0
+    diss = 0.0
+    for r in range(st_ncand[s]):
+        p, f, qx, qy, qz = _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand,
+                                        selfc)
+        if p <= 0.0:
+            continue
+        q = p / pmax
+        q2 = q * q
+        w = q2 * q2 * q2 * q
+        a = sh_tri[f, 0]
+        b = sh_tri[f, 1]
+        cc = sh_tri[f, 2]
+        dist = sh_half[s] + sh_fhalf[f] - p
+        ux = (x[n, 0] - qx) / dist
+        uy = (x[n, 1] - qy) / dist
+        uz = (x[n, 2] - qz) / dist
+        wa, wb, wc = _barycentric(x, a, b, cc, qx, qy, qz)
+        vn = ((v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[cc, 0])) * ux
+              + (v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[cc, 1])) * uy
+              + (v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[cc, 2])) * uz)
+        fdamp = -c * w * vn
+        fn = fs * w + fdamp
+        if fn <= 0.0:
+            continue
+        diss -= fdamp * vn * dt
+        ftot += fn
+        _scatter_to_facet(cbuf, t, n, a, b, cc, wa, wb, wc, fn * ux, fn * uy, fn * uz)
+    return ftot, diss
+
+
+@kernel
+def _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand, selfc):
+    """Penetration p (mm; <= 0: none or filtered out) of node n (entry s) into its candidate r:
+    the thickness sum less the distance to the facet's closest point, for a distance above
+    1e-9 mm and (self contact) a facet the node came together with (best, the closest facet,
+    passed). Returns (p, the facet, the closest point)."""
+    f = st_cand[s, r]
+    a = sh_tri[f, 0]
+    b = sh_tri[f, 1]
+    c = sh_tri[f, 2]
+    qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                      x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+    dist = np.sqrt((x[n, 0] - qx) ** 2 + (x[n, 1] - qy) ** 2 + (x[n, 2] - qz) ** 2)
+    p = sh_half[s] + sh_fhalf[f] - dist
+    if dist <= 1e-9 or (selfc and f != best and p > 0.0
+                        and not _came_together(x0, n, a, b, c, dist)):
+        p = 0.0
+    return p, f, qx, qy, qz
 
 
 @kernel

@@ -131,12 +131,16 @@ contacts:
   - {slave: ply1, master: die, friction: 0.22}
   # one-way ply pairs as in hemisphere.yaml (a 2 mm facet sags 0.01 mm over the crests,
   # radius 51 mm; the short variant in make test uses two-way pairs)
+  # normal: smooth_max (docs/model.md "Several facets"): in the closing pockets of 207-220 ms
+  # the closest facet and the pocket walls pumped (the tools supplied 0.136 J from 193 to
+  # 220 ms, the contacts dissipated 0.336 J); with the smooth maximum, from a 213 ms state,
+  # the law holds to the end (supplied - used = +0.0023 J at 220 ms)
   - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
-     two_way: false}
+     two_way: false, normal: smooth_max}
   - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
-     two_way: false}
+     two_way: false, normal: smooth_max}
   - {slave: ply4, master: ply3, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
-     two_way: false}
+     two_way: false, normal: smooth_max}
 control:
   end_time: 220                                    # 100 ms settling + 120 ms stroke
 output:
