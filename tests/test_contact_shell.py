@@ -361,37 +361,46 @@ def test_contact_ranges_take_every_entry_once_in_blocks_dealt_in_turn():
             assert counts.max() - counts.min() <= 2 * ENTRY_BLOCK
 
 
+def _pressed_stack(p, fric, nranges=1):
+    """A 4-ply stack (3 750 ply-contact entries, two-way pairs of row fric, the plies' nodes
+    over each other's) on a rigid plane (2 500 tool entries), pressed at p, its contact loops
+    split into nranges ranges; the Integrator."""
+    from afpform.model.build import add_rigid_contact
+    from afpform.model.model import kernel_args
+    model, nodes, elems = _stack(4, size=24.0, ne=24, curves=[([0.0, 1.0, 1e9], [0.0, 1.0, 1.0])])
+    for k in range(3):
+        add_shell_contact(model, nodes[k + 1], elems[k], fric, name=f"{k + 1}-{k}")
+        add_shell_contact(model, nodes[k], elems[k + 1], fric, name=f"{k}-{k + 1}")
+    g = np.linspace(-6.0, 30.0, 7)
+    X, Y = np.meshgrid(g, g)
+    rx = np.c_[X.ravel(), Y.ravel(), np.full(X.size, -0.5 * T)]
+    tri = [[j * 7 + i, j * 7 + i + 1, j * 7 + i + 8] for j in range(6) for i in range(6)]
+    tri += [[j * 7 + i, j * 7 + i + 8, j * 7 + i + 7] for j in range(6) for i in range(6)]
+    add_rigid_contact(model, rx, np.array(tri, np.int64), np.arange(model.n_nodes),
+                      friction_row(0.2), half=0.5 * T, margin=0.3, cell=8.0, depth=0.2)
+    for k in range(4):
+        add_constraints(model, nodes[k], ["ux", "uy", "rx", "ry", "rz"], group=f"guide{k}")
+    _press_top(model, elems[3], p)
+    it = Integrator(model)
+    s = it.state
+    s.cbuf = np.zeros((nranges,) + s.cbuf.shape[1:])
+    s.tacc = np.zeros((nranges,) + s.tacc.shape[1:])
+    s.tsc = np.zeros((nranges,) + s.tsc.shape[1:])
+    it._args = kernel_args(model, s)
+    return it
+
+
 def test_parallel_contact_ranges_give_the_serial_forces():
     """A 4-ply stack (3 750 ply-contact entries, two-way pairs) on a rigid plane (2 500 tool
     entries), pressed at 1 MPa: the force loops split into 3 ranges give the run of one
     serial range, to rounding (only the order in which a node's forces add up differs)."""
-    from afpform.model.build import add_rigid_contact
-    from afpform.model.model import kernel_args
     from afpform.physics.contact_rigid import ACC_FN, SERIAL_ENTRIES
     p = 1e-3
 
     def run(nranges):
-        model, nodes, elems = _stack(4, size=24.0, ne=24, curves=[([0.0, 1.0, 1e9], [0.0, 1.0, 1.0])])
-        for k in range(3):
-            add_shell_contact(model, nodes[k + 1], elems[k], friction_row(0.3), name=f"{k + 1}-{k}")
-            add_shell_contact(model, nodes[k], elems[k + 1], friction_row(0.3), name=f"{k}-{k + 1}")
-        g = np.linspace(-6.0, 30.0, 7)
-        X, Y = np.meshgrid(g, g)
-        rx = np.c_[X.ravel(), Y.ravel(), np.full(X.size, -0.5 * T)]
-        tri = [[j * 7 + i, j * 7 + i + 1, j * 7 + i + 8] for j in range(6) for i in range(6)]
-        tri += [[j * 7 + i, j * 7 + i + 8, j * 7 + i + 7] for j in range(6) for i in range(6)]
-        add_rigid_contact(model, rx, np.array(tri, np.int64), np.arange(model.n_nodes),
-                          friction_row(0.2), half=0.5 * T, margin=0.3, cell=8.0, depth=0.2)
-        for k in range(4):
-            add_constraints(model, nodes[k], ["ux", "uy", "rx", "ry", "rz"], group=f"guide{k}")
-        _press_top(model, elems[3], p)
-        it = Integrator(model)
-        s = it.state
+        it = _pressed_stack(p, friction_row(0.3), nranges)
+        s, model = it.state, it.model
         assert len(model.cs_node) >= SERIAL_ENTRIES and len(model.sh_node) >= SERIAL_ENTRIES
-        s.cbuf = np.zeros((nranges,) + s.cbuf.shape[1:])
-        s.tacc = np.zeros((nranges,) + s.tacc.shape[1:])
-        s.tsc = np.zeros((nranges,) + s.tsc.shape[1:])
-        it._args = kernel_args(model, s)
         it.advance(1.5)
         return s.x.copy(), s.cp_acc[:, ACC_FN].sum(), s.sp_acc[:, ACC_FN].copy()
 
@@ -507,3 +516,25 @@ def test_smooth_max_pushes_as_the_gradient_of_one_potential():
         jump[normal] = np.linalg.norm(fa - fb) / np.linalg.norm(fa)
     assert jump["smooth_max"] < 1e-3
     assert jump["closest"] > 0.4                 # 2 sin 16 deg = 0.55: one wall, then the other
+
+
+def test_smooth_max_over_the_masters_nodes_is_as_stiff_as_the_closest_facet():
+    """normal: smooth_max on a 4-ply stack whose nodes lie exactly over the master's nodes
+    (vertices of six triangles: P = 6^(1/8) p, the contact 6^(1/4) = 1.57x stiffer there),
+    pressed at 1 MPa (ramped over 1 ms): with its penalty factor scaled by 6^(-1/4)
+    (SMOOTH_K) it comes to rest as the closest facet does; with the unscaled penalty 0.1 the
+    nodes oscillate at the step's period (|v| about 1 mm/ms) and the contact damping takes
+    out what the unstable step puts in."""
+    from afpform.physics.contact_rigid import FR_ALPHA, SMOOTH_K
+    vmax, diss = {}, {}
+    for case in ("scaled", "unscaled"):
+        fric = friction_row(0.3, smooth_max=True)
+        assert fric[FR_ALPHA] == pytest.approx(0.1 * SMOOTH_K)
+        if case == "unscaled":
+            fric[FR_ALPHA] = 0.1
+        it = _pressed_stack(1e-3, fric)
+        it.advance(1.5)
+        vmax[case] = np.abs(it.state.v).max()
+        diss[case] = it.energies()["contact_dissipation"]
+    assert vmax["scaled"] < 1e-6 and diss["scaled"] < 1e-5
+    assert vmax["unscaled"] > 0.1 and diss["unscaled"] > 0.1

@@ -1004,9 +1004,10 @@ def _contact_item() -> dict:
                         "penetrates several facets: the closest facet's, and the other walls "
                         "of a pocket turned by more than 60 deg (closest), or all of them as "
                         "the gradient of one potential of their smooth maximum penetration "
-                        "(smooth_max: no pump in closing pockets; stiffer, by up to 1.57x, "
-                        "where a node lies over a vertex of the master: take a penalty "
-                        "<= 0.05 for node-on-node stacks).", default="closest"),
+                        "(smooth_max: no pump in closing pockets; its penalty factor is "
+                        "scaled by 6^(-1/4) = 0.639 so that over a vertex of the master, "
+                        "where the smooth maximum is stiffest, it is the closest facet's "
+                        "stiffness).", default="closest"),
          "tack": quantity("stress", "Tack between two deformable parts: touching nodes bond and "
                           "resist separation up to this stress (reference 1.0e-2 MPa); null: "
                           "none.", nullable=True, exclusiveMinimum=0),

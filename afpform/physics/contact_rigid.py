@@ -66,6 +66,12 @@ HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
  FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE, FR_SMOOTH) = range(16)
 NFRIC = 16
+# ply contact's normal: smooth_max (contact_shell "several"): the exponent of the smooth maximum
+# P = (sum p_i^Q)^(1/Q), and the factor on its penalty: over a vertex of six triangles P is
+# 6^(1/Q) p and its gradient 6^(1/Q) long, the contact 6^(2/Q) stiffer than over a facet;
+# with alpha times 6^(-2/Q) the stiffest point has the closest facet's stiffness
+SMOOTH_Q = 8.0
+SMOOTH_K = 6.0 ** (-2.0 / SMOOTH_Q)
 # per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3),
 # and the search travel up to which the entry is too far to touch (AUX_SKIP: such entries are
 # not evaluated, "Far entries" above and contact_shell; < 0: evaluate)
@@ -743,11 +749,11 @@ def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=
     viscosity of the Hersey number, reference penetration of the stiffening penalty (0:
     linear), self-contact flag, ignore-initial-penetration flag, and (ply contact) the normal
     force of several penetrated facets as the smooth maximum (contact_shell "several facets")
-    instead of the closest facet and the pocket walls."""
+    instead of the closest facet and the pocket walls, its penalty factor times SMOOTH_K."""
     row = np.zeros(NFRIC)
     row[FR_SMOOTH] = 1.0 if smooth_max else 0.0
     row[:FR_SELF + 2] = [mu_along, mu_along if mu_across is None else mu_across, static_ratio,
-                         decay, penalty, damping, tack, 1.0 if rebond else 0.0, curve_velocity,
+                         decay, penalty * (SMOOTH_K if smooth_max else 1.0), damping, tack, 1.0 if rebond else 0.0, curve_velocity,
                          curve_pressure, curve_hersey, viscosity, penetration_ref,
                          1.0 if self_contact else 0.0, 1.0 if ignore_initial else 0.0]
     return row

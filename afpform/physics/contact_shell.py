@@ -42,7 +42,8 @@ in one step there). A node that goes round the ply's edge changes side.
            P = (sum p_i^Q)^(1/Q), Q = SMOOTH_Q (_smooth_max_push), instead of the closest facet
            and the pocket walls, whose angle thresholds make the force jump where the chosen
            facet changes (the closing pockets of the 2 mm Double Sine still pumped with them);
-           friction at the closest facet with the sum of the normal forces
+           friction at the closest facet with the sum of the normal forces; the pair's
+           penalty factor is alpha SMOOTH_K (contact_rigid.friction_row)
   self     (a part against its own shells, folds) a facet counts only where the surfaces
            have come together: the current distance to it is below SELF_RATIO times the
            distance in the reference configuration (a flat or smoothly curved sheet never
@@ -94,6 +95,7 @@ from .contact_rigid import (
     RED_DISS,
     RED_SKIP,
     RED_VMAX,
+    SMOOTH_Q,
     _closest_on_triangle,
     _offset_from,
     _skip_until,
@@ -117,8 +119,6 @@ POCKET_WALLS = 2
 # the candidate loop looks for pocket walls only when two penetrated candidates push more than
 # acos(POCKET_SCREEN_COS) = 30 deg apart from the first one (then any two are within 60 deg)
 POCKET_SCREEN_COS = 0.8660254037844387
-# the exponent of the smooth maximum of the penetrations of several facets (see "several facets")
-SMOOTH_Q = 8.0
 
 
 @kernel(parallel=True)
