@@ -6,7 +6,9 @@ neighbours (each a symmetric pair) and the bottom ply on the plane. The contact
 cost is the step time with contact minus the step time of the same model with
 its contacts removed, divided by the number of slave entries. Run at n = 100
 and n = 200 (4x the nodes): the ratio of the per-node costs shows whether the
-search and force loops grow linearly (target <= 1.25). Results are appended to
+search and force loops grow linearly (target <= 1.25). Then n = 100 with the ply pairs'
+normal: smooth_max (every node over a vertex of the master's: the most facets per node,
+so the dearest case of its two extra passes over the candidates). Results are appended to
 the JSON written by bench_shell.py (benchmarks/results/contact_*.json).
 """
 
@@ -46,20 +48,21 @@ loads:
   damping: [{{q: 1.0}}]
 contacts:
   - {{slave: ply0, master: base, friction: 0.22}}
-  - {{slave: ply1, master: ply0, friction: 1.37}}
-  - {{slave: ply2, master: ply1, friction: 1.37}}
-  - {{slave: ply3, master: ply2, friction: 1.37}}
+  - {{slave: ply1, master: ply0, friction: 1.37{ply}}}
+  - {{slave: ply2, master: ply1, friction: 1.37{ply}}}
+  - {{slave: ply3, master: ply2, friction: 1.37{ply}}}
 control: {{end_time: 1.0}}
 """
 
 
-def stack_model(n: int, with_contact: bool = True):
+def stack_model(n: int, with_contact: bool = True, normal: str = "closest"):
     h = 1.0
     parts = "\n".join(
         f"  ply{k}:\n    mesh: {{plate: {{size: [{n * h}, {n * h}], elements: [{n}, {n}], "
         f"origin: [0, 0, {0.23 * k + 1e-4 * k}]}}}}\n    section: {{material: ply, thickness: 0.23}}"
         for k in range(4))
-    text = DECK.format(parts=parts, big=n * h * 1.2, hb=n * h / 20, c=n * h / 2)
+    text = DECK.format(parts=parts, big=n * h * 1.2, hb=n * h / 20, c=n * h / 2,
+                       ply=f", normal: {normal}")
     if not with_contact:
         text = text.split("contacts:")[0] + "control: {end_time: 1.0}\n"
     with tempfile.TemporaryDirectory() as tmp:
@@ -88,6 +91,8 @@ def main():
         without = stack_model(n, False)
         tc = per_step(with_c, steps)
         t0 = per_step(without, steps)
+        if n == 100:
+            t100 = t0
         ns = len(with_c.cs_node) + len(with_c.sh_node)
         us = 1e6 * (tc - t0) / ns
         out["cases"].append({"n": n, "shells": with_c.n_elems, "slave_entries": ns,
@@ -96,6 +101,12 @@ def main():
         print(f"4-ply stack {n}x{n} ({with_c.n_elems} shells, {ns} slave entries): step "
               f"{1e3 * tc:.2f} ms with contact, {1e3 * t0:.2f} ms without -> "
               f"{us:.4f} us per contact node-cycle (1 thread)")
+    sm = stack_model(100, True, "smooth_max")
+    ts = per_step(sm, 200)
+    us_s = 1e6 * (ts - t100) / (len(sm.cs_node) + len(sm.sh_node))
+    out["smooth_max_100"] = {"step_ms_with_contact": 1e3 * ts, "us_per_contact_node_cycle": us_s}
+    print(f"4-ply stack 100x100, ply pairs normal: smooth_max: step {1e3 * ts:.2f} ms -> "
+          f"{us_s:.4f} us per contact node-cycle (1 thread)")
     r = out["cases"][1]["us_per_contact_node_cycle"] / out["cases"][0]["us_per_contact_node_cycle"]
     out["ratio_4x_nodes"] = r
     print(f"per-node cost at 4x the nodes: {r:.2f}x (target <= 1.25: linear search)")

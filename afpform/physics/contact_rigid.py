@@ -70,7 +70,7 @@ NFRIC = 16
 # P = (sum p_i^Q)^(1/Q), and the factor on its penalty: over a vertex of six triangles P is
 # 6^(1/Q) p and its gradient 6^(1/Q) long, the contact 6^(2/Q) stiffer than over a facet;
 # with alpha times 6^(-2/Q) the stiffest point has the closest facet's stiffness
-SMOOTH_Q = 8.0
+SMOOTH_Q = 8.0     # (contact_shell writes its powers p^8 and w = (p / P)^7 out)
 SMOOTH_K = 6.0 ** (-2.0 / SMOOTH_Q)
 # per-entry auxiliary state: gap, accumulated slip, ignored initial penetration, normal (3),
 # and the search travel up to which the entry is too far to touch (AUX_SKIP: such entries are

@@ -221,6 +221,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         u0z = 0.0
         spread = False           # one of them pushes more than 30 deg away from u0
         nsev = 0                 # those that pass the self-contact filter
+        ssum = 0.0
         for r in range(st_ncand[s]):
             f = st_cand[s, r]
             a = sh_tri[f, 0]
@@ -247,7 +248,11 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             if selfc and (pen or dist < bdist) and not _came_together(x0, n, a, b, c, dist):
                 continue         # self contact: a neighbour on the same sheet, not a fold
             if pen:
-                nsev += 1
+                nsev += 1        # and their smooth maximum's sum (see _smooth_max_push)
+                pq = sh_half[s] + sh_fhalf[f] - dist
+                pq *= pq
+                pq *= pq
+                ssum += pq * pq
             if dist < bdist:
                 bdist = dist
                 best = f
@@ -363,9 +368,9 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         if several:
             # pressed into more than one candidate, none passed: the normal force of all of
             # them, the gradient of one potential (see "several facets"), scattered there
-            fn, dn = _smooth_max_push(n, s, f, x, x0, v, mass, sh_half, sh_fhalf, sh_tri,
-                                      st_cand, st_ncand, selfc, k, kcap, sp_fric[pr, FR_PREF],
-                                      sp_fric[pr, FR_ZETA], dt, cbuf, t)
+            fn, dn = _smooth_max_push(n, s, f, ssum, x, x0, v, mass, sh_half, sh_fhalf,
+                                      sh_tri, st_cand, st_ncand, selfc, k, kcap,
+                                      sp_fric[pr, FR_PREF], sp_fric[pr, FR_ZETA], dt, cbuf, t)
         else:
             fspring = penalty_spring(-gap, k, kcap, sp_fric[pr, FR_PREF])
             fdamp = -2.0 * sp_fric[pr, FR_ZETA] * np.sqrt(k * mass[n]) * vn
@@ -473,8 +478,8 @@ def _barycentric(x, a, b, c, qx, qy, qz):
 
 
 @kernel
-def _smooth_max_push(n, s, best, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_cand, st_ncand,
-                     selfc, k, kcap, pref, zeta, dt, cbuf, t):
+def _smooth_max_push(n, s, best, ssum, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_cand,
+                     st_ncand, selfc, k, kcap, pref, zeta, dt, cbuf, t):
     """The normal force of node n (entry s) pressed into several candidate facets (distance
     d_i below the thickness sum h_i, the self filter passed; best the closest): the gradient
     of the potential W(P), W' = penalty_spring, of their smooth maximum penetration
@@ -483,16 +488,8 @@ def _smooth_max_push(n, s, best, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_c
         f_i = W'(P) w_i - 2 zeta sqrt(k m_n) w_i v_i,   w_i = dP/dp_i = (p_i / P)^(Q-1)
     (v_i the node's speed along u_i relative to c_i; compression only), balanced on the
     facet's nodes by the barycentric weights of c_i (the exact gradient: d_i is the distance
-    to the closest point). Returns (sum of the f_i (kN), energy their damping dissipated in
-    the step (J)); the forces go into cbuf[t]."""
-    ssum = 0.0
-    for r in range(st_ncand[s]):
-        p, f, qx, qy, qz = _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand,
-                                        selfc)
-        if p > 0.0:
-            p2 = p * p
-            p4 = p2 * p2
-            ssum += p4 * p4
+    to the closest point). ssum: sum p_i^Q (from the candidate loop). Returns (sum of the
+    f_i (kN), energy their damping dissipated in the step (J)); the forces go into cbuf[t]."""
     pmax = ssum ** (1.0 / SMOOTH_Q)
     fs = penalty_spring(pmax, k, kcap, pref)
     c = 2.0 * zeta * np.sqrt(k * mass[n])
