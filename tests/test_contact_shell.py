@@ -538,3 +538,31 @@ def test_smooth_max_over_the_masters_nodes_is_as_stiff_as_the_closest_facet():
         diss[case] = it.energies()["contact_dissipation"]
     assert vmax["scaled"] < 1e-6 and diss["scaled"] < 1e-5
     assert vmax["unscaled"] > 0.1 and diss["unscaled"] > 0.1
+
+
+def test_a_fast_peel_releases_the_tack_energy_the_forces_stored():
+    """Two plies bonded by tack (10 kPa on 1 mm^2 nodes: the strength gap sigma A / k is
+    1e-5 mm), the lower fixed, the upper leaving at 0.05 mm/ms: 8e-6 mm per step, so a bond
+    breaks one step after it held at up to 1e-5 mm, past its strength gap by up to 0.8 of it.
+    No tool and no damping, so the contact forces' work (external) plus the released tack
+    energy (cohesive) must be zero: the law 'the tools supply what the run uses' with no
+    supply (to 5e-5 here). The counter 1/2 k g^2 at the breaking gap g counted g / g_last
+    times what the springs stored (in the hemisphere quarter, 47x what all its bonds can
+    hold). Faster, at 0.2 mm/ms, the bonds break within one step: no tension, nothing
+    released."""
+    for v0, released in ((0.05, True), (0.2, False)):
+        model, nodes, elems = _stack(2, gap=-1e-7)
+        add_shell_contact(model, nodes[1], elems[0], friction_row(0.0, damping=0.0, tack=1e-5),
+                          name="upper-lower")
+        add_constraints(model, nodes[0], ["ux", "uy", "uz", "rx", "ry", "rz"], group="base")
+        it = Integrator(model)
+        it.state.v[nodes[1], 2] = v0
+        it.advance(0.2)
+        e = it.energies()
+        assert (it.state.st_bond == -1.0).sum() == len(nodes[1])       # every bond released
+        if released:
+            assert e["cohesive"] > 1e-9 and e["external"] < 0.0      # the tack took work out
+            assert abs(e["external"] + e["cohesive"]) < 1e-3 * e["cohesive"]
+        else:
+            assert e["cohesive"] == 0.0
+            assert abs(e["external"]) < 1e-10     # the initial 1e-7 mm squeeze's energy only

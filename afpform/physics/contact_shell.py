@@ -23,8 +23,9 @@ in one step there). A node that goes round the ply's edge changes side.
   normal   f_n = k (-g) - 2 zeta sqrt(k m_s) v_n, k = alpha m_s / dt^2; f_n >= 0 unless bonded
   tack     a node that touched is bonded: it resists opening with f_n down to -sigma_sep A_s
            (A_s the node's share of its shell area), then releases (or re-bonds on the next
-           touch when rebond is set); the spring energy k g^2 / 2 at release is the
-           cohesive energy dissipated
+           touch when rebond is set); the spring energy at release, k g_last g / 2 (g_last
+           the gap of the last step it held at, g the breaking one), is the cohesive
+           energy dissipated
   friction elastic-slip Coulomb as in contact_rigid (elliptic along/across the slave's fibres,
            static ratio, multiplier curves), stiffening penalty and ignored initial
            penetrations as there
@@ -379,8 +380,15 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                 if st_bond[s] == 1.0:
                     lim = sigma * sh_area[s]
                     if -fn > lim:
-                        # the bond breaks: its spring energy is the cohesive energy released
-                        coh += 0.5 * k * gap * gap
+                        # the bond breaks, releasing its spring energy as the run's work
+                        # accounting stored it (force of step n times the centred
+                        # displacement): 1/2 k g_last g, g_last the gap of the last step it
+                        # held at (1/2 k g^2 counted the step's overshoot past the strength
+                        # gap too: 47x what a quarter hemisphere's bonds can hold)
+                        glast = gprev
+                        if sp_fric[pr, FR_IGNORE] > 0.0:
+                            glast += st_aux[s, AUX_P0]
+                        coh += 0.5 * k * gap * min(max(glast, 0.0), gap)
                         st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
                         fn = 0.0
                 else:
