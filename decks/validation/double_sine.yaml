@@ -134,7 +134,8 @@ contacts:
   # normal: smooth_max (docs/model.md "Several facets"): in the closing pockets of 207-220 ms
   # the closest facet and the pocket walls pumped (the tools supplied 0.136 J from 193 to
   # 220 ms, the contacts dissipated 0.336 J); with the smooth maximum, from a 213 ms state,
-  # the law holds to the end (supplied - used = +0.0023 J at 220 ms)
+  # the law holds to the end (supplied - used = +0.0119 J at 220 ms: the penalty energy of
+  # the squeezed stack)
   - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
      two_way: false, normal: smooth_max}
   - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
