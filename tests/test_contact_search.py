@@ -92,3 +92,76 @@ def test_tool_search_returns_the_own_tools_facets_only():
         got = sorted(cand[s, :ncand[s]].tolist())
         ref = _brute(allx, s, cs_pair[s], tri + len(pts), sheet, margin, False)
         assert got == ref, s
+
+
+def test_shell_search_finds_facets_stretched_past_the_cell():
+    """A ply's split row: the tows spread to many times their width, so a row of facets
+    grows to 20 mm while the cell stays what the undeformed mesh gave (2 mm facets + 4
+    margins). Nodes over the far parts of those facets lie more than a cell from their
+    centroids; the 27 cells around them hold no such facet's centroid, and the grid missed
+    them (the 2 mm quarter hemisphere at 84 ms: 304 missed, 51 of them penetrated; each
+    node took its whole penetration in one step when it reached the centroid's cells)."""
+    x, tri, sheet = _stacked_sheets(n_sheets=3, n=10, seed=11)
+    margin = 0.3
+    cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, 1)
+    # the row of elements between y = 8 and 10 becomes 20 mm wide (+ a random tilt)
+    x = x.copy()
+    far = x[:, 1] > 9.0
+    x[far, 1] += 18.0
+    x[far, 2] += 0.5 * np.sin(x[far, 0])
+    fpair = sheet.copy()
+    nodes = np.unique(tri[sheet >= 1])
+    node_sheet = np.array([sheet[np.flatnonzero((tri == v).any(axis=1))[0]] for v in nodes])
+    pair = node_sheet - 1
+    # slave nodes of the upper sheets, plus probes spread over the stretched row
+    rng = np.random.default_rng(2)
+    probes = np.column_stack([rng.uniform(0, 20, 400), rng.uniform(8, 28, 400),
+                              rng.uniform(-0.5, 0.9, 400)])
+    allx = np.concatenate([x, probes])
+    nodes = np.concatenate([nodes, len(x) + np.arange(len(probes))])
+    pair = np.concatenate([pair, rng.integers(0, 2, len(probes))]).astype(np.int64)
+    cand = np.zeros((len(nodes), KMAX), np.int64)
+    ncand = np.zeros(len(nodes), np.int64)
+    aux = np.zeros((len(nodes), NAUX))
+    reach = np.abs(allx[tri] - allx[tri].mean(axis=1)[:, None, :]).max(axis=(1, 2)) + margin
+    assert (reach >= cell).sum() >= 20            # the stretched row: past the cell
+    shell_search(allx, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand,
+                 aux)
+    assert ncand.max() < KMAX
+    found_big = 0
+    for s in range(len(nodes)):
+        got = sorted(cand[s, :ncand[s]].tolist())
+        ref = _brute(allx, nodes[s], pair[s], tri, fpair, margin, True)
+        assert got == ref, s
+        found_big += sum(reach[f] >= cell for f in got)
+    assert found_big > 100
+
+
+def test_tool_search_finds_facets_larger_than_the_cell():
+    """The same for a tool search whose cell is smaller than some facets (a coarse flat
+    region of a tool mesh beside a fine one)."""
+    x, tri, sheet = _stacked_sheets(n_sheets=2, n=10, seed=13)
+    x = x.copy()
+    far = x[:, 0] > 13.0
+    x[far, 0] += 25.0                             # the last row of elements 27 mm long
+    rng = np.random.default_rng(17)
+    pts = np.column_stack([rng.uniform(0, 45, 500), rng.uniform(0, 20, 500),
+                           rng.uniform(-0.3, 0.5, 500)])
+    nodes = np.arange(len(pts), dtype=np.int64)
+    cs_pair = rng.integers(0, 2, len(pts)).astype(np.int64)
+    cp_tool = np.arange(2, dtype=np.int64)
+    margin = 0.25
+    _, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
+    cell = 4.0                                    # the fine facets' (2 mm + margins)
+    aux = np.zeros((len(nodes), NAUX))
+    search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell, margin, gc, gs, gf, fh, cand,
+           ncand, aux)
+    assert ncand.max() < KMAX
+    allx = np.concatenate([pts, x])
+    n_big = 0
+    for s in range(len(nodes)):
+        got = sorted(cand[s, :ncand[s]].tolist())
+        ref = _brute(allx, s, cs_pair[s], tri + len(pts), sheet, margin, False)
+        assert got == ref, s
+        n_big += any(x[tri[f], 0].max() - x[tri[f], 0].min() > cell for f in got)
+    assert n_big > 50

@@ -62,6 +62,9 @@ from .jit import kernel
 
 KMAX = 24
 HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
+# hash group offset of the coarse level (hash_facets): keys no pair or tool id reaches (odd,
+# so the offset reaches the low bits that pick the bucket)
+COARSE_KEY = 1000003
 # pair row columns (cp_fric and the shell pairs' sp_fric)
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
  FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE, FR_SMOOTH) = range(16)
@@ -407,33 +410,81 @@ def fill_grid(facet_hash, grid_count, grid_start, grid_facets):
 
 
 @kernel
-def hash_facets(xv, tri, fgroup, cell_h, facet_hash, grid_count, grid_start, grid_facets):
+def hash_facets(xv, tri, fgroup, cell_h, margin, facet_hash, grid_count, grid_start,
+                grid_facets):
     """Bin the facets tri (nf,3) (vertices in xv) by centroid and group fgroup (nf,) into
-    the hashed grid."""
+    the hashed grid of cell size cell_h, and return the coarse cell size (0: none).
+
+    A node's lookup scans the 27 cells around it, which holds every facet whose box grown
+    by margin holds the node only while no vertex lies cell_h - margin or more from the
+    centroid along an axis. A facet stretched past that (a ply's split row, its tows spread
+    to 5-9x their width: facets of 19 mm against 2.9 mm cells) is binned instead on a coarse
+    level of cell size H, the largest such reach plus margin over those facets (their own
+    keys in the same table: no extra storage), which the lookup scans too. Before this, a
+    node over the far part of such a facet never saw it, and took its whole penetration in
+    one step when it came near the centroid (the 2 mm hemisphere's law broke by 4-12 %).
+    margin < 0: one level only (the lookups that scan the fine level alone)."""
     T = grid_count.shape[0]
+    big_h = 0.0
     for f in range(tri.shape[0]):
-        cxf = (xv[tri[f, 0], 0] + xv[tri[f, 1], 0] + xv[tri[f, 2], 0]) / 3.0
-        cyf = (xv[tri[f, 0], 1] + xv[tri[f, 1], 1] + xv[tri[f, 2], 1]) / 3.0
-        czf = (xv[tri[f, 0], 2] + xv[tri[f, 1], 2] + xv[tri[f, 2], 2]) / 3.0
-        facet_hash[f] = _hash(_cell(cxf, cell_h), _cell(cyf, cell_h), _cell(czf, cell_h),
-                              fgroup[f], T)
+        a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+        cxf = (xv[a, 0] + xv[b, 0] + xv[c, 0]) / 3.0
+        cyf = (xv[a, 1] + xv[b, 1] + xv[c, 1]) / 3.0
+        czf = (xv[a, 2] + xv[b, 2] + xv[c, 2]) / 3.0
+        reach = 0.0
+        if margin >= 0.0:
+            reach = max(max(abs(xv[a, 0] - cxf), abs(xv[b, 0] - cxf)), abs(xv[c, 0] - cxf))
+            reach = max(reach, max(max(abs(xv[a, 1] - cyf), abs(xv[b, 1] - cyf)),
+                                   abs(xv[c, 1] - cyf)))
+            reach = max(reach, max(max(abs(xv[a, 2] - czf), abs(xv[b, 2] - czf)),
+                                   abs(xv[c, 2] - czf)))
+            reach += margin
+        if reach >= cell_h:
+            big_h = max(big_h, reach * (1.0 + 1e-9))
+            facet_hash[f] = -1
+        else:
+            facet_hash[f] = _hash(_cell(cxf, cell_h), _cell(cyf, cell_h), _cell(czf, cell_h),
+                                  fgroup[f], T)
+    if big_h > 0.0:
+        for f in range(tri.shape[0]):
+            if facet_hash[f] == -1:
+                a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+                cxf = (xv[a, 0] + xv[b, 0] + xv[c, 0]) / 3.0
+                cyf = (xv[a, 1] + xv[b, 1] + xv[c, 1]) / 3.0
+                czf = (xv[a, 2] + xv[b, 2] + xv[c, 2]) / 3.0
+                facet_hash[f] = _hash(_cell(cxf, big_h), _cell(cyf, big_h), _cell(czf, big_h),
+                                      fgroup[f] + COARSE_KEY, T)
     fill_grid(facet_hash, grid_count, grid_start, grid_facets)
+    return big_h
 
 
 @kernel
-def gather_candidates(x, n, skip, group, fgroup, xv, tri, cell_h, margin, grid_start,
+def gather_candidates(x, n, skip, group, fgroup, xv, tri, cell_h, big_h, margin, grid_start,
                       grid_facets, T, cand, s):
     """Candidate facets of slave entry s (node n at x[n]): facets in the 27 cells around the
-    node whose group fgroup[f] equals group, that do not contain vertex skip (-1: none), and
-    whose bounding box grown by margin holds the node. Fills cand[s, :], returns their number."""
+    node (and in the 27 coarse cells, big_h > 0: hash_facets) whose group fgroup[f] equals
+    group, that do not contain vertex skip (-1: none), and whose bounding box grown by margin
+    holds the node. Fills cand[s, :], returns their number."""
+    nc = _gather_level(x, n, skip, group, group, fgroup, xv, tri, cell_h, margin, grid_start,
+                       grid_facets, T, cand, s, 0)
+    if big_h > 0.0:
+        nc = _gather_level(x, n, skip, group, group + COARSE_KEY, fgroup, xv, tri, big_h,
+                           margin, grid_start, grid_facets, T, cand, s, nc)
+    return nc
+
+
+@kernel
+def _gather_level(x, n, skip, group, key, fgroup, xv, tri, cell_h, margin, grid_start,
+                  grid_facets, T, cand, s, nc):
+    """gather_candidates on one level (cells of size cell_h, hash group key), appending to
+    cand[s, nc:]; returns the new count."""
     i0 = _cell(x[n, 0], cell_h)
     j0 = _cell(x[n, 1], cell_h)
     k0 = _cell(x[n, 2], cell_h)
-    nc = 0
     for di in range(-1, 2):
         for dj in range(-1, 2):
             for dk in range(-1, 2):
-                hsh = _hash(i0 + di, j0 + dj, k0 + dk, group, T)
+                hsh = _hash(i0 + di, j0 + dj, k0 + dk, key, T)
                 for q in range(grid_start[hsh], grid_start[hsh + 1]):
                     f = grid_facets[q]
                     if fgroup[f] != group:
@@ -464,14 +515,14 @@ def search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, cell_h, marg
     """Rebuild the candidate facets of every slave entry: facets of its pair's tool only
     (preallocated buffers only; the entries in parallel, each writing its own row); every
     entry is evaluated again at the next force call (ct_aux[:, AUX_SKIP] = -1)."""
-    hash_facets(rig_x, rig_tri, rig_ftool, cell_h, facet_hash, grid_count, grid_start,
-                grid_facets)
+    big_h = hash_facets(rig_x, rig_tri, rig_ftool, cell_h, margin, facet_hash, grid_count,
+                        grid_start, grid_facets)
     T = grid_count.shape[0]
     for s in prange(cs_node.shape[0]):
         # skip -1: tool vertex ids are not shell node ids
         ct_ncand[s] = gather_candidates(x, cs_node[s], -1, cp_tool[cs_pair[s]], rig_ftool, rig_x,
-                                        rig_tri, cell_h, margin, grid_start, grid_facets, T,
-                                        ct_cand, s)
+                                        rig_tri, cell_h, big_h, margin, grid_start, grid_facets,
+                                        T, ct_cand, s)
         ct_aux[s, AUX_SKIP] = -1.0
 
 

@@ -128,11 +128,13 @@ def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_cou
     """Candidate facets of each slave node (same pair, not containing the node), hashed grid
     (the entries in parallel: each writes only its own candidate row); every entry is
     evaluated again at the next force call (st_aux[:, AUX_SKIP] = -1)."""
-    hash_facets(x, sh_tri, sh_fpair, cell_h, facet_hash, grid_count, grid_start, grid_facets)
+    big_h = hash_facets(x, sh_tri, sh_fpair, cell_h, margin, facet_hash, grid_count, grid_start,
+                        grid_facets)
     T = grid_count.shape[0]
     for s in prange(sh_node.shape[0]):
         st_ncand[s] = gather_candidates(x, sh_node[s], sh_node[s], sh_pair[s], sh_fpair, x, sh_tri,
-                                        cell_h, margin, grid_start, grid_facets, T, st_cand, s)
+                                        cell_h, big_h, margin, grid_start, grid_facets, T,
+                                        st_cand, s)
         st_aux[s, AUX_SKIP] = -1.0
 
 

@@ -121,12 +121,13 @@ def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, g
                     grid_start, grid_facets, cand, best_f, best_p):
     """For each node, the closest point best_p (k,3) on the facets of its group and the facet
     best_f (k,) (-1: none within margin of the facets' boxes)."""
-    hash_facets(x, tri, fgroup, cell_h, facet_hash, grid_count, grid_start, grid_facets)
+    big_h = hash_facets(x, tri, fgroup, cell_h, margin, facet_hash, grid_count, grid_start,
+                        grid_facets)
     T = grid_count.shape[0]
     for s in range(nodes.shape[0]):
         n = nodes[s]
-        nc = gather_candidates(x, n, -1, ngroup[s], fgroup, x, tri, cell_h, margin, grid_start,
-                               grid_facets, T, cand, s)
+        nc = gather_candidates(x, n, -1, ngroup[s], fgroup, x, tri, cell_h, big_h, margin,
+                               grid_start, grid_facets, T, cand, s)
         dbest = 1e300
         best_f[s] = -1
         for r in range(nc):
@@ -211,7 +212,7 @@ class TowAngles:
         n_e, _ = element_normals_now(x, m.conn)
         centre = x[m.conn].mean(axis=1)
         for pr in self.pairs:
-            hash_facets(x, pr["tri"], pr["any"], pr["cell"], pr["fh"], pr["gc"], pr["gs"],
+            hash_facets(x, pr["tri"], pr["any"], pr["cell"], -1.0, pr["fh"], pr["gc"], pr["gs"],
                         pr["gf"])
             e = pr["elems"]
             _nearest_facets(np.ascontiguousarray(centre[e]), pr["any"], x, pr["tri"], pr["any"],
@@ -369,7 +370,7 @@ class DelaminationSearch:
         if not len(self.nodes):
             return node, pair
         tri = m.sh_tri
-        hash_facets(x, tri, m.sh_fpair, self.cell, self.fh, self.gc, self.gs, self.gf)
+        hash_facets(x, tri, m.sh_fpair, self.cell, -1.0, self.fh, self.gc, self.gs, self.gf)
         _nearest_facets(np.ascontiguousarray(x[self.nodes]), self.group, x, tri, m.sh_fpair,
                         self.cell, self.gs, self.gf, self.best, self.gap)
         # the opening: distance minus both half thicknesses, within the depth, and only where
