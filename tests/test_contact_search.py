@@ -71,27 +71,36 @@ def test_shell_search_returns_the_own_pairs_facets_only():
         assert got == _brute(x, nodes[s], pair[s], tri, fpair, margin, True), s
 
 
+def _tool_search_checked(x, tri, sheet, pts, rng, margin, cell=None):
+    """The tool search of slave points pts, each against a random one of the tools (sheets),
+    checked entry by entry against brute force; cell None: the model's (largest facet + 4
+    margins). Returns the candidate lists."""
+    nodes = np.arange(len(pts), dtype=np.int64)
+    ntools = int(sheet.max()) + 1
+    cs_pair = rng.integers(0, ntools, len(pts)).astype(np.int64)
+    cp_tool = np.arange(ntools, dtype=np.int64)
+    cell0, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
+    aux = np.zeros((len(nodes), NAUX))
+    search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell0 if cell is None else cell,
+           margin, gc, gs, gf, fh, cand, ncand, aux)
+    assert ncand.max() < KMAX and ncand.sum() > len(nodes)
+    assert (aux[:, AUX_SKIP] == -1.0).all()          # every entry evaluated at the next call
+    allx = np.concatenate([pts, x])              # brute force on one vertex array
+    out = []
+    for s in range(len(nodes)):
+        got = sorted(cand[s, :ncand[s]].tolist())
+        assert got == _brute(allx, s, cs_pair[s], tri + len(pts), sheet, margin, False), s
+        out.append(got)
+    return out
+
+
 def test_tool_search_returns_the_own_tools_facets_only():
     x, tri, sheet = _stacked_sheets(n_sheets=4, seed=5)
     rng = np.random.default_rng(7)
     # slave nodes scattered through the stack, each against one of the four tools (sheets)
     pts = np.column_stack([rng.uniform(0, 16, 300), rng.uniform(0, 16, 300),
                            rng.uniform(-0.3, 0.9, 300)])
-    nodes = np.arange(len(pts), dtype=np.int64)
-    cs_pair = rng.integers(0, 4, len(pts)).astype(np.int64)
-    cp_tool = np.arange(4, dtype=np.int64)
-    margin = 0.25
-    cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
-    aux = np.zeros((len(nodes), NAUX))
-    search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell, margin, gc, gs, gf, fh, cand,
-           ncand, aux)
-    assert ncand.max() < KMAX and ncand.sum() > len(nodes)
-    assert (aux[:, AUX_SKIP] == -1.0).all()          # every entry evaluated at the next call
-    allx = np.concatenate([pts, x])              # brute force on one vertex array
-    for s in range(len(nodes)):
-        got = sorted(cand[s, :ncand[s]].tolist())
-        ref = _brute(allx, s, cs_pair[s], tri + len(pts), sheet, margin, False)
-        assert got == ref, s
+    _tool_search_checked(x, tri, sheet, pts, rng, 0.25)
 
 
 def test_shell_search_finds_facets_stretched_past_the_cell():
@@ -147,21 +156,7 @@ def test_tool_search_finds_facets_larger_than_the_cell():
     rng = np.random.default_rng(17)
     pts = np.column_stack([rng.uniform(0, 45, 500), rng.uniform(0, 20, 500),
                            rng.uniform(-0.3, 0.5, 500)])
-    nodes = np.arange(len(pts), dtype=np.int64)
-    cs_pair = rng.integers(0, 2, len(pts)).astype(np.int64)
-    cp_tool = np.arange(2, dtype=np.int64)
-    margin = 0.25
-    _, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
     cell = 4.0                                    # the fine facets' (2 mm + margins)
-    aux = np.zeros((len(nodes), NAUX))
-    search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell, margin, gc, gs, gf, fh, cand,
-           ncand, aux)
-    assert ncand.max() < KMAX
-    allx = np.concatenate([pts, x])
-    n_big = 0
-    for s in range(len(nodes)):
-        got = sorted(cand[s, :ncand[s]].tolist())
-        ref = _brute(allx, s, cs_pair[s], tri + len(pts), sheet, margin, False)
-        assert got == ref, s
-        n_big += any(x[tri[f], 0].max() - x[tri[f], 0].min() > cell for f in got)
+    found = _tool_search_checked(x, tri, sheet, pts, rng, 0.25, cell=cell)
+    n_big = sum(any(np.ptp(x[tri[f], 0]) > cell for f in got) for got in found)
     assert n_big > 50
