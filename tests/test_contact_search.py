@@ -4,6 +4,7 @@ whose bounding box grown by the margin holds the node (and that do not contain t
 however many other groups share the cells."""
 
 import numpy as np
+import pytest
 
 from afpform.physics.contact_rigid import AUX_SKIP, KMAX, NAUX, search
 from afpform.physics.contact_shell import shell_search
@@ -160,3 +161,65 @@ def test_tool_search_finds_facets_larger_than_the_cell():
     found = _tool_search_checked(x, tri, sheet, pts, rng, 0.25, cell=cell)
     n_big = sum(any(np.ptp(x[tri[f], 0]) > cell for f in got) for got in found)
     assert n_big > 50
+
+
+def _point_triangle_distance(p, a, b, c):
+    """Distance from p (3,) to the triangle abc: inside its projection the distance to the
+    plane, else the nearest of its three edges (written apart from the kernel's Voronoi
+    regions)."""
+    n = np.cross(b - a, c - a)
+    n /= np.linalg.norm(n)
+    q = p - np.dot(p - a, n) * n
+    inside = all(np.dot(np.cross(v1 - v0, q - v0), n) >= 0 for v0, v1 in ((a, b), (b, c), (c, a)))
+    if inside:
+        return abs(np.dot(p - a, n))
+    best = np.inf
+    for v0, v1 in ((a, b), (b, c), (c, a)):
+        t = np.clip(np.dot(p - v0, v1 - v0) / np.dot(v1 - v0, v1 - v0), 0.0, 1.0)
+        best = min(best, np.linalg.norm(p - (v0 + t * (v1 - v0))))
+    return best
+
+
+def test_nearest_facet_lookup_finds_stretched_facets_within_its_radius():
+    """The output fields' nearest-facet lookup (delamination opening, tow angles) on a split
+    row: hashed with radius r as the margin, it must return for every point the distance to
+    the nearest facet of its group wherever that lies within r (brute force over all
+    facets). One level (the lookup before) missed the stretched facets' far parts."""
+    from afpform.physics.contact_rigid import hash_facets
+    from afpform.solver.forming_fields import _nearest_facets
+
+    x, tri, sheet = _stacked_sheets(n_sheets=3, n=10, seed=19)
+    r = 1.0
+    cell, gc, gs, gf, fh, _, _ = _buffers(x, tri, 0.0, 1)
+    cell += r                                     # as DelaminationSearch sizes it
+    x = x.copy()
+    far = x[:, 1] > 9.0
+    x[far, 1] += 18.0                             # the row between y = 8 and 10: 20 mm wide
+    x[far, 2] += 0.5 * np.sin(x[far, 0])
+    rng = np.random.default_rng(23)
+    k = 300
+    p = np.column_stack([rng.uniform(0, 20, k), rng.uniform(8, 28, k), rng.uniform(-1, 1.4, k)])
+    group = rng.integers(0, 3, k).astype(np.int64)
+    # the lookup before: every facet on the fine level (no reach counts past the cell)
+    assert hash_facets(x, tri, sheet, cell, -1e30, fh, gc, gs, gf) == 0.0
+    fine_f, fine_d = np.zeros(k, np.int64), np.zeros(k)
+    _nearest_facets(p, group, x, tri, sheet, cell, 0.0, gs, gf, fine_f, fine_d)
+    big_h = hash_facets(x, tri, sheet, cell, r, fh, gc, gs, gf)
+    assert big_h > cell
+    best_f, best_d = np.zeros(k, np.int64), np.zeros(k)
+    _nearest_facets(p, group, x, tri, sheet, cell, big_h, gs, gf, best_f, best_d)
+    within, missed_fine = 0, 0
+    for s in range(k):
+        own = np.flatnonzero(sheet == group[s])
+        d = np.array([_point_triangle_distance(p[s], *x[tri[f]]) for f in own])
+        ref = d.min()
+        if best_f[s] >= 0:                        # whatever it returns is a facet's distance
+            assert best_d[s] == pytest.approx(_point_triangle_distance(p[s], *x[tri[best_f[s]]]),
+                                              abs=1e-9)
+            assert sheet[best_f[s]] == group[s]
+        if ref <= r:
+            within += 1
+            assert best_d[s] == pytest.approx(ref, abs=1e-9), s
+            missed_fine += not fine_d[s] <= ref + 1e-9
+    assert within > 150
+    assert missed_fine > 15                       # 24 of 256 here

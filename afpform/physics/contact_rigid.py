@@ -423,7 +423,8 @@ def hash_facets(xv, tri, fgroup, cell_h, margin, facet_hash, grid_count, grid_st
     keys in the same table: no extra storage), which the lookup scans too. Before this, a
     node over the far part of such a facet never saw it, and took its whole penetration in
     one step when it came near the centroid (the 2 mm hemisphere's law broke by 4-12 %).
-    margin < 0: one level only (the lookups that scan the fine level alone)."""
+    A nearest-facet lookup (forming_fields._nearest_facets) hashed with margin r finds every
+    facet within r of its point the same way."""
     T = grid_count.shape[0]
     big_h = 0.0
     for f in range(tri.shape[0]):
@@ -431,14 +432,12 @@ def hash_facets(xv, tri, fgroup, cell_h, margin, facet_hash, grid_count, grid_st
         cxf = (xv[a, 0] + xv[b, 0] + xv[c, 0]) / 3.0
         cyf = (xv[a, 1] + xv[b, 1] + xv[c, 1]) / 3.0
         czf = (xv[a, 2] + xv[b, 2] + xv[c, 2]) / 3.0
-        reach = 0.0
-        if margin >= 0.0:
-            reach = max(max(abs(xv[a, 0] - cxf), abs(xv[b, 0] - cxf)), abs(xv[c, 0] - cxf))
-            reach = max(reach, max(max(abs(xv[a, 1] - cyf), abs(xv[b, 1] - cyf)),
-                                   abs(xv[c, 1] - cyf)))
-            reach = max(reach, max(max(abs(xv[a, 2] - czf), abs(xv[b, 2] - czf)),
-                                   abs(xv[c, 2] - czf)))
-            reach += margin
+        reach = max(max(abs(xv[a, 0] - cxf), abs(xv[b, 0] - cxf)), abs(xv[c, 0] - cxf))
+        reach = max(reach, max(max(abs(xv[a, 1] - cyf), abs(xv[b, 1] - cyf)),
+                               abs(xv[c, 1] - cyf)))
+        reach = max(reach, max(max(abs(xv[a, 2] - czf), abs(xv[b, 2] - czf)),
+                               abs(xv[c, 2] - czf)))
+        reach += margin
         if reach >= cell_h:
             big_h = max(big_h, reach * (1.0 + 1e-9))
             facet_hash[f] = -1

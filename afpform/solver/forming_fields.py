@@ -38,6 +38,7 @@ import numpy as np
 from numba import prange
 
 from ..physics.contact_rigid import (
+    COARSE_KEY,
     _cell,
     _closest_on_triangle,
     _hash,
@@ -145,36 +146,54 @@ def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, g
                 best_p[s, 2] = pz
 
 
-@kernel(parallel=True)
-def _nearest_facets(p, pgroup, x, tri, fgroup, cell_h, grid_start, grid_facets, best_f,
-                    best_d):
-    """best_f (k,), best_d (k,): the facet of tri nearest to each point p (k,3) among the
-    27 grid cells around it, and its distance; only facets with fgroup[f] == pgroup[s]
-    (the grid hashed with fgroup). best_f = -1, best_d = inf: none there."""
+@kernel
+def _nearest_on_level(p, s, g, key, x, tri, fgroup, cell_h, grid_start, grid_facets, best):
+    """The squared distance and facet (best, f) of the facet of group g nearest to p[s]
+    among the 27 cells (size cell_h, hash group key) around it, if nearer than best (f = -1:
+    none nearer)."""
     T = grid_start.shape[0] - 1
+    i0 = _cell(p[s, 0], cell_h)
+    j0 = _cell(p[s, 1], cell_h)
+    k0 = _cell(p[s, 2], cell_h)
+    bf = -1
+    for di in range(-1, 2):
+        for dj in range(-1, 2):
+            for dk in range(-1, 2):
+                hsh = _hash(i0 + di, j0 + dj, k0 + dk, key, T)
+                for q in range(grid_start[hsh], grid_start[hsh + 1]):
+                    f = grid_facets[q]
+                    if fgroup[f] != g:
+                        continue
+                    a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+                    px, py, pz = _closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0],
+                                                      x[a, 1], x[a, 2], x[b, 0], x[b, 1],
+                                                      x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+                    d = (px - p[s, 0]) ** 2 + (py - p[s, 1]) ** 2 + (pz - p[s, 2]) ** 2
+                    if d < best:
+                        best = d
+                        bf = f
+    return best, bf
+
+
+@kernel(parallel=True)
+def _nearest_facets(p, pgroup, x, tri, fgroup, cell_h, big_h, grid_start, grid_facets,
+                    best_f, best_d):
+    """best_f (k,), best_d (k,): the facet of tri nearest to each point p (k,3) and its
+    distance, among the facets with fgroup[f] == pgroup[s] in the 27 grid cells around it
+    and (big_h > 0) in the 27 coarse cells (the grid hashed with fgroup by hash_facets, which
+    returned big_h). Hashed with margin r, every facet within r of the point is in those
+    cells, so the nearest is found wherever it lies within r. best_f = -1, best_d = inf:
+    none there."""
     for s in prange(p.shape[0]):
-        i0 = _cell(p[s, 0], cell_h)
-        j0 = _cell(p[s, 1], cell_h)
-        k0 = _cell(p[s, 2], cell_h)
-        best = np.inf
-        best_f[s] = -1
         g = pgroup[s]
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                for dk in range(-1, 2):
-                    hsh = _hash(i0 + di, j0 + dj, k0 + dk, g, T)
-                    for q in range(grid_start[hsh], grid_start[hsh + 1]):
-                        f = grid_facets[q]
-                        if fgroup[f] != g:
-                            continue
-                        a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
-                        px, py, pz = _closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0],
-                                                          x[a, 1], x[a, 2], x[b, 0], x[b, 1],
-                                                          x[b, 2], x[c, 0], x[c, 1], x[c, 2])
-                        d = (px - p[s, 0]) ** 2 + (py - p[s, 1]) ** 2 + (pz - p[s, 2]) ** 2
-                        if d < best:
-                            best = d
-                            best_f[s] = f
+        best, bf = _nearest_on_level(p, s, g, g, x, tri, fgroup, cell_h, grid_start,
+                                     grid_facets, np.inf)
+        if big_h > 0.0:
+            best, bc = _nearest_on_level(p, s, g, g + COARSE_KEY, x, tri, fgroup, big_h,
+                                         grid_start, grid_facets, best)
+            if bc >= 0:
+                bf = bc
+        best_f[s] = bf
         best_d[s] = np.sqrt(best)
 
 
@@ -212,11 +231,13 @@ class TowAngles:
         n_e, _ = element_normals_now(x, m.conn)
         centre = x[m.conn].mean(axis=1)
         for pr in self.pairs:
-            hash_facets(x, pr["tri"], pr["any"], pr["cell"], -1.0, pr["fh"], pr["gc"], pr["gs"],
-                        pr["gf"])
+            # the nearest triangle is found wherever it lies within half a cell (the largest
+            # reference edge), however far the reference ply's facets stretch
+            big_h = hash_facets(x, pr["tri"], pr["any"], pr["cell"], 0.5 * pr["cell"], pr["fh"],
+                                pr["gc"], pr["gs"], pr["gf"])
             e = pr["elems"]
             _nearest_facets(np.ascontiguousarray(centre[e]), pr["any"], x, pr["tri"], pr["any"],
-                            pr["cell"], pr["gs"], pr["gf"], pr["best"], pr["dist"])
+                            pr["cell"], big_h, pr["gs"], pr["gf"], pr["best"], pr["dist"])
             ok = pr["best"] >= 0
             a = fibre[e[ok]]
             b = fibre[pr["owner"][pr["best"][ok]]]
@@ -350,7 +371,9 @@ class DelaminationSearch:
                                                                  10.0 * hmax)
         edges = np.linalg.norm(model.x0[model.sh_tri] - np.roll(model.x0[model.sh_tri], -1,
                                                                  axis=1), axis=2)
-        self.cell = max(float(edges.max()), 2.0 * self.depth)
+        # a facet's reach from its centroid (<= 2/3 of its longest edge) plus the depth stays
+        # under the cell while the mesh is undeformed: one grid level until facets stretch
+        self.cell = max(float(edges.max()) + self.depth, 2.0 * self.depth)
         nf = len(model.sh_tri)
         T = 1 << max(6, int(np.ceil(np.log2(2 * nf))))
         self.fh = np.zeros(nf, np.int64)
@@ -370,9 +393,12 @@ class DelaminationSearch:
         if not len(self.nodes):
             return node, pair
         tri = m.sh_tri
-        hash_facets(x, tri, m.sh_fpair, self.cell, -1.0, self.fh, self.gc, self.gs, self.gf)
+        # hashed with the depth as margin: every facet within the depth of a node is found
+        # (a split row's stretched facets on the coarse level)
+        big_h = hash_facets(x, tri, m.sh_fpair, self.cell, self.depth, self.fh, self.gc,
+                            self.gs, self.gf)
         _nearest_facets(np.ascontiguousarray(x[self.nodes]), self.group, x, tri, m.sh_fpair,
-                        self.cell, self.gs, self.gf, self.best, self.gap)
+                        self.cell, big_h, self.gs, self.gf, self.best, self.gap)
         # the opening: distance minus both half thicknesses, within the depth, and only where
         # the nearest point lies across the other ply (the distance to its triangle's plane
         # is nearly the whole distance); beside a ply's edge (plies slid past each other)
