@@ -372,8 +372,9 @@ def test_full_double_sine_deck(tmp_path, name):
     check_reference(out, f"{name}_full", ["energy/internal", "energy/external",
                                           "nodes/top_*/draw_in"],
                     {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}})
-    # last, so the checks above report first: on 26f32b4 the 2 mm quarter's closing
-    # (213-220 ms) still breaks it, its ply pairs dissipating 0.1-0.3 J against a supply of
-    # 0.14 J (docs/validation.md, "What the tools supply"); before the pocket walls 2.4 J
+    # last, so the checks above report first: with the closest facet the 2 mm quarter's
+    # closing (213-220 ms) broke it, its ply pairs dissipating 0.1-0.3 J against a supply of
+    # 0.14 J (docs/validation.md, "What the tools supply"); with smooth_max (6b1c2b0) used -
+    # supplied stays <= 0 to the end
     with h5py.File(out / "results.h5", "r") as f:
         assert_tools_supply(f)

@@ -36,7 +36,10 @@
 #   the 2 mm quarter runs to 220 ms with kinetic energy below 2.7e-3 J. Where the tools
 #   close (207-220 ms), nodes pressed into several facets of a fold's pocket jittered until
 #   every wall of a pocket pushed (874c6d9): the ply pairs' dissipation counter went from
-#   2.4 J to 0.096 J (docs/validation.md, "The 2 mm Double Sine quarter runs to the end").
+#   2.4 J to 0.096 J (docs/validation.md, "The 2 mm Double Sine quarter runs to the end"),
+#   and with smooth_max (below) to 0.023 J: the 2 mm quarter from 0 ms, 208 163 steps in
+#   38.0 min on 2 threads, balance error 0.007 % (docs/validation.md, "The 2 mm Double Sine
+#   quarter from 0 ms").
 #
 # Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
 # settling stage, and a blankholder that follows the punch"):
@@ -133,9 +136,9 @@ contacts:
   # radius 51 mm; the short variant in make test uses two-way pairs)
   # normal: smooth_max (docs/model.md "Several facets"): in the closing pockets of 207-220 ms
   # the closest facet and the pocket walls pumped (the tools supplied 0.136 J from 193 to
-  # 220 ms, the contacts dissipated 0.336 J); with the smooth maximum, from a 213 ms state,
-  # the law holds to the end (supplied - used = +0.0119 J at 220 ms: the penalty energy of
-  # the squeezed stack)
+  # 220 ms, the contacts dissipated 0.336 J); with the smooth maximum the 2 mm quarter from
+  # 0 ms keeps the law to the end (used - supplied <= 0; -0.014 J at 215 ms, the penalty
+  # energy of the squeezed stack), its punch force peaks at 127 N (268 N before)
   - {slave: ply2, master: ply1, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
      two_way: false, normal: smooth_max}
   - {slave: ply3, master: ply2, friction: {along: 1.37, across: 1.14}, tack: "1.0e-2 MPa",
