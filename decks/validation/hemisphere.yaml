@@ -55,7 +55,9 @@
 #   0.076 (undamped 0.104), at the end 0.003 (0.042); the damping takes 0.011 J of the 0.070 J
 #   external work.
 # The acceptance (kinetic below 5 % of internal energy through the forming, fibre angles
-# within 1 deg at half the speed) is measured in docs/validation.md.
+# within 1 deg at half the speed) is measured in docs/validation.md: on the 2 mm quarter
+# (6b1c2b0) half the speed moves the area means by at most 0.77 deg (element centres) and
+# brings KE/IE under 5 % from a third of the stroke on (0.124 at this speed), in 42.5 min.
 #
 # Short variant (make test): 10 mm shells, 2 plies (tests/test_validation.py); the full deck
 # runs in make regress.
