@@ -84,10 +84,11 @@ def _best_ms(f, reps: int = 20) -> float:
 
 def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     """Kernel costs of a step of the 5 mm deck after t_formed ms of forming [ms/step]."""
-    from afpform.model.model import ply_contact_args, shell_force_args, tool_contact_args
+    from afpform.physics import bundles as B
     from afpform.physics import contact_rigid as CR
     from afpform.physics import contact_shell as CS
     from afpform.physics.shell_bt import shell_forces
+    from afpform.solver.bundles import fill, ply_contact_args, shell_force_args, tool_contact_args
     numba.set_num_threads(threads)
     m = _model([f"parts.ply{k}.mesh.plate.elements=[{n}, {n}]"
                 for k, n in zip(range(1, 5), (60, 59, 61, 60), strict=True)])
@@ -108,11 +109,12 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
         "ply_contact_forces": lambda: CS.shell_contact_forces(*ply_contact_args(m, s, dt, False,
                                                                                 fext)),
         "gather_and_update": lambda: (
-            K.gather_and_update_velocity(m.node_ptr, m.node_elem, m.node_slot, s.fe, s.fext,
-                                         m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt,
-                                         dt, v, w, vo, wo, s.fint.copy(), m.direct),
-            K.update_positions_and_work(m.mass, m.mphys, m.inertia, m.grav, 1.0, s.qnode, dt, dt,
-                                        v, w, vo, wo, s.fint, s.fext, s.x.copy(), s.rot.copy())),
+            K.gather_and_update_velocity(fill(B.Nodes, m, s, mass=m.mass, inertia=m.inertia, v=v,
+                                              w=w, vold=vo, wold=wo, fint=s.fint.copy()),
+                                         s.fe, m.grav, 1.0, dt, dt, m.direct),
+            K.update_positions_and_work(fill(B.Nodes, m, s, mass=m.mass, inertia=m.inertia, v=v,
+                                             w=w, vold=vo, wold=wo, x=s.x.copy(),
+                                             rot=s.rot.copy()), m.grav, 1.0, dt, dt)),
     }
     row = {k: _best_ms(f) for k, f in parts.items()}
     search = _best_ms(lambda: CR.search(

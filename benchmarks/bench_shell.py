@@ -34,9 +34,10 @@ sys.path.insert(0, str(ROOT))
 
 from afpform.model.build import add_constraints, shell_model  # noqa: E402
 from afpform.model.mesh import plate_mesh  # noqa: E402
-from afpform.model.model import shell_force_args  # noqa: E402
+from afpform.physics import bundles as B  # noqa: E402
 from afpform.physics.shell_bt import shell_forces  # noqa: E402
 from afpform.solver import kernels as K  # noqa: E402
+from afpform.solver.bundles import fill, shell_force_args  # noqa: E402
 from afpform.solver.integrator import Integrator  # noqa: E402
 
 STEEL = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.3}
@@ -88,15 +89,14 @@ def kernel_shares(model, it: Integrator, reps: int = 20) -> dict:
     for _ in range(reps):
         shell_forces(*args)
     t_el = (time.perf_counter() - t0) / reps
-    g = (model.node_ptr, model.node_elem, model.node_slot, s.fe, s.fext, model.mass, model.mphys,
-         model.inertia, model.grav, 1.0, s.qnode, 1e-9, 1e-9, s.v, s.w, s.vold, s.wold, s.fint, False)
+    nodes = fill(B.Nodes, model, s)
+    g = (nodes, s.fe, model.grav, 1.0, 1e-9, 1e-9, False)
     K.gather_and_update_velocity(*g)
     t0 = time.perf_counter()
     for _ in range(reps):
         K.gather_and_update_velocity(*g)
     t_ga = (time.perf_counter() - t0) / reps
-    p = (model.mass, model.mphys, model.inertia, model.grav, 1.0, s.qnode, 0.0, 0.0, s.v, s.w,
-         s.vold, s.wold, s.fint, s.fext, s.x, s.rot)
+    p = (nodes, model.grav, 1.0, 0.0, 0.0)
     K.update_positions_and_work(*p)
     t0 = time.perf_counter()
     for _ in range(reps):

@@ -10,6 +10,7 @@ from afpform.physics.contact_rigid import friction_row
 from afpform.physics.curves import pack_curves
 from afpform.physics.loads import DQ_ALL
 from afpform.physics.materials import PackContext, get_law
+from afpform.solver.bundles import ply_contact_args
 from afpform.solver.integrator import Integrator
 
 CARD = {"type": "elastic", "density": 1.193e-6, "E": 20.0, "nu": 0.3}   # E as the fibre modulus
@@ -366,7 +367,7 @@ def _pressed_stack(p, fric, nranges=1):
     over each other's) on a rigid plane (2 500 tool entries), pressed at p, its contact loops
     split into nranges ranges; the Integrator."""
     from afpform.model.build import add_rigid_contact
-    from afpform.model.model import kernel_args
+    from afpform.solver.bundles import step_bundles
     model, nodes, elems = _stack(4, size=24.0, ne=24, curves=[([0.0, 1.0, 1e9], [0.0, 1.0, 1.0])])
     for k in range(3):
         add_shell_contact(model, nodes[k + 1], elems[k], fric, name=f"{k + 1}-{k}")
@@ -386,7 +387,7 @@ def _pressed_stack(p, fric, nranges=1):
     s.cbuf = np.zeros((nranges,) + s.cbuf.shape[1:])
     s.tacc = np.zeros((nranges,) + s.tacc.shape[1:])
     s.tsc = np.zeros((nranges,) + s.tsc.shape[1:])
-    it._args = kernel_args(model, s)
+    it._bundles = step_bundles(model, s)
     return it
 
 
@@ -453,11 +454,7 @@ def _probe_in_groove(normal):
         shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
                      2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
                      s.sfacet_hash, s.st_cand, s.st_ncand, s.st_aux)
-        shell_contact_forces(s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair,
-                             s.sh_fib, m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand,
-                             s.st_side, s.st_bond, s.st_ft, s.st_fn, s.st_aux, dt,
-                             m.shell_depth, False, m.cx, m.cy, m.coff, fext, s.sp_acc,
-                             s.sh_touch, s.cbuf, s.tacc, s.tsc, -1.0, 0.0)
+        shell_contact_forces(*ply_contact_args(m, s, dt, False, fext))
         return fext
 
     probe = nodes[1][15]

@@ -5,8 +5,9 @@ import pytest
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state, shell_force_args
+from afpform.model.model import init_state
 from afpform.physics.shell_bt import shell_forces
+from afpform.solver.bundles import shell_force_args
 from afpform.solver.integrator import Integrator
 
 from .helpers import STEEL, distorted_patch, set_damping

@@ -9,7 +9,8 @@ from scipy.linalg import eigh
 
 from afpform.model.build import add_constraints, selective_mass_fields, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state, shell_force_args
+from afpform.model.model import init_state
+from afpform.physics import bundles as B
 from afpform.physics.loads import BC_FIXED, BC_VELOCITY
 from afpform.physics.selective_mass import (
     apply_matrix,
@@ -19,6 +20,7 @@ from afpform.physics.selective_mass import (
 )
 from afpform.physics.shell_bt import REF_A0, REF_RHO, REF_T0, shell_forces
 from afpform.solver import kernels as K
+from afpform.solver.bundles import fill, shell_force_args
 from afpform.solver.integrator import Integrator
 
 from .helpers import STEEL, diamond_strip, set_point_loads, strip
@@ -76,12 +78,10 @@ def test_added_mass_matrix_is_the_assembled_one_and_leaves_translations_alone():
 
 def _update(model, s, qnode, dt, vold, v, refresh):
     """One call of the solve (v changed in place) at t = 0 with dt = dt_prev; its iterations."""
-    return selective_mass_update(model.conn, model.eref, model.sms_ptr, model.sms_elem,
-                                 model.sms_beta, model.sms_tol, model.sms_maxit, model.mass,
-                                 qnode, dt, dt, vold, v, model.sms_fix, model.bc_node,
-                                 model.bc_dof, model.bc_type, model.bc_curve, model.bc_scale,
-                                 model.cx, model.cy, model.coff, 0.0, s.x, model.x0, s.rot,
-                                 s.sms_buf, s.sms_dvec, s.sms_pbar, refresh)
+    nodes = fill(B.Nodes, model, s, mass=model.mass, qnode=qnode, vold=vold, v=v)
+    return selective_mass_update(fill(B.SelectiveMass, model, s), nodes,
+                                 fill(B.Constraints, model, s), fill(B.Shells, model, s),
+                                 fill(B.Tables, model, s), 0.0, dt, dt, refresh)
 
 
 def test_solve_matches_numpy_with_constrained_translations_and_their_reactions():

@@ -2,7 +2,7 @@
 
 Model holds everything the kernels read and never write; State holds what the
 time loop updates. Both are plain containers of C-contiguous numpy arrays;
-``kernel_args`` lays them out in the order of ``solver.kernels.advance``.
+``solver.bundles`` fills the kernels' bundles (physics.bundles) from them by field name.
 Units: the deck's system (default mm, ms, kg, kN, GPa).
 """
 
@@ -375,59 +375,4 @@ def _pow2(n: int) -> int:
     return p
 
 
-def kernel_args(m: Model, s: State) -> tuple:
-    """Arguments of solver.kernels.advance after (t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor)."""
-    return (m.conn, m.x0, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, m.node_ptr,
-            m.node_elem, m.node_slot, m.chunk_ptr, m.direct, s.mass, m.mphys, s.inertia,
-            m.cx, m.cy, m.coff, m.grav, m.grav_curve, m.pr_elem, m.pr_val, m.pr_curve,
-            m.pl_node, m.pl_val, m.pl_curve, m.dq, m.dq_dof, m.dq_curve,
-            m.bc_node, m.bc_dof, m.bc_type, m.bc_curve, m.bc_scale, m.bc_group, s.bc_vprev,
-            m.tie_node, m.tie_tool, m.tie_dir, m.tie_group, s.tie_vprev,
-            s.x, s.v, s.w, s.rot, s.hist, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
-            s.fext, s.fint, s.vold, s.wold, s.qnode, s.reac,
-            m.rig_x0, m.rig_tri, m.rig_ftool, m.rig_vtool, m.rig_ref, m.rig_rot, m.rig_curve,
-            m.rig_scale, m.rig_free, m.rig_mass, s.rig_x, s.rig_n, s.tool_th, s.tool_w,
-            s.tool_free_u, s.tool_free_v, m.cs_node, m.cs_half, m.cs_area,
-            m.cs_pair, m.cp_tool, m.cp_fric, m.contact_margin, m.contact_cell, m.contact_depth,
-            s.tool_u, s.tool_v, s.ct_ft, s.ct_fn, s.ct_aux, s.ct_cand, s.ct_ncand, s.cs_fib,
-            s.cp_force, s.cp_acc, s.cs_touch, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
-            m.sh_node, m.sh_half, m.sh_area, m.sh_pair, m.sh_tri, m.sh_fhalf, m.sh_fpair, m.sp_fric,
-            m.shell_margin, m.shell_cell, m.shell_depth, s.st_ft, s.st_fn, s.st_side, s.st_bond,
-            s.st_aux, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc, s.st_cand, s.st_ncand, s.sh_fib, s.sgrid_count, s.sgrid_start,
-            s.sgrid_facets, s.sfacet_hash,
-            m.fc_elem, m.fc_esign, m.fc_ecell, m.fc_tri, m.fc_tsign, m.fc_tcell, m.fc_node,
-            m.fc_ncell, m.fc_par, s.fc_st, s.fc_vol, s.fc_vsh, s.fc_g, float(m.ms_dt), s.ms_added,
-            m.mass, s.ai, s.ecand, s.chunk_red, float(m.sms_beta), float(m.sms_tol),
-            int(m.sms_maxit), m.sms_fix, m.sms_ptr, m.sms_elem, s.sms_buf, s.sms_dvec,
-            s.sms_pbar, m.nl_ptr, m.nl_idx, m.nl_w, m.nl_elem)
-
-
 assert NREF == 16
-
-
-def tool_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
-    """Arguments of physics.contact_rigid.contact_forces (penetration check, benchmarks):
-    every entry evaluated (no far-entry skip)."""
-    return (s.x, s.v, m.mass, m.cs_node, m.cs_half, m.cs_area, m.cs_pair, s.cs_fib, m.cp_tool,
-            m.cp_fric, s.rig_x, m.rig_tri, s.rig_n, m.rig_ftool, m.rig_ref, s.tool_u, s.tool_v,
-            s.tool_w, s.ct_cand, s.ct_ncand, s.ct_ft, s.ct_fn, s.ct_aux, float(dt), m.contact_depth,
-            bool(init), m.cx, m.cy, m.coff, fext, s.cp_force, s.cp_acc, s.cs_touch, s.cbuf,
-            s.tacc, s.tsc, m.rig_rot, -1.0, 0.0)
-
-
-def ply_contact_args(m: Model, s: State, dt: float, init: bool, fext: np.ndarray) -> tuple:
-    """Arguments of physics.contact_shell.shell_contact_forces (penetration check, benchmarks):
-    every entry evaluated (no far-entry skip)."""
-    return (s.x, m.x0, s.v, m.mass, m.sh_node, m.sh_half, m.sh_area, m.sh_pair, s.sh_fib,
-            m.sh_tri, m.sh_fhalf, m.sp_fric, s.st_cand, s.st_ncand, s.st_side, s.st_bond,
-            s.st_ft, s.st_fn, s.st_aux, float(dt), m.shell_depth, bool(init), m.cx, m.cy,
-            m.coff, fext, s.sp_acc, s.sh_touch, s.cbuf, s.tacc, s.tsc, -1.0, 0.0)
-
-
-def shell_force_args(m: Model, s: State, dt_prev: float, direct: bool = False) -> tuple:
-    """Arguments of physics.shell_bt.shell_forces for one evaluation (tests, benchmarks):
-    element forces in s.fe, or (direct, where the model's chunks allow it) summed into s.fint."""
-    return (m.conn, s.x, s.v, s.w, m.eref, m.emat, m.mprops, m.mlaw, m.epart, m.phg, s.hist,
-            float(dt_prev), m.cx, m.cy, m.coff, s.Nm, s.mom, s.qs, s.hgq, s.Fst, s.thick, s.fe, s.dte,
-            m.chunk_ptr, s.fint, bool(direct and m.direct), s.ai, 0.0, 1.0, s.ecand,
-            s.chunk_red)

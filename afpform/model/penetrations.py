@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics.contact_rigid import AUX_GAP, AUX_N, FR_IGNORE
-from .model import ply_contact_args, tool_contact_args
 
 
 def evaluate_contacts(model, state, dt: float) -> None:
@@ -24,6 +23,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
         tool_motion,
     )
     from ..physics.contact_shell import shell_contact_forces, shell_search
+    from ..solver.bundles import ply_contact_args, tool_contact_args
     m, s = model, state
     scratch = np.zeros_like(s.fext)
     if len(m.cs_node):

@@ -235,8 +235,7 @@ def place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, th, rig_x):
 
 
 @kernel
-def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_rot, rig_curve,
-               rig_scale, cx, cy, coff, t, dt, dt_prev, mass, qnode, x0, x, v, reac):
+def apply_ties(ties, tools, nodes, cons, tables, t, dt, dt_prev):
     """Nodes tied to a rigid tool: after the velocity update, the velocity that carries each
     node onto its tool position at t + dt, x = c + u + R (X0 + s a0 - c) (all components, or
     all but the one along the free direction tie_dir[:, 0:3] rotated with the tool; a zero
@@ -247,6 +246,12 @@ def apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref, rig_r
     m dv (1 + q dt/2) / dt is summed into reac[tie_group] (force, columns 0..2) as for
     constraints. tie_vprev[:, 0:3]: the node velocity of the previous step. Returns the work
     of the reactions in the step."""
+    tie_node, tie_tool, tie_dir, tie_group, tie_vprev = (ties.tie_node, ties.tie_tool, ties.tie_dir,
+                                                         ties.tie_group, ties.tie_vprev)
+    rig_ref, rig_rot, rig_curve, rig_scale = tools.rig_ref, tools.rig_rot, tools.rig_curve, tools.rig_scale
+    mass, qnode, x0, x, v = nodes.mass, nodes.qnode, nodes.x0, nodes.x, nodes.v
+    reac = cons.reac
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     dta = 0.5 * (dt + dt_prev)
     work = 0.0
     tn = t + dt
@@ -576,11 +581,9 @@ def _closest_on_triangle(px, py, pz, ax, ay, az, bx, by, bz, cx_, cy_, cz_):
 
 
 @kernel(parallel=True)
-def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric,
-                   rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
-                   ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, fext, cp_force,
-                   cp_acc, cs_touch, cbuf, tacc, tsc, rig_rot, travel, tstep):
-    """Normal and friction forces of all slave nodes; returns (friction and damping
+def contact_forces(nodes, tools, tc, tables, dt, init, travel, tstep):
+    """Normal and friction forces of all slave nodes (bundles physics.bundles Nodes, Tools,
+    ToolContact, Tables; the penalties from the build's masses cmass); returns (friction and damping
     dissipation of the step, largest slave speed relative to a tool, entries skipped as too
     far to touch). travel: the search travel now (>= 0; < 0 evaluates every entry), tstep:
     the bound on the relative motion of the step, see "Far entries" above. cp_force (np,3)
@@ -589,6 +592,15 @@ def contact_forces(x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_to
     The entries run in parallel in ranges (range_entry), each summing into its own buffers
     (cbuf, tacc, tsc: see RED_*); the slave nodes' buffers (cs_touch: the
     distinct slave nodes) are then added to fext in parallel, the pair sums in range order."""
+    x, v, mass, fext = nodes.x, nodes.v, nodes.cmass, nodes.fext
+    rig_x, rig_tri, rig_n, rig_ftool = tools.rig_x, tools.rig_tri, tools.rig_n, tools.rig_ftool
+    rig_ref, rig_rot = tools.rig_ref, tools.rig_rot
+    tool_u, tool_v, tool_w = tools.tool_u, tools.tool_v, tools.tool_w
+    cs_node, cs_half, cs_area, cs_pair, cs_fib = tc.cs_node, tc.cs_half, tc.cs_area, tc.cs_pair, tc.cs_fib
+    cp_tool, cp_fric, cp_force, cp_acc, cs_touch = tc.cp_tool, tc.cp_fric, tc.cp_force, tc.cp_acc, tc.cs_touch
+    ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux = tc.ct_cand, tc.ct_ncand, tc.ct_ft, tc.ct_fn, tc.ct_aux
+    depth, cbuf, tacc, tsc = tc.contact_depth, tc.cbuf, tc.tacc, tc.tsc
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     ns = cs_node.shape[0]
     nr = entry_ranges(cbuf.shape[0], ns)
     npair = cp_force.shape[0]

@@ -139,11 +139,9 @@ def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_cou
 
 
 @kernel(parallel=True)
-def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
-                         sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
-                         st_aux, dt, depth, init, cx, cy, coff, fext, sp_acc, sh_touch, cbuf,
-                         tacc, tsc, travel, tstep):
-    """Contact forces between shells, added to fext on slaves and masters.
+def shell_contact_forces(nodes, pc, tables, dt, init, travel, tstep):
+    """Contact forces between shells, added to fext on slaves and masters (bundles
+    physics.bundles Nodes, PlyContact, Tables; the penalties from the build's masses cmass).
 
     travel: the search travel now (>= 0; < 0 evaluates every entry), tstep: the bound on the
     relative motion of the step (2 v_max dt), see "far entries" above.
@@ -155,6 +153,13 @@ def shell_contact_forces(x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_
     result does not depend on the scheduling; then the buffers of the nodes that can take a
     force (sh_touch: slave and master nodes) are added to fext in parallel and zeroed.
     """
+    x, x0, v, mass, fext = nodes.x, nodes.x0, nodes.v, nodes.cmass, nodes.fext
+    sh_node, sh_half, sh_area, sh_pair, sh_fib = pc.sh_node, pc.sh_half, pc.sh_area, pc.sh_pair, pc.sh_fib
+    sh_tri, sh_fhalf, sp_fric, sp_acc, sh_touch = pc.sh_tri, pc.sh_fhalf, pc.sp_fric, pc.sp_acc, pc.sh_touch
+    st_cand, st_ncand, st_side, st_bond = pc.st_cand, pc.st_ncand, pc.st_side, pc.st_bond
+    st_ft, st_fn, st_aux, depth = pc.st_ft, pc.st_fn, pc.st_aux, pc.shell_depth
+    cbuf, tacc, tsc = pc.cbuf, pc.tacc, pc.tsc
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     ns = sh_node.shape[0]
     nr = entry_ranges(cbuf.shape[0], ns)
     clear_reductions(tacc, tsc, nr, sp_acc.shape[0])

@@ -194,11 +194,17 @@ def gas_frequencies(conn, x, mass, fc_elem, fc_esign, fc_ecell, fc_node, fc_ncel
 
 
 @kernel
-def update_cells(conn, x, mass, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign,
-                 fc_tcell, fc_node, fc_ncell, fc_par, fc_st, fc_vol, fc_vsh, fc_g, cx, cy, coff,
-                 t, dt):
+def update_cells(fluid, nodes, conn, tables, t, dt):
     """The cells at the end of a step (x and rig_x at t): volumes, the gas from t - dt and
     its frequency. The next step loads the shells with the pressure stored here."""
+    x, mass = nodes.x, nodes.mass
+    rig_tri, rig_x = fluid.rig_tri, fluid.rig_x
+    fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign = (fluid.fc_elem, fluid.fc_esign, fluid.fc_ecell,
+                                                     fluid.fc_tri, fluid.fc_tsign)
+    fc_tcell, fc_node, fc_ncell, fc_par, fc_st = (fluid.fc_tcell, fluid.fc_node, fluid.fc_ncell,
+                                                  fluid.fc_par, fluid.fc_st)
+    fc_vol, fc_vsh, fc_g = fluid.fc_vol, fluid.fc_vsh, fluid.fc_g
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     cell_volumes(conn, x, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign,
                  fc_tcell, fc_vol, fc_vsh)
     for c in range(fc_vol.shape[0]):

@@ -1,46 +1,87 @@
-"""The one jit decorator every kernel uses (options in one place).
+"""The one jit decorator every kernel uses (options in one place), and where its cache lives.
 
-cache=True: compiled machine code is stored next to the module, so only the
-first run after an install pays the compile time. fastmath is limited to
-contraction (FMA) and reciprocal approximations, which keep NaN/Inf checks valid.
+cache=True: compiled machine code is stored in a user cache folder, so only the first run
+after an install or an edit of a kernel pays the compile time, also for a read-only install.
+The folder is ``$NUMBA_CACHE_DIR`` when set, else ``$XDG_CACHE_HOME/afpform`` (default
+``~/.cache/afpform``), and in it one subfolder per afpform version and hash of the jitted
+sources (kernel_cache_dir). numba keys a cached entry on its own file's time stamp only, so
+a kernel that calls a changed function in another file would keep the old code; the hash
+over every jitted module puts such code in a fresh folder instead. When a new one is made,
+only the KEEP_CACHES most recently made afpform folders of the base are kept (two
+checkouts side by side keep theirs). Editing a module that holds no kernel (the run driver,
+the deck layer) keeps the cache.
+
+fastmath is limited to contraction (FMA) and reciprocal approximations, which keep NaN/Inf
+checks valid.
 """
 
 import hashlib
+import os
+import shutil
+import tempfile
 from pathlib import Path
 
-from numba import njit
+from numba import config, njit
 
 _PKG = Path(__file__).resolve().parents[1]
+_JIT_MARKERS = (b"@kernel", b"njit", b"intrinsic")
+KEEP_CACHES = 4
 
 
-def _invalidate_stale_cache() -> None:
-    """Drop numba's cached machine code when any kernel source changed.
+def jitted_sources() -> list[Path]:
+    """The modules whose code or constants go into compiled kernels: every module of
+    physics/ (kernels, their constants, the bundles' declarations) and the solver modules
+    that define kernels."""
+    files = sorted((_PKG / "physics").rglob("*.py"))
+    files += sorted(p for p in (_PKG / "solver").glob("*.py")
+                    if any(m in p.read_bytes() for m in _JIT_MARKERS))
+    return files
 
-    numba keys a cache entry on the timestamp of the function's own file only,
-    so a kernel that calls a changed function in another file would keep the
-    old code. We hash all sources of the jitted packages and wipe the cache
-    files of the package when the hash differs from the one stored last time.
-    """
-    files = sorted(p for sub in ("physics", "solver") for p in (_PKG / sub).rglob("*.py"))
-    h = hashlib.sha1()
-    for p in files:
-        h.update(p.read_bytes())
-    digest = h.hexdigest()
-    stamp = _PKG / "physics" / "__pycache__" / "kernel-sources.sha1"
+
+def _version() -> str:
     try:
-        if stamp.exists() and stamp.read_text() == digest:
-            return
-        for sub in ("physics", "solver"):
-            for ext in ("*.nbi", "*.nbc"):
-                for f in (_PKG / sub).rglob(ext):
-                    f.unlink(missing_ok=True)
-        stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:   # read-only install: numba falls back to its own cache rules
-        pass
+        from importlib.metadata import version
+        return version("afpform")
+    except Exception:                    # not installed: running from a source tree
+        return "src"
 
 
-_invalidate_stale_cache()
+def kernel_cache_dir() -> Path:
+    """The cache folder of this afpform version and these kernel sources (module docstring)."""
+    h = hashlib.sha1()
+    for p in jitted_sources():
+        h.update(p.relative_to(_PKG).as_posix().encode())
+        h.update(p.read_bytes())
+    env = os.environ.get("NUMBA_CACHE_DIR")
+    if env:
+        base = Path(env)
+    else:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "afpform"
+    return base / f"afpform-{_version()}-{h.hexdigest()[:16]}"
+
+
+def _use_cache_dir() -> None:
+    """Point numba's cache at kernel_cache_dir (a temporary folder where that is not
+    writable) and drop the stale afpform folders beside it."""
+    d = kernel_cache_dir()
+    try:
+        fresh = not d.exists()
+        d.mkdir(parents=True, exist_ok=True)
+        if not os.access(d, os.W_OK):
+            raise OSError
+        if fresh:
+            made = sorted((p for p in d.parent.glob("afpform-*") if p.is_dir()),
+                          key=lambda p: p.stat().st_mtime, reverse=True)
+            for old in made[KEEP_CACHES:]:
+                shutil.rmtree(old, ignore_errors=True)
+    except OSError:
+        d = Path(tempfile.gettempdir()) / f"afpform-{os.getuid()}" / d.name
+        d.mkdir(parents=True, exist_ok=True)
+    # numba reads this when a kernel is decorated (its cache locator), not at import
+    config.CACHE_DIR = str(d)
+
+
+_use_cache_dir()
 
 FASTMATH = {"contract", "arcp"}
 

@@ -83,9 +83,7 @@ def constraint_velocity(k, bc_node, bc_dof, bc_type, bc_curve, bc_scale, cx, cy,
 
 
 @kernel
-def apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
-                      cx, cy, coff, t, dt, dt_prev, mass, inertia, qnode, x, x0, v, w, rot,
-                      reac):
+def apply_constraints(cons, nodes, tables, t, dt, dt_prev):
     """Impose constrained DOFs on the freshly integrated half-step velocities
     (before positions are updated).
 
@@ -94,6 +92,11 @@ def apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc
     (the force the support adds, consistent with the damped update) is summed
     into reac (ngroups, 6). Returns the work done by the reactions in this step.
     """
+    bc_node, bc_dof, bc_type, bc_curve = cons.bc_node, cons.bc_dof, cons.bc_type, cons.bc_curve
+    bc_scale, bc_group, bc_vprev, reac = cons.bc_scale, cons.bc_group, cons.bc_vprev, cons.reac
+    mass, inertia, qnode, x, x0 = nodes.mass, nodes.inertia, nodes.qnode, nodes.x, nodes.x0
+    v, w, rot = nodes.v, nodes.w, nodes.rot
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     dta = 0.5 * (dt + dt_prev)
     work = 0.0
     for k in range(bc_node.shape[0]):

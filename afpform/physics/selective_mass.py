@@ -193,9 +193,7 @@ def _finish(fix, mass, vold, v, buf, dvec):
 
 
 @kernel
-def selective_mass_update(conn, eref, sms_ptr, sms_elem, beta, tol, maxit, mass, qnode, dt,
-                          dt_prev, vold, v, fix, bc_node, bc_dof, bc_type, bc_curve, bc_scale,
-                          cx, cy, coff, t, x, x0, rot, buf, dvec, pbar, refresh):
+def selective_mass_update(sms, nodes, cons, shells, tables, t, dt, dt_prev, refresh):
     """Replace the lumped half-step velocities v (n,3) by the solution of the selectively
     scaled mass (module docstring), to the residual tol relative to the larger of b's and the
     first guess's residual, in the norm of the preconditioner (at most maxit iterations; the
@@ -203,6 +201,14 @@ def selective_mass_update(conn, eref, sms_ptr, sms_elem, beta, tol, maxit, mass,
     quarter hemisphere, 15.5 against 15.8 a step). refresh: recompute the c_e (pbar[:, 0])
     from eref (the first step, and every step when mass scaling changes the densities).
     Returns the number of iterations, negated when maxit ran out first."""
+    conn, eref = shells.conn, shells.eref
+    sms_ptr, sms_elem, beta, tol, maxit = sms.sms_ptr, sms.sms_elem, sms.sms_beta, sms.sms_tol, sms.sms_maxit
+    fix, buf, dvec, pbar = sms.sms_fix, sms.sms_buf, sms.sms_dvec, sms.sms_pbar
+    mass, qnode, vold, v, x, x0, rot = (nodes.mass, nodes.qnode, nodes.vold, nodes.v, nodes.x,
+                                        nodes.x0, nodes.rot)
+    bc_node, bc_dof, bc_type, bc_curve, bc_scale = (cons.bc_node, cons.bc_dof, cons.bc_type,
+                                                    cons.bc_curve, cons.bc_scale)
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     dta = 0.5 * (dt + dt_prev)
     # the constrained translations: their dv is the constraint's (the last entry of a DOF wins,
     # as in apply_constraints); nodes without mass keep theirs (0: their W and P are 0)

@@ -9,8 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
-from ..model.model import Model, State, init_state, kernel_args
+from ..model.model import Model, State, init_state
+from ..physics.bundles import StepControl
 from . import kernels as K
+from .bundles import step_bundles
 
 
 class Integrator:
@@ -30,7 +32,7 @@ class Integrator:
         self.dt_fixed = float(dt_fixed)
         dt0 = self.dt_scale * float(np.min(model.dt_elem0))
         self.dt_floor = float(dt_collapse) * dt0 if self.dt_fixed == 0.0 else 0.0
-        self._args = kernel_args(model, self.state)
+        self._bundles = step_bundles(model, self.state)
         self._initial_energy_pending = True
 
     def resumed(self) -> None:
@@ -64,8 +66,9 @@ class Integrator:
                                              + np.sum(st.inertia[:, None] * st.w ** 2))
                                       + self._added_kinetic(st.v, st.v))
             self._initial_energy_pending = False
-        status, idx = K.advance(float(t_target), int(max_steps), self.state.sc, self.dt_scale,
-                                self.dt_fixed, self.dt_floor, *self._args)
+        ctl = StepControl(float(t_target), int(max_steps), self.dt_scale, self.dt_fixed,
+                          self.dt_floor)
+        status, idx = K.advance(self.state.sc, ctl, *self._bundles)
         if status == K.ST_TARGET:
             return True
         if status == K.ST_MAXSTEPS:

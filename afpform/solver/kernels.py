@@ -122,11 +122,14 @@ def tool_power(cp_tool, cp_force, cp_acc, tool_v, tool_w):
 
 
 @kernel(parallel=True)
-def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
-                               grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, gathered):
+def gather_and_update_velocity(nodes, fe, grav, gs, dt, dt_prev, gathered):
     """Sum element forces onto nodes (race-free gather over the node->element CSR; skipped
     when gathered: the elements added them to fint themselves), then the damped velocity
     update. fint (n,6) keeps the internal force for the work terms."""
+    node_ptr, node_elem, node_slot = nodes.node_ptr, nodes.node_elem, nodes.node_slot
+    fext, fint, qnode = nodes.fext, nodes.fint, nodes.qnode
+    mass, mphys, inertia = nodes.mass, nodes.mphys, nodes.inertia
+    v, w, vold, wold = nodes.v, nodes.w, nodes.vold, nodes.wold
     nn = mass.shape[0]
     dta = 0.5 * (dt + dt_prev)
     for n in prange(nn):
@@ -154,11 +157,13 @@ def gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, m
 
 
 @kernel(parallel=True)
-def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev, v, w, vold,
-                              wold, fint, fext, x, rot):
+def update_positions_and_work(nodes, grav, gs, dt, dt_prev):
     """x += dt v, rot += dt w; returns (dW_int, dW_ext, dW_damp, KE, number of non-finite
     values, sum over nodes of |external work| of the step (the scale of the energy balance),
     largest node speed, gravity's work of the step (part of dW_ext))."""
+    mass, mphys, inertia, qnode = nodes.mass, nodes.mphys, nodes.inertia, nodes.qnode
+    v, w, vold, wold = nodes.v, nodes.w, nodes.vold, nodes.wold
+    fint, fext, x, rot = nodes.fint, nodes.fext, nodes.x, nodes.rot
     nn = mass.shape[0]
     gross = 0.0
     v2max = 0.0
@@ -212,8 +217,7 @@ def update_positions_and_work(mass, mphys, inertia, grav, gs, qnode, dt, dt_prev
 
 
 @kernel
-def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, free_u, free_v,
-               cx, cy, coff, t, rig_curve, rig_scale):
+def free_tools(tools, tc, grav, gs, dt, dt_prev, tables, t):
     """Central-difference update of the free axes of rigid tools: m a = contact forces of this
     step (cp_force at t^n, summed over the tool's pairs) + m g (the shells' gravity curve)
     - m q(t) v^{n-1/2} + F (rig_free (ntool,8): flags of ux, uy, uz, damping rate q, its
@@ -224,6 +228,11 @@ def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, fre
     tool rides on it; the carrier's force is what that takes).
     free_u, free_v (ntool,3) hold u^{n+1} and v^{n+1/2}; the loop copies them into the tool
     motion at the start of the next step."""
+    rig_free, rig_mass, rig_curve, rig_scale = (tools.rig_free, tools.rig_mass, tools.rig_curve,
+                                                tools.rig_scale)
+    free_u, free_v = tools.tool_free_u, tools.tool_free_v
+    cp_tool, cp_force = tc.cp_tool, tc.cp_force
+    cx, cy, coff = tables.cx, tables.cy, tables.coff
     dta = 0.5 * (dt + dt_prev)
     for k in range(rig_free.shape[0]):
         q = rig_free[k, 3]
@@ -248,21 +257,21 @@ def free_tools(rig_free, rig_mass, cp_tool, cp_force, grav, gs, dt, dt_prev, fre
 
 
 @kernel
-def position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, rig_free,
-                   tool_free_u, tool_free_v, cx, cy, coff, t, tool_u, tool_v, tool_th, tool_w,
-                   rig_x, place, rig_tri, rig_ftool, rig_n):
+def position_tools(tools, tables, t, place):
     """Tool motion at t (prescribed axes from their curves, free axes from the integrated
     state); place: also move the tool vertices rig_x there (and turn the facet normals
     rig_n of the tools that rotate)."""
-    tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, tool_u, tool_v, tool_th, tool_w)
-    for k in range(rig_free.shape[0]):
+    tl = tools
+    tool_motion(tl.rig_curve, tl.rig_scale, tl.rig_rot, tables.cx, tables.cy, tables.coff, t,
+                tl.tool_u, tl.tool_v, tl.tool_th, tl.tool_w)
+    for k in range(tl.rig_free.shape[0]):
         for d in range(3):
-            if rig_free[k, d] != 0.0:
-                tool_u[k, d] = tool_free_u[k, d]
-                tool_v[k, d] = tool_free_v[k, d]
+            if tl.rig_free[k, d] != 0.0:
+                tl.tool_u[k, d] = tl.tool_free_u[k, d]
+                tl.tool_v[k, d] = tl.tool_free_v[k, d]
     if place:
-        place_tools(rig_x0, rig_vtool, rig_ref, rig_rot, tool_u, tool_th, rig_x)
-        facet_normals(rig_x, rig_tri, rig_ftool, rig_rot, rig_n, False)
+        place_tools(tl.rig_x0, tl.rig_vtool, tl.rig_ref, tl.rig_rot, tl.tool_u, tl.tool_th, tl.rig_x)
+        facet_normals(tl.rig_x, tl.rig_tri, tl.rig_ftool, tl.rig_rot, tl.rig_n, False)
 
 
 @kernel
@@ -306,66 +315,60 @@ def node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib):
 
 
 @kernel
-def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
-            conn, x0, eref, emat, mprops, mlaw, epart, phg, node_ptr, node_elem, node_slot,
-            chunk_ptr, direct, mass, mphys, inertia,
-            cx, cy, coff, grav, grav_curve, pr_elem, pr_val, pr_curve, pl_node, pl_val, pl_curve,
-            dq, dq_dof, dq_curve, bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group, bc_vprev,
-            tie_node, tie_tool, tie_dir, tie_group, tie_vprev,
-            x, v, w, rot, hist, Nm, mom, qs, hgq, Fst, thick, fe, dte, fext, fint, vold, wold,
-            qnode, reac,
-            rig_x0, rig_tri, rig_ftool, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
-            rig_free, rig_mass, rig_x, rig_n, tool_th, tool_w, tool_free_u, tool_free_v, cs_node,
-            cs_half, cs_area, cs_pair, cp_tool,
-            cp_fric, contact_margin, contact_cell, contact_depth, tool_u, tool_v, ct_ft, ct_fn,
-            ct_aux, ct_cand, ct_ncand, cs_fib, cp_force, cp_acc, cs_touch, grid_count, grid_start,
-            grid_facets, facet_hash,
-            sh_node, sh_half, sh_area, sh_pair, sh_tri, sh_fhalf, sh_fpair, sp_fric, shell_margin,
-            shell_cell, shell_depth, st_ft, st_fn, st_side, st_bond, st_aux, sp_acc, sh_touch,
-            cbuf, tacc, tsc, st_cand,
-            st_ncand, sh_fib, sgrid_count, sgrid_start, sgrid_facets, sfacet_hash,
-            fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par,
-            fc_st, fc_vol, fc_vsh, fc_g, ms_dt, ms_added, cmass, ai, ecand, chunk_red,
-            sms_beta, sms_tol, sms_maxit, sms_fix, sms_ptr, sms_elem, sms_buf, sms_dvec,
-            sms_pbar, nl_ptr, nl_idx, nl_w, nl_elem):
-    """Run explicit steps until t reaches t_target (landing on it exactly) or max_steps.
+def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fluid, sms, nl):
+    """Run explicit steps until t reaches ctl.t_target (landing on it exactly) or ctl.max_steps.
 
-    ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
-    ms_added (npart,) the mass it added to `mass` (the integration's nodal masses); cmass
-    (n,): the build's nodal masses, which set the contact penalties (k = alpha m / dt^2: a
-    slave node made heavier during the run would otherwise press with a spring too stiff
-    for the master facet's lighter nodes; its 2 mm hemisphere run inverted an element).
-    ai (e,): the area of each element's share of the rotational inertia (physics.mass_scaling.
-    follow_area). ecand (e,) int64, chunk_red (chunks,3): the element loop's candidates for
-    the serial pass of the step and its smallest step per chunk (physics.shell_bt.shell_forces).
+    The bundles are physics.bundles' (StepControl, Nodes, Shells, Tables, Loads, Constraints,
+    Tools, Ties, ToolContact, PlyContact, FluidCells, SelectiveMass, NonlocalShear); a feature
+    the model does not use is None and its branch is compiled out.
 
-    sms_*: selective mass scaling (physics.selective_mass; sms_beta 0: off): the
-    translations' velocity update solves the coupled mass, the rotational inertia's area arm is
-    (1 + sms_beta) A/8 (rfac of follow_area and add_element_mass); dt_scale then includes
-    sqrt(1 + sms_beta) (solver.integrator). A solve that does not converge stops the run
-    (ST_SOLVE).
+    shells.ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
+    shells.ms_added (npart,) the mass it added to nodes.mass (the integration's nodal masses);
+    nodes.cmass (n,): the build's nodal masses, which set the contact penalties (k = alpha m /
+    dt^2: a slave node made heavier during the run would otherwise press with a spring too
+    stiff for the master facet's lighter nodes and can invert its elements).
+    shells.ai (e,): the area of each element's share of the rotational inertia
+    (physics.mass_scaling.follow_area). shells.ecand (e,) int64, shells.chunk_red (chunks,3):
+    the element loop's candidates for the serial pass of the step and its smallest step per
+    chunk (physics.shell_bt.shell_forces).
 
-    nl_*: the non-local shear angle (physics.nonlocal_shear; nl_elem empty: none), averaged
-    from the last element pass's angles before every NL_EVERY-th element pass (part of the
-    elements phase).
+    sms: selective mass scaling (physics.selective_mass): the translations' velocity update
+    solves the coupled mass, the rotational inertia's area arm is (1 + sms_beta) A/8 (rfac of
+    follow_area and add_element_mass); ctl.dt_scale then includes sqrt(1 + sms_beta)
+    (solver.integrator). A solve that does not converge stops the run (ST_SOLVE).
 
-    reac (ngroups,6) holds the reaction forces of the last step. Returns
+    nl: the non-local shear angle (physics.nonlocal_shear), averaged from the last element
+    pass's angles before every NL_EVERY-th element pass (part of the elements phase).
+
+    cons.reac (ngroups,6) holds the reaction forces of the last step. Returns
     (status, index): status ST_*; index is the offending element for
     ST_INVERTED/ST_COLLAPSE, -1 otherwise (NaN nodes are located by the caller).
     """
+    t_target, max_steps = ctl.t_target, ctl.max_steps
+    dt_scale, dt_fixed, dt_floor = ctl.dt_scale, ctl.dt_fixed, ctl.dt_floor
+    conn, eref, emat, epart = shells.conn, shells.eref, shells.emat, shells.epart
+    x, v, w, fext = nodes.x, nodes.v, nodes.w, nodes.fext
+    mass, inertia, qnode = nodes.mass, nodes.inertia, nodes.qnode
+    node_ptr, node_elem = nodes.node_ptr, nodes.node_elem
+    mprops, cx, cy, coff = tables.mprops, tables.cx, tables.cy, tables.coff
+    chunk_ptr, dte, thick, Fst = shells.chunk_ptr, shells.dte, shells.thick, shells.Fst
+    ecand, chunk_red, ai, ms_dt, ms_added = (shells.ecand, shells.chunk_red, shells.ai,
+                                             shells.ms_dt, shells.ms_added)
+    grav, grav_curve = loads.grav, loads.grav_curve
+    rfac = 1.0
+    if sms is not None:
+        rfac = 1.0 + sms.sms_beta
     steps = 0
-    rfac = 1.0 + sms_beta
     while steps < max_steps:
         t = sc[SC_T]
         if t >= t_target:
             return ST_TARGET, -1
         dt_prev = sc[SC_DTP]
         c0 = cycles()
-        if nl_elem.shape[0] > 0 and int(sc[SC_STEP]) % NL_EVERY == 0:
-            average_shear(nl_ptr, nl_idx, nl_w, nl_elem, hist)
-        dehg, nbad = shell_forces(conn, x, v, w, eref, emat, mprops, mlaw, epart, phg, hist,
-                                  dt_prev, cx, cy, coff, Nm, mom, qs, hgq, Fst, thick, fe, dte,
-                                  chunk_ptr, fint, direct, ai, ms_dt, dt_scale, ecand, chunk_red)
+        if nl is not None:
+            if int(sc[SC_STEP]) % NL_EVERY == 0:
+                average_shear(nl.nl_ptr, nl.nl_idx, nl.nl_w, nl.nl_elem, shells.hist)
+        dehg, nbad = shell_forces(nodes, shells, tables, dt_prev, dt_scale)
         sc[SC_EHG] += dehg
         if nbad > 0:
             for e in range(dte.shape[0]):
@@ -396,10 +399,11 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                     emin = int(chunk_red[k, 2])
             # a gas stiffens the shells: 1/dt^2 = 1/dt_elem^2 + omega_gas^2/4 (the sum of
             # the stiffnesses bounds the highest frequency)
-            for c in range(fc_par.shape[0]):
-                if fc_st[c, FS_OMEGA2] > 0.0:
-                    dmin = min(dmin, 1.0 / np.sqrt(1.0 / (dmin * dmin)
-                                                   + 0.25 * fc_st[c, FS_OMEGA2]))
+            if fluid is not None:
+                for c in range(fluid.fc_par.shape[0]):
+                    if fluid.fc_st[c, FS_OMEGA2] > 0.0:
+                        dmin = min(dmin, 1.0 / np.sqrt(1.0 / (dmin * dmin)
+                                                       + 0.25 * fluid.fc_st[c, FS_OMEGA2]))
             dt = dt_scale * dmin
             if sc[SC_DT0] == 0.0:
                 sc[SC_DT0] = dt
@@ -423,22 +427,30 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
         sc[SC_CLK + PH_ELEMENTS] += c1 - c0
         # external loads at t^n
         fext[:, :] = 0.0
-        apply_pressure(conn, x, pr_elem, pr_val, pr_curve, cx, cy, coff, t, fext)
-        apply_point_loads(pl_node, pl_val, pl_curve, cx, cy, coff, t, fext)
-        if rig_x0.shape[0] > 0:
-            position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale, rig_free,
-                           tool_free_u, tool_free_v, cx, cy, coff, t, tool_u, tool_v, tool_th,
-                           tool_w, rig_x, cs_node.shape[0] > 0 or fc_tri.shape[0] > 0, rig_tri,
-                           rig_ftool, rig_n)
-        if fc_par.shape[0] > 0:
-            apply_cell_pressure(conn, x, fc_elem, fc_esign, fc_ecell, fc_st, fext)
-        if cs_node.shape[0] > 0:
-            if sc[SC_TRAVEL] >= contact_margin or sc[SC_STEP] == 0.0:
+        apply_pressure(conn, x, loads.pr_elem, loads.pr_val, loads.pr_curve, cx, cy, coff, t,
+                       fext)
+        apply_point_loads(loads.pl_node, loads.pl_val, loads.pl_curve, cx, cy, coff, t, fext)
+        if tools is not None:
+            if tools.rig_x0.shape[0] > 0:
+                # the vertices move where a contact or a fluid cell's wall reads them
+                place = False
+                if tc is not None:
+                    place = True
+                if fluid is not None:
+                    if fluid.fc_tri.shape[0] > 0:
+                        place = True
+                position_tools(tools, tables, t, place)
+        if fluid is not None:
+            apply_cell_pressure(conn, x, fluid.fc_elem, fluid.fc_esign, fluid.fc_ecell,
+                                fluid.fc_st, fext)
+        if tc is not None:
+            if sc[SC_TRAVEL] >= tc.contact_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
-                search(x, cs_node, cs_pair, cp_tool, rig_x, rig_tri, rig_ftool, contact_cell,
-                       2.0 * contact_margin,
-                       grid_count, grid_start, grid_facets, facet_hash, ct_cand, ct_ncand, ct_aux)
-                node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib)
+                search(x, tc.cs_node, tc.cs_pair, tc.cp_tool, tools.rig_x, tools.rig_tri,
+                       tools.rig_ftool, tc.contact_cell, 2.0 * tc.contact_margin,
+                       tc.grid_count, tc.grid_start, tc.grid_facets, tc.facet_hash, tc.ct_cand,
+                       tc.ct_ncand, tc.ct_aux)
+                node_fibres(conn, x, eref, Fst, node_ptr, node_elem, tc.cs_node, tc.cs_fib)
                 sc[SC_TRAVEL] = 0.0
                 sc[SC_NSEARCH] += 1.0
                 sc[SC_CLK + PH_TOOL_SEARCH] += cycles() - c2
@@ -448,32 +460,29 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
                 ttravel = -1.0
             # the step's relative motion of a node and a tool: at most the largest node speed
             # (at the last update) and the fastest tool's, twice (as the ply contact's)
+            tool_v = tools.tool_v
             vtool = 0.0
             for k in range(tool_v.shape[0]):
                 vtool = max(vtool, np.sqrt(tool_v[k, 0] ** 2 + tool_v[k, 1] ** 2
                                            + tool_v[k, 2] ** 2))
-            dfric, vmax, ntskip = contact_forces(
-                x, v, cmass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool, cp_fric, rig_x,
-                rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand,
-                ct_ft, ct_fn, ct_aux, dt, contact_depth, sc[SC_STEP] == 0.0, cx, cy, coff, fext,
-                cp_force, cp_acc, cs_touch, cbuf, tacc, tsc, rig_rot, ttravel,
-                2.0 * (sc[SC_VMAX] + vtool) * dt)
+            dfric, vmax, ntskip = contact_forces(nodes, tools, tc, tables, dt,
+                                                 sc[SC_STEP] == 0.0, ttravel,
+                                                 2.0 * (sc[SC_VMAX] + vtool) * dt)
             sc[SC_NTSKIP] += ntskip
             sc[SC_WFRIC] += dfric
-            sc[SC_WTOOL] += tool_power(cp_tool, cp_force, cp_acc, tool_v, tool_w) * 0.5 * (
-                dt + dt_prev)
+            sc[SC_WTOOL] += tool_power(tc.cp_tool, tc.cp_force, tc.cp_acc, tool_v,
+                                       tools.tool_w) * 0.5 * (dt + dt_prev)
             sc[SC_TRAVEL] += vmax * dt
             sc[SC_CLK + PH_TOOL_CONTACT] += cycles() - c2
-            free_tools(rig_free, rig_mass, cp_tool, cp_force, grav,
-                       curve_value(cx, cy, coff, grav_curve, t), dt, dt_prev, tool_free_u,
-                       tool_free_v, cx, cy, coff, t, rig_curve, rig_scale)
-        if sh_node.shape[0] > 0:
-            if sc[SC_STRAVEL] >= shell_margin or sc[SC_STEP] == 0.0:
+            free_tools(tools, tc, grav, curve_value(cx, cy, coff, grav_curve, t), dt, dt_prev,
+                       tables, t)
+        if pc is not None:
+            if sc[SC_STRAVEL] >= pc.shell_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
-                shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, shell_cell, 2.0 * shell_margin,
-                             sgrid_count, sgrid_start, sgrid_facets, sfacet_hash, st_cand, st_ncand,
-                             st_aux)
-                node_fibres(conn, x, eref, Fst, node_ptr, node_elem, sh_node, sh_fib)
+                shell_search(x, pc.sh_node, pc.sh_pair, pc.sh_tri, pc.sh_fpair, pc.shell_cell,
+                             2.0 * pc.shell_margin, pc.sgrid_count, pc.sgrid_start,
+                             pc.sgrid_facets, pc.sfacet_hash, pc.st_cand, pc.st_ncand, pc.st_aux)
+                node_fibres(conn, x, eref, Fst, node_ptr, node_elem, pc.sh_node, pc.sh_fib)
                 sc[SC_STRAVEL] = 0.0
                 sc[SC_NSSEARCH] += 1.0
                 sc[SC_CLK + PH_PLY_SEARCH] += cycles() - c2
@@ -481,11 +490,9 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             travel = sc[SC_STRAVEL]
             if sc[SC_FULL_CONTACT] != 0.0:
                 travel = -1.0
-            dfric, dcoh, vmax, nskip = shell_contact_forces(
-                x, x0, v, cmass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf,
-                sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux, dt,
-                shell_depth, sc[SC_STEP] == 0.0, cx, cy, coff, fext, sp_acc, sh_touch, cbuf, tacc,
-                tsc, travel, 2.0 * sc[SC_VMAX] * dt)
+            dfric, dcoh, vmax, nskip = shell_contact_forces(nodes, pc, tables, dt,
+                                                            sc[SC_STEP] == 0.0, travel,
+                                                            2.0 * sc[SC_VMAX] * dt)
             sc[SC_NSKIP] += nskip
             sc[SC_WFRIC] += dfric
             sc[SC_WCOH] += dcoh
@@ -494,41 +501,29 @@ def advance(t_target, max_steps, sc, dt_scale, dt_fixed, dt_floor,
             # no slaves)
             sc[SC_STRAVEL] += 2.0 * max(vmax, sc[SC_VMAX]) * dt
             sc[SC_CLK + PH_PLY_CONTACT] += cycles() - c2
-        damping_per_node(dq, dq_dof, dq_curve, cx, cy, coff, t, qnode)
+        damping_per_node(loads.dq, loads.dq_dof, loads.dq_curve, cx, cy, coff, t, qnode)
         gs = curve_value(cx, cy, coff, grav_curve, t)
-        gather_and_update_velocity(node_ptr, node_elem, node_slot, fe, fext, mass, mphys, inertia,
-                                   grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, direct)
-        if sms_beta > 0.0:
+        gather_and_update_velocity(nodes, shells.fe, grav, gs, dt, dt_prev, shells.direct)
+        if sms is not None:
             c2 = cycles()
-            its = selective_mass_update(conn, eref, sms_ptr, sms_elem, sms_beta,
-                                        sms_tol, sms_maxit, mass, qnode, dt, dt_prev, vold, v,
-                                        sms_fix, bc_node, bc_dof, bc_type, bc_curve, bc_scale,
-                                        cx, cy, coff, t, x, x0, rot, sms_buf, sms_dvec,
-                                        sms_pbar, sc[SC_STEP] == 0.0 or ms_dt > 0.0)
+            its = selective_mass_update(sms, nodes, cons, shells, tables, t, dt, dt_prev,
+                                        sc[SC_STEP] == 0.0 or ms_dt > 0.0)
             sc[SC_SMS_IT] += abs(its)
             sc[SC_SMS_MAX] = max(sc[SC_SMS_MAX], abs(its))
             sc[SC_SMS_CLK] += cycles() - c2
             if its < 0:
                 return ST_SOLVE, -1
-        reac[:, :] = 0.0
-        sc[SC_WREAC] += apply_constraints(bc_node, bc_dof, bc_type, bc_curve, bc_scale, bc_group,
-                                          bc_vprev, cx, cy, coff, t, dt, dt_prev, mass, inertia,
-                                          qnode, x, x0, v, w, rot, reac)
-        if tie_node.shape[0] > 0:
-            sc[SC_WREAC] += apply_ties(tie_node, tie_tool, tie_dir, tie_group, tie_vprev, rig_ref,
-                                       rig_rot, rig_curve, rig_scale, cx, cy, coff, t, dt,
-                                       dt_prev, mass, qnode, x0, x, v, reac)
+        cons.reac[:, :] = 0.0
+        sc[SC_WREAC] += apply_constraints(cons, nodes, tables, t, dt, dt_prev)
+        if ties is not None:
+            sc[SC_WREAC] += apply_ties(ties, tools, nodes, cons, tables, t, dt, dt_prev)
         dwi, dwe, dwd, ke, nnan, gross, vall, dwg = update_positions_and_work(
-            mass, mphys, inertia, grav, gs, qnode, dt, dt_prev, v, w, vold, wold, fint, fext, x,
-            rot)
-        if fc_par.shape[0] > 0:
-            if fc_tri.shape[0] > 0:       # walls where they are at t + dt
-                position_tools(rig_x0, rig_vtool, rig_ref, rig_rot, rig_curve, rig_scale,
-                               rig_free, tool_free_u, tool_free_v, cx, cy, coff, t + dt, tool_u,
-                               tool_v, tool_th, tool_w, rig_x, True, rig_tri, rig_ftool, rig_n)
-            update_cells(conn, x, mass, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri,
-                         fc_tsign, fc_tcell, fc_node, fc_ncell, fc_par, fc_st, fc_vol, fc_vsh,
-                         fc_g, cx, cy, coff, t + dt, dt)
+            nodes, grav, gs, dt, dt_prev)
+        if fluid is not None:
+            if tools is not None:
+                if fluid.fc_tri.shape[0] > 0:       # walls where they are at t + dt
+                    position_tools(tools, tables, t + dt, True)
+            update_cells(fluid, nodes, conn, tables, t + dt, dt)
         sc[SC_WGROSS] += gross
         sc[SC_VMAX] = vall
         sc[SC_WINT] += dwi
