@@ -646,3 +646,29 @@ def test_fibre_coverage_of_a_ply_spread_across_its_fibres(tmp_path, beta):
     r = CliRunner().invoke(compare, [str(tmp_path / "laid"), "--measured", str(csv_path),
                                      "--out", str(tmp_path / "cmp")])
     assert r.exit_code == 0 and "tow gaps" not in r.stderr
+
+
+def test_compare_plot_maps_the_plys_fibre_angles_and_writes_the_values(results_dir, tmp_path):
+    """compare --plot: compare.png, one panel per ply of the areas; the panel's polygons
+    carry the elements' projected fibre angles (theta0 of their centres for ud0) and each
+    area its measured and simulated means."""
+    import matplotlib.image as mpimg
+
+    from afpform.post.compare_plot import plot_report
+    out, pts, conn, part = results_dir
+    csv_path = tmp_path / "areas.csv"
+    csv_path.write_text(MEASURED)
+    r = CliRunner().invoke(compare, [str(out), "--measured", str(csv_path), "--out",
+                                     str(tmp_path / "cmp"), "--plot"])
+    assert r.exit_code == 0, r.output
+    img = mpimg.imread(tmp_path / "cmp" / "compare.png")
+    assert img.shape[0] > 500 and img.shape[1] > 1500       # two panels side by side
+    rep = compare_results(out, csv_path)
+    fig = plot_report(rep, tmp_path / "again.png")
+    ax0 = fig.axes[0]
+    cen = np.array([ref_centre(pts, row) for row in conn])
+    np.testing.assert_allclose(ax0.collections[0].get_array(), theta0(cen[part == 0, 0]),
+                               atol=1e-9)
+    texts = [t.get_text() for t in ax0.texts]
+    a1 = next(t for t in texts if t.startswith("A1\n"))
+    assert a1 == f"A1\nmeas 19.0\nsim {theta0(50.0):.1f}"

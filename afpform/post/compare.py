@@ -354,6 +354,8 @@ class CompareReport:
     main_frame: int = -1
     results: _Results | None = None
     weight: str = "area"
+    #: the measured areas the rows come from (a split area's rows share one)
+    areas: list[MeasuredArea] = field(default_factory=list)
 
     @property
     def mean_abs_deviation(self) -> float:
@@ -420,7 +422,8 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
         k = main if a.frame is None else _frame_index(a.frame, nfr, (a.file, a.line, "frame"))
         resolved.append((a, pid, pname, k))
 
-    report = CompareReport(rows=[], main_frame=main, results=res, weight=weight)
+    report = CompareReport(rows=[], main_frame=main, results=res, weight=weight,
+                           areas=list(areas))
     geo: dict[int, tuple] = {}
     for k in sorted({main} | {r[3] for r in resolved}):
         fr = _read_frame(res, k)
@@ -578,7 +581,7 @@ def _parse_normal(text: str):
     return v
 
 
-def _run(results, measured_path, frame, normal, weight, out_dir) -> None:
+def _run(results, measured_path, frame, normal, weight, out_dir, plot=False) -> None:
     nvec = _parse_normal(normal)
     rep = compare_results(results, measured_path, frame=frame, normal=nvec, weight=weight)
     res = rep.results
@@ -626,6 +629,10 @@ def _run(results, measured_path, frame, normal, weight, out_dir) -> None:
                 p = out / f"compare_frame{k}.vtu"
                 write_vtu(rep, k, p)
                 written.append(p)
+        if plot:
+            from afpform.post.compare_plot import plot_report
+            plot_report(rep, out / "compare.png", normal=nvec)
+            written.append(out / "compare.png")
     except OSError as exc:
         raise _err(f"cannot write the output: {exc.strerror or exc}",
                    getattr(exc, "filename", None) or out) from None
@@ -649,7 +656,10 @@ def _run(results, measured_path, frame, normal, weight, out_dir) -> None:
                    "with the area.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for compare.csv and compare.vtu (default: the results folder).")
-def compare(results, measured_path, frame, normal, weight, out_dir):
+@click.option("--plot", is_flag=True,
+              help="Also write compare.png: the ply's fibre-angle map in top view with the "
+                   "areas and their measured and simulated means.")
+def compare(results, measured_path, frame, normal, weight, out_dir, plot):
     """Compare the fibre angles of RESULTS (a results folder or its .h5) with measured areas.
 
     For each area of the CSV the mean fibre angle of the ply's elements whose centres lie in
@@ -657,7 +667,7 @@ def compare(results, measured_path, frame, normal, weight, out_dir):
     and the mean absolute deviation; writes compare.csv and compare.vtu.
     """
     try:
-        _run(results, measured_path, frame, normal, weight, out_dir)
+        _run(results, measured_path, frame, normal, weight, out_dir, plot)
     except DeckError as exc:
         click.echo(f"afpform: {exc}", err=True)
         sys.exit(exc.exit_code)
