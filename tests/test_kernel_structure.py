@@ -42,3 +42,20 @@ def test_the_step_kernel_and_its_drivers_take_at_most_15_arguments():
                 found[node.name] = len(node.args.args)
     assert set(found) == DRIVERS
     assert max(found.values()) <= 15, found
+
+
+def test_kernel_cache_folder_follows_numba_cache_dir_and_the_jitted_sources(monkeypatch,
+                                                                           tmp_path):
+    """The cache lives under $NUMBA_CACHE_DIR (else the user cache), one folder per version
+    and hash of the jitted modules: kernels and their constants in, the run driver out."""
+    from afpform.physics import jit
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    d = jit.kernel_cache_dir()
+    assert d.parent == tmp_path and d.name.startswith("afpform-")
+    names = {p.relative_to(ROOT / "afpform").as_posix() for p in jit.jitted_sources()}
+    assert {"physics/shell_bt.py", "physics/bundles.py", "physics/materials/slots.py",
+            "solver/kernels.py", "solver/clock.py"} <= names
+    assert not names & {"solver/run.py", "solver/integrator.py", "solver/bundles.py"}
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert jit.kernel_cache_dir().parent == tmp_path / "xdg" / "afpform"
