@@ -1210,6 +1210,9 @@ def _check(data: dict, ld: _Loader) -> None:
         if c.get("tack") is not None and c["master"] in rigid:
             raise ld.error(at + ("tack",), "tack acts between two deformable parts; "
                            f"'{c['master']}' is rigid")
+        if c.get("tack_shear") is not None and c.get("tack") is None:
+            raise ld.error(at + ("tack_shear",), "tack_shear is the shear strength of a tack "
+                           "bond: give 'tack' too (the bond's normal strength)")
         if c.get("normal") == "smooth_max" and c["master"] in rigid:
             raise ld.error(at + ("normal",), "normal: smooth_max is for ply contact (a "
                            f"deformable master); '{c['master']}' is rigid")

@@ -1011,6 +1011,12 @@ def _contact_item() -> dict:
          "tack": quantity("stress", "Tack between two deformable parts: touching nodes bond and "
                           "resist separation up to this stress (reference 1.0e-2 MPa); null: "
                           "none.", nullable=True, exclusiveMinimum=0),
+         "tack_shear": quantity("stress", "Shear strength of a tack bond: a bonded node also holds "
+                                "against slip, up to mu x its normal force plus this stress x "
+                                "its area, whatever the normal force (the resin of a tacked "
+                                "interface carries shear without pressure); null: a bond holds "
+                                "in the normal direction only. Needs tack.", nullable=True,
+                                exclusiveMinimum=0),
          "rebond": {"type": "boolean", "default": False,
                     "description": "Released tack bonds form again on a new touch."},
          "two_way": {"type": "boolean", "default": True, "x-expected": "true or false",

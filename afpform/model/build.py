@@ -329,7 +329,8 @@ def pair_row(c: dict, curve_id, tack_share: float = 1.0) -> np.ndarray:
         curve_hersey=curve_id(f.get("hersey_curve")), viscosity=float(f.get("viscosity") or 0.0),
         penetration_ref=float(c.get("stiffening") or 0.0),
         self_contact=c["slave"] == c["master"], ignore_initial=c.get("initial") == "ignore",
-        smooth_max=c.get("normal") == "smooth_max")
+        smooth_max=c.get("normal") == "smooth_max",
+        tack_shear=tack_share * float(c.get("tack_shear") or 0.0))
 
 
 def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):

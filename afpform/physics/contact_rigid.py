@@ -67,8 +67,8 @@ HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 COARSE_KEY = 1000003
 # pair row columns (cp_fric and the shell pairs' sp_fric)
 (FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
- FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE, FR_SMOOTH) = range(16)
-NFRIC = 16
+ FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE, FR_SMOOTH, FR_TSHEAR) = range(17)
+NFRIC = 17
 # ply contact's normal: smooth_max (contact_shell "several"): the exponent of the smooth maximum
 # P = (sum p_i^Q)^(1/Q), and the factor on its penalty: over a vertex of six triangles P is
 # 6^(1/Q) p and its gradient 6^(1/Q) long, the contact 6^(2/Q) stiffer than over a facet;
@@ -337,8 +337,13 @@ def penalty_spring(p, k, kcap, pref):
 
 
 @kernel
-def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff):
+def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff,
+                    hold):
     """Elastic-slip Coulomb friction of one contact node (shared by both contact kinds).
+
+    The tangential force is capped at mu max(fn, 0) + hold: hold (force, >= 0) is what the
+    interface holds in shear whatever its normal force (a tack bond's shear strength times
+    the node's area, contact_shell "tack"; 0 for plain friction).
 
     fric: pair row (FR_* columns); area the node's contact area (for the pressure of the
     multiplier curves); ft (ns,3) stored tangential spring force of entry s (updated); fib
@@ -377,7 +382,7 @@ def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz,
             mu *= curve_value(cx, cy, coff, int(fric[FR_CP]), pc)
         if fric[FR_CH] >= 0.0:
             mu *= curve_value(cx, cy, coff, int(fric[FR_CH]), fric[FR_ETA] * vt / max(pc, 1e-300))
-    lim = mu * max(fn, 0.0)
+    lim = mu * max(fn, 0.0) + hold
     # while sticking, the tangential spring is damped like the normal one
     cd = 2.0 * fric[FR_ZETA] * np.sqrt(k * m)
     hx = fx - cd * vtx
@@ -763,7 +768,7 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
         vty = rvy - vn * bny
         vtz = rvz - vn * bnz
         fx, fy, fz, dd = friction_update(cp_fric[pr], fn, cs_area[s], k, mass[n], ct_ft, s,
-                                         cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx, cy, coff)
+                                         cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx, cy, coff, 0.0)
         ct_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
         gx = fn * bnx + fx
         gy = fn * bny + fy
@@ -803,7 +808,7 @@ def _skip_until(travel, dmin, hsum):
 def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=0.1,
                  damping=0.2, *, tack=0.0, rebond=False, curve_velocity=-1, curve_pressure=-1,
                  curve_hersey=-1, viscosity=0.0, penetration_ref=0.0, self_contact=False,
-                 ignore_initial=False, smooth_max=False):
+                 ignore_initial=False, smooth_max=False, tack_shear=0.0):
     """Pair row (NFRIC,) (FR_* columns): mu along / across the fibres, static/dynamic ratio,
     its decay with slip rate [time/length], penalty factor alpha (k = alpha m / dt^2), normal
     damping (fraction of critical), tack separation stress (0: none), rebond flag, ids of
@@ -811,8 +816,10 @@ def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=
     viscosity of the Hersey number, reference penetration of the stiffening penalty (0:
     linear), self-contact flag, ignore-initial-penetration flag, and (ply contact) the normal
     force of several penetrated facets as the smooth maximum (contact_shell "several facets")
-    instead of the closest facet and the pocket walls, its penalty factor times SMOOTH_K."""
+    instead of the closest facet and the pocket walls, its penalty factor times SMOOTH_K, and
+    the shear strength of a tack bond (0: a bond holds in the normal direction only)."""
     row = np.zeros(NFRIC)
+    row[FR_TSHEAR] = tack_shear
     row[FR_SMOOTH] = 1.0 if smooth_max else 0.0
     row[:FR_SELF + 2] = [mu_along, mu_along if mu_across is None else mu_across, static_ratio,
                          decay, penalty * (SMOOTH_K if smooth_max else 1.0), damping, tack, 1.0 if rebond else 0.0, curve_velocity,

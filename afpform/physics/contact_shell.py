@@ -89,6 +89,7 @@ from .contact_rigid import (
     FR_SELF,
     FR_SMOOTH,
     FR_TACK,
+    FR_TSHEAR,
     FR_ZETA,
     KCAP,
     NACC,
@@ -406,8 +407,11 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         vtx = rvx - vn * nx
         vty = rvy - vn * ny
         vtz = rvz - vn * nz
+        # a bond holds in shear too, up to its shear strength (FR_TSHEAR; 0: normal only)
+        hold = sp_fric[pr, FR_TSHEAR] * sh_area[s] if st_bond[s] == 1.0 else 0.0
         fx, fy, fz, dd = friction_update(sp_fric[pr], fn, sh_area[s], k, mass[n], st_ft, s, sh_fib,
-                                         nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff)
+                                         nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff,
+                                         hold)
         if fn > 0.0:
             st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
         fb = 0.0 if several else fn         # (the normal forces of several are scattered)
