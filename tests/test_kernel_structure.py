@@ -10,7 +10,7 @@ from afpform.solver.bundles import step_bundles
 from afpform.solver.integrator import Integrator
 
 ROOT = Path(__file__).resolve().parents[1]
-OPTIONAL = ("tools", "ties", "tc", "pc", "fluid", "sms", "nl")
+OPTIONAL = ("tools", "ties", "tc", "pc", "fluid", "sms", "nl", "fb")
 # the step kernel and the drivers it calls with bundles
 DRIVERS = {"advance", "shell_forces", "_chunk_forces", "contact_forces", "shell_contact_forces",
            "apply_constraints", "apply_ties", "selective_mass_update", "update_cells",

@@ -634,6 +634,12 @@ def _part() -> dict:
                                     "for a ply meshed along its own fibres.", default="axis"),
             "shear_factor": quantity("dimensionless", "Transverse shear correction factor (> 0).",
                                      default=5 / 6, exclusiveMinimum=0),
+            "fibre_bending": quantity(
+                "force", "In-plane flexural rigidity of the ply's fibres per width, D "
+                "(> 0; energy 1/2 D kappa^2 per area, kappa the fibre lines' curvature within "
+                "the surface; about G12 t w for tows of width w): hinge springs on the fibre "
+                "lines of nodes, so the ply must be meshed along its fibres; null: none.",
+                nullable=True, exclusiveMinimum=0),
             "tows": obj(
                 "The AFP tows of the ply (afp_ud materials): straight boundaries along the "
                 "fibres, width apart, through the point boundary_at, in the reference "

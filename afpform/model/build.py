@@ -574,6 +574,7 @@ def build_model(deck) -> Model:
     meshes, offsets = {}, []
     xs, conns, eparts, emats, thick, fibres, shear, nparts, phg = [], [], [], [], [], [], [], [], []
     tow_weak = []
+    hinges = []
     noff = eoff = 0
     rigid = {}
     for name, spec in d["parts"].items():
@@ -613,6 +614,8 @@ def build_model(deck) -> Model:
             fibres.append(fib)
         tow_weak.append(_tow_weakness(deck, name, sec, mesh, fibres[-1],
                                       laws[emats[-1][0]]))
+        if sec.get("fibre_bending") is not None:
+            hinges.append(_fibre_hinges(deck, name, sec, mesh, fibres[-1], noff))
         nparts.append(np.full(mesh.x.shape[0], p))
         hg = spec.get("hourglass") or {}
         phg.append([HG_TYPES[hg.get("type", "stiffness")], hg.get("membrane", 0.05),
@@ -766,7 +769,45 @@ def build_model(deck) -> Model:
     nonlocal_shear_fields(model)
     if any(w.any() for w in tow_weak):
         model.tow_weak = np.concatenate(tow_weak)
+    if hinges:
+        model.fb_node = np.ascontiguousarray(np.concatenate([h[0] for h in hinges]))
+        model.fb_k = np.ascontiguousarray(np.concatenate([h[1] for h in hinges]))
+        _check_hinge_step(deck, model, part_names)
     return model
+
+
+def _check_hinge_step(deck, model: Model, part_names) -> None:
+    """A fibre_bending rigidity whose hinges would limit the time step is a deck error: a
+    hinge's stiffness on a node is at most 6 k / l0^2 (|grad phi|^2 <= 6 / l0^2) and a node is
+    in at most three hinges, so omega^2 <= 18 k / (l0^2 m) and the hinges are stable for
+    dt <= 2 / omega. Required: that bound at least twice the elements' initial step."""
+    r = model.fb_node
+    l0 = 0.5 * (np.linalg.norm(model.x0[r[:, 1]] - model.x0[r[:, 0]], axis=1)
+                + np.linalg.norm(model.x0[r[:, 2]] - model.x0[r[:, 1]], axis=1))
+    m = np.min(model.mass[r], axis=1)
+    dt_h = 2.0 / np.sqrt(18.0 * model.fb_k / (l0 ** 2 * np.maximum(m, 1e-300)))
+    worst = int(np.argmin(dt_h))
+    if dt_h[worst] < 2.0 * float(np.min(model.dt_elem0)):
+        name = part_names[int(model.node_part[r[worst, 1]])]
+        raise deck.error(("parts", name, "section", "fibre_bending"),
+                         f"fibre_bending is so stiff that its hinges would limit the time "
+                         f"step ({dt_h[worst]:.3g} at node {int(r[worst, 1])}, the elements' "
+                         f"{float(np.min(model.dt_elem0)):.3g}): lower it")
+
+
+def _fibre_hinges(deck, name: str, sec: dict, mesh, fibre: np.ndarray, noff: int):
+    """The fibre in-plane bending hinges of a part with section.fibre_bending
+    (physics.fibre_bending.fibre_hinges), its node numbers offset by noff. A mesh whose node
+    lines do not follow the fibres (fewer than half its nodes have a neighbour along the fibre
+    on both sides) is a deck error."""
+    from ..physics.fibre_bending import fibre_hinges
+    rows, k = fibre_hinges(mesh.x, mesh.conn, fibre, float(sec["fibre_bending"]))
+    if len(rows) < 0.5 * mesh.x.shape[0]:
+        raise deck.error(("parts", name, "section", "fibre_bending"),
+                         f"fibre_bending needs a ply meshed along its fibres: only "
+                         f"{len(rows)} of its {mesh.x.shape[0]} nodes have element edges "
+                         f"along the fibre (within 10 deg) on both sides")
+    return rows + noff, k
 
 
 def _tow_weakness(deck, name: str, sec: dict, mesh, fibre: np.ndarray, law_id: int) -> np.ndarray:

@@ -103,6 +103,10 @@ class Model:
     # (0 off the boundaries), copied into hist[:, afp_ud.H_TOWW] when a state is made;
     # empty = no tows
     tow_weak: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    # fibre in-plane bending hinges (physics.fibre_bending, section.fibre_bending): node rows
+    # p, i, q (h,3) and stiffness (h,); empty = none
+    fb_node: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
+    fb_k: np.ndarray = field(default_factory=lambda: np.zeros(0))
     # mirror planes through the nodes (fix: xsymm / ysymm / zsymm): bit k set for the plane
     # normal to axis k (n,) int64; empty = none (edges along a plane are no free boundary)
     node_mirror: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))

@@ -81,3 +81,7 @@ SelectiveMass = namedtuple("SelectiveMass", ["sms_beta", "sms_tol", "sms_maxit",
 
 # the non-local shear angle (physics.nonlocal_shear); None without it
 NonlocalShear = namedtuple("NonlocalShear", ["nl_ptr", "nl_idx", "nl_w", "nl_elem"])
+
+# in-plane bending of the fibres (physics.fibre_bending): hinge rows p, i, q (h,3) int64 and
+# their stiffness (h,) [force x length]; None without section.fibre_bending
+FibreBending = namedtuple("FibreBending", ["fb_node", "fb_k"])

@@ -52,6 +52,7 @@ class StepBundles(NamedTuple):
     fluid: B.FluidCells | None
     sms: B.SelectiveMass | None
     nl: B.NonlocalShear | None
+    fb: B.FibreBending | None
 
 
 def has_tools(m) -> bool:
@@ -71,7 +72,8 @@ def step_bundles(model, state) -> StepBundles:
         pc=fill(B.PlyContact, m, s) if len(m.sh_node) else None,
         fluid=fill(B.FluidCells, m, s) if len(m.fc_par) else None,
         sms=fill(B.SelectiveMass, m, s) if m.sms_beta > 0.0 else None,
-        nl=fill(B.NonlocalShear, m, s) if len(m.nl_elem) else None)
+        nl=fill(B.NonlocalShear, m, s) if len(m.nl_elem) else None,
+        fb=fill(B.FibreBending, m, s) if len(m.fb_node) else None)
 
 
 def shell_force_args(m, s, dt_prev: float, direct: bool = False) -> tuple:

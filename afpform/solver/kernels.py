@@ -26,6 +26,7 @@ from ..physics.contact_rigid import (
 )
 from ..physics.contact_shell import shell_contact_forces, shell_search
 from ..physics.curves import curve_value
+from ..physics.fibre_bending import fibre_hinge_forces
 from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
 from ..physics.jit import kernel
 from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure, damping_per_node
@@ -315,11 +316,13 @@ def node_fibres(conn, x, eref, Fst, node_ptr, node_elem, cs_node, cs_fib):
 
 
 @kernel
-def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fluid, sms, nl):
+def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fluid, sms, nl,
+            fb):
     """Run explicit steps until t reaches ctl.t_target (landing on it exactly) or ctl.max_steps.
 
     The bundles are physics.bundles' (StepControl, Nodes, Shells, Tables, Loads, Constraints,
-    Tools, Ties, ToolContact, PlyContact, FluidCells, SelectiveMass, NonlocalShear); a feature
+    Tools, Ties, ToolContact, PlyContact, FluidCells, SelectiveMass, NonlocalShear,
+    FibreBending); a feature
     the model does not use is None and its branch is compiled out.
 
     shells.ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
@@ -430,6 +433,8 @@ def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fl
         apply_pressure(conn, x, loads.pr_elem, loads.pr_val, loads.pr_curve, cx, cy, coff, t,
                        fext)
         apply_point_loads(loads.pl_node, loads.pl_val, loads.pl_curve, cx, cy, coff, t, fext)
+        if fb is not None:
+            fibre_hinge_forces(fb, nodes, conn)
         if tools is not None:
             if tools.rig_x0.shape[0] > 0:
                 # the vertices move where a contact or a fluid cell's wall reads them
