@@ -66,11 +66,23 @@ def plot_report(report, path: Path, normal=(0.0, 0.0, 1.0), dpi: int = 150):
                     ax.add_patch(Rectangle((a.x - 0.5 * a.size, a.y - 0.5 * a.size), a.size,
                                            a.size, fill=False, lw=1.2))
             sim = "nan" if not math.isfinite(r.mean) else f"{r.mean:.1f}"
-            ax.text(r.x + 0.5 * a.size + 0.005 * span, r.y + 0.5 * a.size,
-                    f"{r.name}\nmeas {r.measured:.1f}\nsim {sim}", fontsize=7, va="top",
+            # beside the area, hanging from its top edge; above it where it sits on the
+            # map's bottom
+            low = r.y - 0.5 * a.size - lo[1] < 0.25 * a.size
+            ax.text(r.x + 0.5 * a.size + 0.005 * span,
+                    r.y + 0.5 * a.size,
+                    f"{r.name}\nmeas {r.measured:.1f}\nsim {sim}", fontsize=7,
+                    va="bottom" if low else "top",
                     ha="left", clip_on=True,
                     bbox={"boxstyle": "round,pad=0.2", "fc": "white", "alpha": 0.8,
                                      "lw": 0.0})
+        # the view: the areas with a margin of half their extent, within the ply's
+        mine = [areas[r.name.split("/")[0]] for r in rows if r.part_id == pid]
+        if mine:
+            alo = np.min([[a.x - a.size, a.y - a.size] for a in mine], axis=0)
+            ahi = np.max([[a.x + a.size, a.y + a.size] for a in mine], axis=0)
+            pad = 0.5 * float(max(ahi - alo))
+            lo, hi = np.maximum(lo, alo - pad), np.minimum(hi, ahi + pad)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal")
