@@ -75,7 +75,7 @@ def test_rigid_part_and_contact_normalised(tmp_path):
         "slave": "plate", "master": "punch",
         "friction": {"along": 0.2, "across": 0.2, "static_ratio": 1.0, "decay": 0.0},
         "penalty": 0.1, "damping": 0.2, "stiffening": None, "initial": "report", "normal": "closest",
-        "tack": None,
+        "tack": None, "tack_shear": None,
         "rebond": False, "two_way": True}]
     assert data["control"]["contact"] == {"margin": None, "depth": None}
     assert list(data).index("contacts") == list(data).index("loads") + 1
