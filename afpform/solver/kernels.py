@@ -322,8 +322,7 @@ def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fl
 
     The bundles are physics.bundles' (StepControl, Nodes, Shells, Tables, Loads, Constraints,
     Tools, Ties, ToolContact, PlyContact, FluidCells, SelectiveMass, NonlocalShear,
-    FibreBending); a feature
-    the model does not use is None and its branch is compiled out.
+    FibreBending); a feature the model does not use is None and its branch is compiled out.
 
     shells.ms_dt > 0: mass scaling during the run (physics.mass_scaling) to keep dt >= ms_dt,
     shells.ms_added (npart,) the mass it added to nodes.mass (the integration's nodal masses);
