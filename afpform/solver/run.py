@@ -55,7 +55,16 @@ class RunResult:
 
 
 class Progress:
-    """Progress on a terminal (one updating line) or plain log lines every 10 s."""
+    """Progress on a terminal (one updating line) or plain log lines every 10 s.
+
+    The first chunk of steps carries the kernels' compilation (seconds to minutes on a cold
+    numba cache), so the line says "compiling" until it returns, and the rate and ETA are
+    measured from its end. The ETA appears only once the rate rests on at least
+    MIN_RATE_WALL_S of wall time and MIN_RATE_FRACTION of the run.
+    """
+
+    MIN_RATE_WALL_S = 2.0
+    MIN_RATE_FRACTION = 0.005
 
     def __init__(self, end_time: float, enabled: bool, stream=None, t_start: float = 0.0,
                  steps_start: int = 0):
@@ -63,30 +72,40 @@ class Progress:
         self.stream = stream if stream is not None else sys.stderr
         self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
         self.enabled = enabled
-        self.t_wall0 = time.perf_counter()
         self.last = 0.0
-        self.t_start, self.steps_start = t_start, steps_start    # where a resumed run began
+        self.warm = False                  # has the first chunk (the compilation) returned?
+        self.t_wall0 = time.perf_counter()
+        self.t_start, self.steps_start = t_start, steps_start    # where the rate is counted from
+
+    def compiling(self):
+        """Say that the first steps compile the kernels (call before the first chunk)."""
+        if self.enabled:
+            self._write("first steps: compiling the kernels, or loading them from the cache ...",
+                        newline=not self.tty)
 
     def update(self, t: float, steps: int, dt: float, force: bool = False):
+        now = time.perf_counter()
+        if not self.warm:                  # the first chunk returned: count the rate from here
+            self.warm = True
+            self.t_wall0, self.t_start, self.steps_start = now, t, steps
+            self.last = 0.0
         if not self.enabled:
             return
-        now = time.perf_counter()
         if not force and now - self.last < (0.25 if self.tty else 10.0):
             return
         self.last = now
         el = now - self.t_wall0
         frac = t / self.end if self.end > 0 else 1.0
         done = (t - self.t_start) / (self.end - self.t_start) if self.end > self.t_start else 1.0
-        eta = el * (1 - done) / done if done > 0 else math.inf
-        rate = (steps - self.steps_start) / el if el > 0 else 0.0
-        msg = (f"t = {t:.5g} / {self.end:.5g} ({100 * frac:5.1f} %)  step {steps}  dt {dt:.3g}  "
-               f"{rate:,.0f} steps/s  ETA {eta:,.0f} s")
-        if self.tty:
-            self.stream.write("\r" + msg + "   ")
-            if force:
-                self.stream.write("\n")
-        else:
-            self.stream.write(msg + "\n")
+        msg = f"t = {t:.5g} / {self.end:.5g} ({100 * frac:5.1f} %)  step {steps}  dt {dt:.3g}"
+        if el >= self.MIN_RATE_WALL_S and steps > self.steps_start:
+            msg += f"  {(steps - self.steps_start) / el:,.0f} steps/s"
+            if done >= self.MIN_RATE_FRACTION and done < 1.0:
+                msg += f"  ETA {el * (1 - done) / done:,.0f} s"
+        self._write(msg, newline=force or not self.tty)
+
+    def _write(self, msg: str, newline: bool):
+        self.stream.write(("\r" + msg + "   " if self.tty else msg) + ("\n" if newline else ""))
         self.stream.flush()
 
 
@@ -159,6 +178,7 @@ def run_deck(deck, out_dir: str | Path | None = None, threads: int | None = None
     targets = _merge_times(h_times, f_times, 1e-9 * end)
     show = output.get("progress", True) if progress is None else progress
     prog = Progress(end, show, t_start=integ.time, steps_start=integ.steps)
+    prog.compiling()
     energy_limit = float(control.get("energy_error_limit", 0.10))
     t_wall0 = time.perf_counter() - wall0
     restart = _Restarts(out, output["restart"], deck, hist, integ, series, t_wall0,
