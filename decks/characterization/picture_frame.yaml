@@ -1,40 +1,16 @@
-# Characterization test 4 of the brief: the picture frame test (PFT).
-# A square hinged frame of edge 200 mm, its diagonal vertical: the bottom hinge fixed at the
-# origin, the top hinge (0, 200 sqrt 2) pulled up at 0.08 mm/ms to 80 mm (1000 ms). The four
-# bars are rigid parts that turn about their hinges: with cos a = (sqrt(2) L + d) / (2 L) (a the
-# half angle at the fixed hinge) the bottom bars turn by +-(pi/4 - a) about the fixed hinge, the
-# top bars by -+(pi/4 - a) about the pulled hinge, which they follow up (curve 'lift'). The
-# curve 'turn' is pi/4 - a sampled every mm of head travel; to regenerate it (other L, speed):
-#   d = linspace(0, 80, 81); t = d / 0.08; turn = pi/4 - arccos((sqrt(2) L + d) / (2 L))
-# Shear angle theta = pi/2 - 2 a.
-# Specimen: one shell layer for the 4-layer laminate (0.956 mm), 5 mm shells, the fibres along
-# the bottom-right / top-left bars, shear viscosity 5e-3 MPa*s. Modelled is the frame's
-# square (200 x 200): the specimen's arms beyond the bars (240 x 198 in all) are in the clamps.
-# Clamps (docs/characterization.md, "Picture frame", "Clamps"): every edge node follows its bar
-# in all translations (tie along: all) and keeps its slope (rx, ry fixed: the bars turn about
-# z only, so a clamp's rotation about the in-plane axes is zero). The brief's "tied along the
-# fibre direction only" (tie along: fibre) lets the fibre ends slide along their bars and the
-# edges parallel to the fibres leave them: the square then does not shear (1.1 deg mean in the
-# middle at 4.1 deg of frame shear, 0.55 transverse strain at the edges). Clamped, every
-# element shears by the frame angle (s.d. 0.02-0.11 deg to 80 mm with the calibrated card).
-# Fibre spacing in compression: the frame closes the spacing by cos(theta) and the laminate
-# thickens (the brief: t = t0 / cos(theta)). The card's compression modulus across the fibres
-# (the tensile curve's initial slope, 1.05e-3 GPa) would add 7.9 N to the machine force at
-# 20 deg, where the test measures 4.5 N in all; the measured force bounds it below 1e-4 GPa.
-# This deck takes 2e-5 GPa (1 N of the 2.8 N at 70 mm); the calibrated G(gamma) belongs with it.
-# Shear viscosity 5e-3 MPa*s, 5x the brief's "small viscosity (1e-3 MPa*s) for damping": once
-# G(gamma) tan(gamma) falls with gamma (the measured force falls past 20 mm) the shear energy
-# is concave and, with 1e-3, the element rows along the fibres split into rows at 0 deg and
-# rows at twice the frame angle (0 / 35 deg at 44 mm): a mesh-scale microstructure whose force
-# no calibration of G can steer. With 5e-3 the shear stays uniform (s.d. 0.2 deg at 68 mm).
-# The viscous stress (eta dgamma/dt, 30 % of the measured shear stress at 50 mm) belongs to
-# the calibrated card: G is calibrated with it.
-# Imperfection 0.05 mm (5 % of the thickness) at 20 mm so that the sheet may leave its plane.
-# Mass scaling to a step of 3e-3 ms (9.7x the specimen's mass): kinetic energy 0.2 % of the
-# internal energy at the end, the machine force within 3 % of the unscaled run to 29 mm (an
-# earlier card); about 4x faster (2 min on 2 threads).
-# afpform post: the machine force F_m = dW/dd (the virtual work of the ties over the head
-# displacement) versus d, against the brief's F_m(d) polynomials (N, scaled to kN).
+# Characterization test 4 of the brief: the picture frame test (PFT). A square hinged frame
+# of edge 200 mm, its diagonal vertical, the top hinge pulled up 0.08 mm/ms to 80 mm
+# (1000 ms); four rigid bars turn about their hinges (curve 'turn' = pi/4 - a, with
+# cos a = (sqrt(2) L + d) / (2 L), sampled every mm: d = linspace(0, 80, 81), t = d / 0.08).
+# Specimen: one 0.956 mm shell layer for the 4-layer laminate, 5 mm shells, fibres along the
+# bottom-right / top-left bars, clamped to the bars (tie along: all, slopes held), fibre-
+# spacing compression 2e-5 GPa, shear viscosity 5e-3 MPa*s, imperfection 0.05 mm, mass
+# scaled to a 3e-3 ms step.
+# Compared with: the brief's machine force F_m(d) polynomials (N, scaled to kN); afpform post
+# gives F_m = dW/dd (the virtual work of the ties) and the frame shear angle.
+#   afpform run decks/characterization/picture_frame.yaml --out results/pf && afpform post results/pf
+# The clamps, the compression modulus and the viscosity: docs/characterization.md, "Picture
+# frame"; current results: docs/validation.md, "Characterization tests".
 afpform: 1
 title: Picture frame test (brief test 4)
 include: [../materials/t800-3900-2.yaml]

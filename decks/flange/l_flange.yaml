@@ -1,34 +1,15 @@
 # Curved L-flange formed by an inflating bladder (brief, last section): 36 plies
-# [0/+45/-45/0]9 of T800/3900-2, 0.178 mm each (6.4 mm), 33.8 mm (radial) x 76.2 mm, on the subscale
-# tool (radius 254 mm at the bottom, 285.8 mm at the top), pressed by a bladder fed with air
-# at 65.6 C until the regulator closes at 2.5 psi. Other pressures:
-#   afpform run l_flange.yaml --set 'fluid_cells.bladder.gas.inflow.max_pressure=1.0 psi'
-#
-# Choices where the brief is silent (docs/flange.md):
-# - Orientation: the brief's bladder sits under the laminate and presses it up onto the
-#   tool; here the same set-up is turned over (tool below, bladder above, gravity down).
-#   The laminate lies flat on the top flange and overhangs inward by 19 mm; the bladder
-#   presses the overhang down over the radius onto the 45 deg web (an L).
-# - Tool: web height 31.75 mm (45 deg web), fillet 6.35 mm, top flange 25.4 mm (the corners
-#   of the flat laminate reach r = 303.2 mm; the laminate slides 3.5 mm outward as it bends
-#   over the radius, which took its edge over the end of an 18 mm flange), no bottom flange,
-#   30 deg of arc.
-# - 0 deg = radial (across the bend lines); the plies' meshes are one common mesh with
-#   per-ply fibre angles (the brief: plies meshed along their own fibres bent too
-#   stiffly); mesh_along_fibres: true gives the other choice.
-# - Bladder: a 0.3 mm neo-Hookean sheet (mu = 2 MPa), tented from over the bottom flange
-#   up over the laminate and sealed to the tool all round (1 mm above it; make_bladders.py),
-#   its edge held, fed from a 1 l reservoir (an open fluid cell:
-#   the gas volume is 1 l plus what the sheet sweeps). Bladder/ply friction 1.63, bladder/
-#   tool 0.32 (brief, thick bladder); ply/tool 0.22 (PTFE foil); ply/ply 1.37/1.14 with tack.
-# - E1 2.5 GPa, fibre compression 0.25 GPa, transverse compression 0.1 GPa as in the
-#   stamping decks (decks/validation/hemisphere.yaml: inertia and step size).
-# - Contacts: every ply touches the tool and the bladder (laminates.lam.ply_contacts), so
-#   ply ends that slide out of the stack over the radii stay between tool and bladder; the
-#   ply-ply, ply-bladder and bladder-top-ply passes are one-way (two_way: false: the plies
-#   share one mesh), which halves their cost.
-# - 4 mm shells (8 x 19 per ply, 5 472 shells) and 30 ms: the pressure is reached at about
-#   16 ms and held (docs/flange.md: wall time).
+# [0/+45/-45/0]9 of T800/3900-2, 0.178 mm each (6.4 mm), 33.8 mm (radial) x 76.2 mm, on the
+# subscale tool (radius 254 mm at the bottom, 285.8 mm at the top), pressed by a bladder fed
+# with air at 65.6 C until the regulator closes at 2.5 psi. Turned over (tool below, bladder
+# above): the laminate lies on the top flange, its 19 mm overhang pressed over the radius
+# onto the 45 deg web. 0 deg = radial; one common mesh with per-ply fibre angles; 4 mm shells,
+# 30 ms; one-way ply pairs.
+# Compared with: the brief's in-ply shear (about 4 deg), transverse strain at the top of the
+# upstand (0.02) and the +-45 deg tows (44-47 deg).
+#   afpform run decks/flange/l_flange.yaml --set 'fluid_cells.bladder.gas.inflow.max_pressure=1.0 psi'
+# Choices where the brief is silent and results: docs/flange.md; summary: docs/validation.md,
+# "Flanges".
 afpform: 1
 title: Curved L-flange, 36 plies [0/45/-45/0]9, bladder at 2.5 psi
 include: [../materials/t800-3900-2.yaml]

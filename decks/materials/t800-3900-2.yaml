@@ -13,29 +13,8 @@
 # G*cos(phi)) are plain numbers in GPa, the stress unit of the default system mm/ms/kg. A deck
 # with another unit system must convert them (e.g. with transverse.scale and shear.scale).
 #
-# Data that are not part of the material card:
-# - tow width 6.35 mm (1/4"), areal weight 195 g/m^2 (data sheet);
-# - ply thickness 0.23 mm (single tow, micrometer, 8 measurements, std 0.031): a section value
-#   (parts.<name>.section.thickness), not a material value;
-# - 4-layer laminate 0.87 mm (10 measurements, std 0.035); the picture-frame specimen (one shell
-#   layer for the 4-layer laminate) was 0.956 mm thick;
-# - bending stiffness of a single tow, b = 6.35 mm, t = 0.23 mm (cantilever): 0 deg 11.06 N*mm^2
-#   (std 1.45, 14 tests), 90 deg 4.95e-3 N*mm^2 (std 2.85e-3); E_b = 12 B / (b t^3);
-# - friction (dynamic Coulomb, horizontal-plane sled test at 65.5 degC, pressure 7.848e-4 N/mm^2),
-#   for the contact definitions; "0" and "90" mean sliding along and across the fibres
-#   (orthotropic friction):
-#     aluminium / bladder (thick)   0.32
-#     aluminium / bladder (thin)    0.34
-#     ply 0 / bladder (thick)       1.63
-#     ply 90 / bladder (thick)      1.33
-#     ply 0 / ply 0                 1.37
-#     ply 0 / ply 90                0.88
-#     aluminium / release ply       0.22
-#     ply 0 / bladder (thin)        1.68
-#     ply 90 / bladder (thin)       1.31
-#     ply 90 / ply 90               1.14
-#   Static friction grew with dwell time (1.5 to 6.5 after 10 s). Tack between plies: a
-#   separation stress of 1.0e-2 MPa gave realistic results.
+# The measured data of the brief that are not part of the card (tow width, thicknesses,
+# single-tow bending stiffness, the friction table) are listed at the end of this file.
 
 curves:
   # Transverse (direction 2) stress [GPa] versus log strain, final calibrated curve: peak near
@@ -85,3 +64,28 @@ materials:
       # bending moduli after calibration (measured: 0 deg 1.718 GPa, 90 deg 7.69e-4 GPa)
       E1: "1.727 GPa"
       E2: "7.19e-4 GPa"
+
+# Data that are not part of the material card:
+# - tow width 6.35 mm (1/4"), areal weight 195 g/m^2 (data sheet);
+# - ply thickness 0.23 mm (single tow, micrometer, 8 measurements, std 0.031): a section value
+#   (parts.<name>.section.thickness), not a material value;
+# - 4-layer laminate 0.87 mm (10 measurements, std 0.035); the picture-frame specimen (one shell
+#   layer for the 4-layer laminate) was 0.956 mm thick;
+# - bending stiffness of a single tow, b = 6.35 mm, t = 0.23 mm (cantilever): 0 deg 11.06 N*mm^2
+#   (std 1.45, 14 tests), 90 deg 4.95e-3 N*mm^2 (std 2.85e-3); E_b = 12 B / (b t^3);
+# - friction (dynamic Coulomb, horizontal-plane sled test at 65.5 degC, pressure 7.848e-4 N/mm^2),
+#   for the contact definitions; "0" and "90" mean sliding along and across the fibres
+#   (orthotropic friction):
+#     aluminium / bladder (thick)   0.32
+#     aluminium / bladder (thin)    0.34
+#     ply 0 / bladder (thick)       1.63
+#     ply 90 / bladder (thick)      1.33
+#     ply 0 / ply 0                 1.37
+#     ply 0 / ply 90                0.88
+#     aluminium / release ply       0.22
+#     ply 0 / bladder (thin)        1.68
+#     ply 90 / bladder (thin)       1.31
+#     ply 90 / ply 90               1.14
+#   Static friction grew with dwell time (1.5 to 6.5 after 10 s). Tack between plies: a
+#   separation stress of 1.0e-2 MPa gave realistic results.
+

@@ -1,64 +1,16 @@
 # Double Sine stamping of a flat 4-ply AFP laminate (brief, "Forming validation geometries"):
-# two intersecting sinusoidal waves, wavelength 2 pi inch = 159.59 mm, amplitude 1/2 inch =
-# 12.7 mm each (z = A (cos kx + cos ky), a 25.4 mm crest at the centre, valleys of -25.4 mm at
-# (+-lambda/2, +-lambda/2); the 300 mm laminate spans almost one period each way). Same
-# laminate and process as hemisphere.yaml (read its header): 4 plies 0/0/0/0 of 0.23 mm,
-# 2 mm shells (150, 149, 151, 150 a side), mid-surfaces 0.5 mm apart, friction 0.22 to the
-# tools (PTFE foil), 1.37 / 1.14 ply on ply with tack 1.0e-2 MPa, gravity, fibre modulus
-# 2.5 GPa (the time step without mass scaling), a smooth stroke over 120 ms after a 100 ms
-# settling stage (below).
-#
-# Tools (z up), 320 mm squares:
-# - die: the double sine itself (normals up); the bottom ply's mid-surface starts 0.125 mm
-#   above its crest (z = 25.525).
-# - punch: the double sine over the inner disc of radius 112 mm (0.35 x 320), offset 1.75 mm
-#   up along its exact normal (the modelled stack: 3 x 0.5 mm + 0.23 mm, so the gap to the
-#   die is the same everywhere), normals down; pushed down by 50.85 mm, from its lowest point
-#   0.1 mm above the top ply to the closed tool.
-# - blankholder: the double sine outside that disc, offset 1.75 mm the same way, starting
-#   with its lowest point 0.1 mm above the top ply. It presses the laminate with the weight
-#   of the hemisphere's 5 kg ring (49.05 N, as a force on a light 0.01 kg ring) and hangs on
-#   a carrier that moves with the punch (the stroke curve, rigid.carrier): it follows the
-#   punch until the outer zone holds it up with that force, and then rests on it. Until
-#   2026-12-23 it followed the punch by displacement down to the stack's clearance, and on
-#   the 2 mm and 3 mm quarters a late event set in once the outer zone had wrinkled: at
-#   188 ms (2 mm), 207 ms (3 mm): on the 3 mm quarter the clamp force rose to 26 N while the
-#   external work rose at 0.0041 J/ms against 0.0012 before (0.0125 J/ms is 26 N at the
-#   stroke's 0.48 mm/ms), and on 2 mm the kinetic energy rose 5x in 2 ms and the run stopped
-#   at 200 ms (negative internal energy). From the same restart at 203 ms (3 mm) the pressed
-#   ring keeps its force at 10-13 N, lifts up to 0.5 mm off its carrier, and the kinetic
-#   energy falls instead (docs/validation.md, "The Double Sine's late event"; the event is
-#   marginal: a 3 mm run of this deck to the end had none, its ring never lifting).
-#   The 2 mm quarter of this deck still went violent at 196 ms, with the ring's force at
-#   0.2-0.6 N. The cause there was the ply contact: nodes in the outer zone's sharp folds were
-#   put on the wrong side of a facet and launched (docs/validation.md, "The 2 mm Double
-#   Sine's late event is the ply contact's side"). With both side rules (2ae2140, d2c7686)
-#   the 2 mm quarter runs to 220 ms with kinetic energy below 2.7e-3 J. Where the tools
-#   close (207-220 ms), nodes pressed into several facets of a fold's pocket jittered until
-#   every wall of a pocket pushed (874c6d9): the ply pairs' dissipation counter went from
-#   2.4 J to 0.096 J (docs/validation.md, "The 2 mm Double Sine quarter runs to the end"),
-#   and with smooth_max (below) to 0.023 J: the 2 mm quarter from 0 ms, 208 163 steps in
-#   38.0 min on 2 threads, balance error 0.007 % (docs/validation.md, "The 2 mm Double Sine
-#   quarter from 0 ms").
-#
-# Process: a settling stage, then the stroke (docs/validation.md, "The Double Sine: a
-# settling stage, and a blankholder that follows the punch"):
-# - 0-100 ms: the flat laminate lies on the die's crests over troughs 50 mm deep; gravity
-#   drapes it onto the die under mass-proportional damping q = 0.02 /ms (terminal speed
-#   g/q = 0.49 mm/ms; the curve 'settle' ramps it off from 90 to 100 ms). In the trials
-#   (200 mm/min, 15 s a stroke) the laminate has sagged long before the punch arrives; in
-#   the compressed 120 ms stroke without this stage it fell at g during the forming.
-# - 100-220 ms: the punch stroke (curve 'stroke', x_shift 100), no damping.
-# Why not a free blankholder under its weight (the brief's hemisphere process; this deck's
-# until 2026-12-20): on the flat laminate a double-sine ring touches only over the troughs,
-# so it fell freely with the laminate (-39.7 mm at 90 ms, no contact to 60 ms) and then
-# slammed onto it (1 320 N at 105 ms, 10 mm shells); the 5 mm and 2 mm quarters blew up
-# (76 ms; after 90 ms). Free after the settling stage on a 0.02 /ms dashpot it lagged the
-# punch by 16.6 mm and never touched, and the flanges flapped (kinetic 0.03 J at 210 ms,
-# 5 mm quarter); free during the settling stage it pre-formed the outer zone alone (internal
-# energy 0.12 J, 10 mm) and sprang back 11 mm once the damping ended.
-# Quarter model: double_sine_quarter.yaml is this deck on the quarter x, y >= 0 with mirror
-# conditions (a quarter of the cost; docs/validation.md, "Quarter model").
+# z = A (cos kx + cos ky), wavelength 159.59 mm, A = 12.7 mm, a crest at the centre. The die
+# is the surface; the punch (r < 112 mm) and the blankholder (the rest) are the surface offset
+# by the stack (1.75 mm). The blankholder rides on the punch's curve (rigid.carrier) and
+# presses with 49.05 N (the hemisphere's 5 kg). Laminate, contacts and material as in
+# hemisphere.yaml; ply pairs with `normal: smooth_max`. Process: 0-100 ms settling under
+# gravity with damping q = 0.02 /ms, then the 120 ms stroke.
+# Compared with: an inextensible fibre on the die's centre section (the top ply's centre
+# fibre within 0.6 mm) and the draping estimate in double_sine_areas.csv (no measured angles).
+#   afpform run decks/validation/double_sine.yaml --out results/double_sine --threads 2
+#   afpform compare results/double_sine --measured decks/validation/double_sine_areas.csv
+# Results and limits: docs/validation.md, "Double Sine". Short variant in make test, this
+# deck in make regress; the quarter: double_sine_quarter.yaml.
 afpform: 1
 title: Double Sine stamping, 4 plies 0/0/0/0 (brief validation)
 include: [../materials/t800-3900-2.yaml]
@@ -126,7 +78,7 @@ loads:
     - {q: 0.02, curve: settle}                       # the settling stage
     # the shells' rotations (their inertia is numerical), as in hemisphere.yaml: on the 5 mm
     # quarter the kinetic energy at the end 1.0e-4 J against 2.1e-3 undamped; fibre angles on
-    # the top ply within a median 0.29 deg (docs/validation.md, "Where the kinetic energy is")
+    # the top ply within a median 0.29 deg (docs/notebook/2026-12-21-step-rotations-mesh-half-speed.md)
     - {q: 0.5, dofs: rotations}
 contacts:
   - {slave: ply4, master: punch, friction: 0.22}

@@ -1,26 +1,12 @@
-# Double Sine stamping, the quarter x >= 0, y >= 0 of double_sine.yaml by its two mirror planes
-# (the tools, z = A (cos kx + cos ky) about the crest, and the laminate are mirror symmetric).
-#
-# Everything (tools, laminate, contacts, process, output) is double_sine.yaml's (included; read
-# its header and hemisphere.yaml's); this deck changes only what the symmetry needs:
-# - the plies cover 150 x 150 mm from the crest, with 75, 74, 76 and 75 elements a side
-#   (2.0, 2.027, 1.974, 2.0 mm: every ply needs a node row on each mirror plane, so the
-#   spacings differ as in the full deck but the rows at x = 0 and y = 0 are common to all
-#   plies; adjacent plies share only the node at the crest);
-# - mirror conditions on the planes x = 0 (fix: xsymm, i.e. ux, ry, rz) and y = 0 (ysymm:
-#   uy, rx, rz) for every ply; the mirror edges are no free edges for the draw-in field;
-# - the tools are cropped to the quarter and a 10 mm strip past the mirror planes (the
-#   blankholder is carried and pressed as in the full deck, with a quarter of its mass and
-#   force: 0.0025 kg, 12.26 N);
-# - draw-in histories at the two edge midpoints of the quarter (x = 150, y = 0 and x = 0,
-#   y = 150); the full deck's x- and y- edges are their mirror images.
-# Energies, reactions and the tool forces are those of the quarter (a quarter of the full
-# model's); frames hold the quarter (mirror it in ParaView: Filters > Reflect, twice).
-#
-# What the quarter gives up: motions that break the symmetry (a drift of the whole blank,
-# wrinkle patterns that are not mirror symmetric). Why it exists: it costs a quarter of the
-# full deck, which makes the 2 mm run fit on this 2-core machine (docs/validation.md,
-# "Quarter model").
+# Double Sine stamping, the quarter x >= 0, y >= 0 of double_sine.yaml (included) by its two
+# mirror planes, at a quarter of the cost. Changed only: the plies cover 150 x 150 mm from
+# the centre (75/74/76/75 elements a side, a node row on each mirror plane); mirror
+# conditions (fix: xsymm, ysymm) on every ply; the tools cropped to the quarter and a 10 mm
+# strip; a quarter of the blankholder's mass and force (0.0025 kg, 12.26 N); draw-in
+# histories at the quarter's two edge midpoints. It gives up motions that break the symmetry.
+# Compared with: the centre fibre on the die's centre section, as the full deck.
+#   afpform run decks/validation/double_sine_quarter.yaml --out results/ds_quarter --threads 2
+# Results: docs/validation.md, "Double Sine".
 afpform: 1
 title: Double Sine stamping, quarter model by symmetry, 4 plies 0/0/0/0 (brief validation)
 include: [double_sine.yaml]
