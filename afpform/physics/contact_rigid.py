@@ -430,9 +430,10 @@ def hash_facets(xv, tri, fgroup, cell_h, margin, facet_hash, grid_count, grid_st
     centroid along an axis. A facet stretched past that (a ply's split row, its tows spread
     to 5-9x their width: facets of 19 mm against 2.9 mm cells) is binned instead on a coarse
     level of cell size H, the largest such reach plus margin over those facets (their own
-    keys in the same table: no extra storage), which the lookup scans too. Before this, a
-    node over the far part of such a facet never saw it, and took its whole penetration in
-    one step when it came near the centroid (the 2 mm hemisphere's law broke by 4-12 %).
+    keys in the same table: no extra storage), which the lookup scans too. Without it, a
+    node over the far part of such a facet would not see it, and would take its whole
+    penetration in one step when it came near the centroid: a push from nowhere that breaks
+    the tool-supply law.
     A nearest-facet lookup (forming_fields._nearest_facets) hashed with margin r finds every
     facet within r of its point the same way."""
     T = grid_count.shape[0]

@@ -391,8 +391,8 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                         # the bond breaks, releasing its spring energy as the run's work
                         # accounting stored it (force of step n times the centred
                         # displacement): 1/2 k g_last g, g_last the gap of the last step it
-                        # held at (1/2 k g^2 counted the step's overshoot past the strength
-                        # gap too: 47x what a quarter hemisphere's bonds can hold)
+                        # held at (1/2 k g^2 would also count the step's overshoot past the
+                        # strength gap, large when a bond is pulled past it in one step)
                         glast = gprev
                         if sp_fric[pr, FR_IGNORE] > 0.0:
                             glast += st_aux[s, AUX_P0]

@@ -13,8 +13,7 @@ Mass is only ever added (the step of an element that relaxes again grows back to
 
 The contact penalties keep the build's masses (Model.mass; the integration's are
 State.mass), so that a heavier slave node does not press on lighter master nodes with a
-stiffer spring. (This was not why the 2 mm quarter hemisphere inverted an element of ply3
-at 66.3 ms with dt_min 1.0e-3 ms: it did so with either; docs/validation.md.)
+stiffer spring.
 
 Arrays: conn (e,4) int64, eref (e,NREF), epart (e,) int64, mass / inertia (n,) (State's,
 changed in place), v / w (n,3) (changed in place), added (npart,) mass added per part
@@ -85,8 +84,8 @@ def follow_area(e, ratio, conn, eref, inertia, w, ai, rfac):
     numerical one, set for the element's size so that the rotation modes do not limit the
     step. Its transverse-shear rotation mode has the stiffness kappa G t0 A of the current
     area; a tow spread to 3x its width over inertias of the reference area needs a step 0.58
-    of the square's (the 5 mm quarter hemisphere blew up at its pole at 106 ms with the step
-    of the fibres). Only raised, never lowered (an element pressed together keeps its own).
+    of the square's, so a spread element on the fibres' step goes unstable at that mode.
+    Only raised, never lowered (an element pressed together keeps its own).
     Quads only (triangles keep the altitude estimate, which has no rotation term). rfac: the
     factor on the area arm A/8 (1 + beta with selective mass scaling, physics.selective_mass;
     1 without)."""

@@ -197,8 +197,7 @@ def selective_mass_update(sms, nodes, cons, shells, tables, t, dt, dt_prev, refr
     """Replace the lumped half-step velocities v (n,3) by the solution of the selectively
     scaled mass (module docstring), to the residual tol relative to the larger of b's and the
     first guess's residual, in the norm of the preconditioner (at most maxit iterations; the
-    first guess W b; the last step's dv as first guess took as many iterations on the 5 mm
-    quarter hemisphere, 15.5 against 15.8 a step). refresh: recompute the c_e (pbar[:, 0])
+    first guess W b; the last step's dv as first guess saves no iterations). refresh: recompute the c_e (pbar[:, 0])
     from eref (the first step, and every step when mass scaling changes the densities).
     Returns the number of iterations, negated when maxit ran out first."""
     conn, eref = shells.conn, shells.eref

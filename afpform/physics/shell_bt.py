@@ -63,10 +63,10 @@ REF_SHEAR = 13   # transverse shear factor
 NREF = 16
 
 # physics.mass_scaling.follow_area acts when an element's area has grown by this fraction since
-# its last update: without it the rounding-level breathing of every element (A/A0 - 1 ~ 1e-8)
-# ratcheted ai up at a third of the elements in each step, with four node updates each, which
-# cost 30 % of a step of the bench's afp_ud plate (2026-12-21). The step estimate uses A / ai, so the
-# lag is in the stable step.
+# its last update: without a threshold the rounding-level breathing of every element
+# (A/A0 - 1 ~ 1e-8) would ratchet ai up at about a third of the elements in each step, with
+# four node updates each, a large share of a step. The step estimate uses A / ai, so the lag
+# is in the stable step.
 AREA_FOLLOW_STEP = 1e-4
 
 
@@ -258,8 +258,8 @@ def _chunk_forces(k, nodes, shells, tables, dt_prev, dt_scale):
         # the element, so its out-of-plane stiffness (bending, transverse shear) and its
         # hourglass resistance are the tows' times A0 / A, and the element's total stays
         # that of its tows. With t0 over the whole area they grew as A / A0 against the
-        # nodes' fixed masses: a tow spread 18x (the hemisphere's pole) had 1/2 of the
-        # step estimate's critical step (tests/test_afp_ud.py)
+        # nodes' fixed masses: a tow spread 18x would have about 1/2 of the step
+        # estimate's critical step (tests/test_afp_ud.py)
         cover = 1.0
         if props[CWOUT] > 0.0 and props[TEXP] > 0.0 and tcur > 0.0:
             jarea = area_ratio(t0, tcur, props[TEXP])

@@ -74,9 +74,9 @@ SC_WGRAV = SC_WMS + 8
 # near the stability limit (seen in a ply localising under transverse tension)
 DT_GROWTH = 1e-4
 NSC = 38
-# the non-local shear angle is averaged every NL_EVERY steps: on the 2 mm quarter hemisphere
-# (34 neighbours an element) an average costs 1.3 ms on one thread, a quarter of the element
-# pass; the angles move by about 1e-5 rad a step, so 8 steps lag it by about 1e-4 rad
+# the non-local shear angle is averaged every NL_EVERY steps: with some 30 neighbours an
+# element an average costs about a quarter of the element pass; the angles move by about
+# 1e-5 rad a step, so 8 steps lag it by about 1e-4 rad
 NL_EVERY = 8
 
 ST_TARGET, ST_MAXSTEPS, ST_NAN, ST_INVERTED, ST_COLLAPSE, ST_SOLVE = 0, 1, 2, 3, 4, 5

@@ -192,11 +192,10 @@ def pack(card: dict, ctx) -> np.ndarray:
     f = float(card.get("transverse_shear_factor", 1.0))
     row[sG13] = f * Eb1 / 2.0
     row[sG23] = f * Eb1 / 2.0
-    # the step must also hold the transverse-shear / rotation modes: with E1 lowered to about
-    # the transverse shear (E1 = 1 GPa, G13 = 0.86 GPa) a ply blew up at the in-plane step
-    # (stable up to kappa G13 / E1 = 0.61 on the 5 mm hemisphere, unstable at 0.72); with
-    # 2 G13 in the wave modulus it holds (tests/test_afp_ud.py). The card's E1 (20 GPa) and
-    # the decks' 2.5 GPa are above 2 G13: their step is unchanged
+    # the step must also hold the transverse-shear / rotation modes: with E1 near the
+    # transverse shear modulus the in-plane step is too long for them (kappa G13 / E1 of
+    # about 0.7 is unstable); with 2 G13 in the wave modulus it holds (tests/test_afp_ud.py).
+    # The card's E1 (20 GPa) and the decks' 2.5 GPa are above 2 G13: their step is unchanged
     row[CWAVE] = max(row[CWAVE], 2.0 * max(row[sG13], row[sG23]))
     # directional step (slots.CWIN): the fibre term apart from the rest, whose in-plane moduli
     # are the matrix's and whose out-of-plane modes are the transverse shear's. The fibre term
