@@ -67,6 +67,9 @@ def run(deck_path, overrides, out_dir, threads, progress, resume, resume_from):
     except SolverError as exc:
         _fail(f"run stopped: {exc}\n  results so far are in the output folder; the restart "
               f"file (if any) holds the last output time before it", 3)
+    except MemoryError as exc:
+        _fail(f"run stopped: out of memory ({exc or 'no detail'}); results so far are in the "
+              f"output folder", 3)
     except KeyboardInterrupt as exc:
         what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
         click.echo(f"afpform: {what}; results so far are written and readable; the same "
@@ -107,6 +110,13 @@ def check(deck_path, overrides):
         click.echo(f"title: {deck.data['title']}")
     click.echo(f"units: {deck.units}")
     click.echo(model.summary())
+    from .model.memory import estimate_deck, format_gib, memory_limit
+    est = estimate_deck(deck, counts={p: (int(sum(model.node_part == i)),
+                                          int(sum(model.epart == i)))
+                                      for i, p in enumerate(model.part_names)},
+                        facets={t: int(sum(model.rig_ftool == k))
+                                for k, t in enumerate(model.tool_names)})
+    click.echo(f"memory estimate about {format_gib(est.total)} ({memory_limit(deck)[1]})")
     from .solver.integrator import Integrator
     for line in Integrator(model).initial_penetrations():
         click.echo(f"warning: {line}")

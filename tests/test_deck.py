@@ -376,7 +376,7 @@ def test_defaults_filled(tmp_path):
     assert ctl == {"end_time": 10.0, "dt_scale": 0.9, "dt_fixed": None,
                    "mass_scaling": None, "selective_mass_scaling": None, "dt_collapse": 1e-3,
                    "energy_error_limit": 0.10,
-                   "threads": 0}
+                   "threads": 0, "dt_floor": None, "max_memory": None}
     out = data["output"]
     assert out["dir"] == "results/my_run" and out["name"] == "my_run"
     assert out["histories"] == {"every": pytest.approx(10 / 200), "nodes": [], "elements": []}

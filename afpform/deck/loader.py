@@ -354,6 +354,25 @@ def _merge(base: dict, bmarks: MarkMap, over: dict, omarks: MarkMap) -> None:
             d.pop(p, None)
 
 
+# ================================================================================ numbers
+
+def _check_finite(data, ld: _Loader, after: str = "") -> None:
+    """Every number of the deck is finite: a NaN or an infinity (YAML .nan, .inf, 1e999, an
+    --set value, a unit string that overflows) is a deck error at its key path, before the
+    schema (whose bounds NaN passes: every comparison with NaN is false) and the model see
+    it. after: a note for numbers made by the loader (unit conversion)."""
+    stack = [((), data)]
+    while stack:
+        path, v = stack.pop()
+        if isinstance(v, float):
+            if not math.isfinite(v):
+                raise ld.error(path, f"expected a finite number, found {v!r}{after}")
+        elif isinstance(v, dict):
+            stack.extend(reversed([(path + (k,), x) for k, x in v.items()]))
+        elif isinstance(v, list):
+            stack.extend(reversed([(path + (i,), x) for i, x in enumerate(v)]))
+
+
 # ================================================================================ validation
 
 _VALIDATOR = None
@@ -1335,6 +1354,18 @@ def _check_rigid(ld: _Loader, r: dict, at: tuple, curves: dict) -> None:
                            f"= {_num(ri)} must be below size / 2 = {_num(half)}")
 
 
+def _memory_gib(value, ld: _Loader, at: tuple) -> float:
+    """A validated memory size (a number of GiB, or a string '16 GiB', '500 MB') in GiB."""
+    if isinstance(value, str):
+        m = re.match(_schema.MEMORY_PATTERN, value)
+        gib = float(m.group(1) + (m.group(2) or "")) * _schema.MEMORY_UNITS[m.group(3)] / 2 ** 30
+    else:
+        gib = float(value)
+    if not (math.isfinite(gib) and gib > 0):
+        raise ld.error(at, f"expected a memory size > 0, found {value!r}")
+    return gib
+
+
 def _complete(data: dict, ld: _Loader) -> None:
     """Defaults that depend on other values (after unit conversion)."""
     stem = ld.path.stem
@@ -1345,6 +1376,9 @@ def _complete(data: dict, ld: _Loader) -> None:
             m.setdefault("G13", m["G12"])
             m.setdefault("G23", m["G12"])
     end = data["control"]["end_time"]
+    mem = data["control"].get("max_memory")
+    if mem is not None:
+        data["control"]["max_memory"] = _memory_gib(mem, ld, ("control", "max_memory"))
     out = data["output"]
     out.setdefault("dir", f"results/{stem}")
     out.setdefault("name", stem)
@@ -1395,12 +1429,14 @@ def load_deck(path: str | Path, overrides: Sequence[str] = ()) -> Deck:
     for s in ("units", "curves", "materials", "sets", "boundary", "loads", "contacts", "output"):
         if s in data and data[s] is None:   # "sets:" with every entry commented out
             del data[s]
+    _check_finite(data, ld)
     _validate(data, ld)
     sch = _schema.deck_schema()
     _fill_defaults(data, sch, ())
     units = data.get("units") or dict(DEFAULT_UNITS)
     ld.units = UnitSystem(units["length"], units["time"], units["mass"])
     _convert(data, sch, (), ld)
+    _check_finite(data, ld, " (after unit conversion)")
     for s in SECTIONS:  # schema fills most; make sure every section is there
         data.setdefault(s, [] if s in ("boundary", "contacts") else {})
     _expand_laminates(data, ld)

@@ -1207,6 +1207,21 @@ def _damping_dofs() -> dict:
                 default="all")
 
 
+# A memory size: "16 GiB", "512 MB", "2e9 B" (binary and decimal prefixes).
+MEMORY_PATTERN = r"^\s*(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*(B|[kKMGT]i?B)\s*$"
+MEMORY_UNITS = {"B": 1, "kB": 1e3, "KB": 1e3, "MB": 1e6, "GB": 1e9, "TB": 1e12, "KiB": 2 ** 10,
+                "kiB": 2 ** 10, "MiB": 2 ** 20, "GiB": 2 ** 30, "TiB": 2 ** 40}
+
+
+def _memory_size(description: str) -> dict:
+    return {"description": description + " A number is GiB; a string has a unit: B, kB, MB, "
+                                         "GB, TB, KiB, MiB, GiB, TiB.",
+            "type": ["number", "string", "null"], "exclusiveMinimum": 0,
+            "pattern": MEMORY_PATTERN,
+            "x-expected": "a memory size: a number of GiB or a string such as '16 GiB' or "
+                          "'500 MB'"}
+
+
 def _control() -> dict:
     return obj(
         "Time integration control.",
@@ -1250,6 +1265,14 @@ def _control() -> dict:
                                          exclusiveMinimum=0),
             "threads": integer("Worker threads; 0: all cores (--threads overrides).", default=0,
                                minimum=0),
+            "dt_floor": quantity("time", "Smallest initial time step the run accepts (> 0): a "
+                                 "stable step below it (or NaN, or zero) is a deck error naming "
+                                 "the element. null: end_time / 1e10 (a run of more than 1e10 "
+                                 "steps).", nullable=True, exclusiveMinimum=0),
+            "max_memory": _memory_size("Most memory the model may need (the build's estimate: "
+                                       "mesh, contacts, output requests); a deck that needs "
+                                       "more is refused before the build. null: the memory of "
+                                       "the machine."),
             "contact": _contact_control(),
         },
         required=["end_time"],
@@ -1349,7 +1372,9 @@ def _experiment() -> dict:
                 "table": table, "csv": csv_,
                 "polynomial": array("Polynomial pieces in increasing x.", piece, minItems=1),
                 "scale": number("Multiplies the experiment's y (unit conversion, e.g. 1e-3 "
-                                "for N to kN).", default=1)},
+                                "for N to kN).", default=1),
+                "source": string("Where the measured curve comes from (shown in the plot's "
+                                 "legend).")},
                exactly_one=["value", "table", "csv", "polynomial"])
 
 

@@ -22,7 +22,14 @@ from ..errors import DeckError
 
 __all__ = ["Mark", "MarkMap", "MarkedLoader", "parse_yaml", "make_excerpt", "describe_value"]
 
-MAX_NODES = 2_000_000  # guards against alias bombs
+# Parser limits (docs/deck-format.md, "Limits"): each makes a DeckError located where the
+# parser stands, so that no input can exhaust the recursion limit, the memory or the time of
+# the pure-Python parser (about 0.2 MB/s). Decks are a few kB; big tables belong in csv files.
+MAX_DOCUMENT_BYTES = 1 << 20     # characters of one YAML text (a deck, an include, a --set value)
+MAX_DEPTH = 50                   # nesting of mappings and lists (the shipped decks use 8 at most)
+MAX_NODES = 100_000              # values (keys not counted) of one document after alias expansion
+MAX_ALIAS_NODES = 10_000         # values that alias expansion adds (alias bombs)
+EXCERPT_WIDTH = 100              # characters of a source line shown under an error
 
 
 @dataclass(frozen=True)
@@ -108,7 +115,38 @@ class MarkedLoader(yaml.SafeLoader):
         super().__init__(stream)
         self.filename = filename
         self.markmap = MarkMap()
-        self._count = 0
+        self._count = 0          # values built (build), aliases expanded
+        self._seen: set = set()  # ids of the nodes built once: a second visit is an alias copy
+        self._aliased = 0
+        self._depth = 0          # nesting of the node being composed
+        self._cpath: list = []   # its key path (None for the root and for keys)
+        self._composed = 0
+
+    def compose_node(self, parent, index):
+        """PyYAML's composer recurses once per nesting level: bound the depth (and count the
+        values) here, before a deep document reaches Python's recursion limit."""
+        # index: the item number in a list, the key node of a mapping value, None for a key
+        step = (index if isinstance(index, int) else index.value
+                if isinstance(index, ScalarNode) else None)
+        self._cpath.append(step)
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                m = self.peek_event().start_mark
+                raise self._error(f"nesting too deep: more than {MAX_DEPTH} levels of "
+                                  "mappings and lists", m, self._compose_path())
+            self._composed += 1
+            if self._composed > MAX_NODES:
+                m = self.peek_event().start_mark
+                raise self._error(f"document too large: more than {MAX_NODES:,} values "
+                                  "(give long tables as csv files)", m, self._compose_path())
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+            self._cpath.pop()
+
+    def _compose_path(self) -> tuple:
+        return tuple(k for k in self._cpath if k is not None)
 
     def _mark(self, m) -> Mark:
         return Mark(self.filename, m.line + 1, m.column + 1)
@@ -121,8 +159,19 @@ class MarkedLoader(yaml.SafeLoader):
     def build(self, node, path: tuple = (), stack: frozenset = frozenset()):
         """Plain data of `node`, recording value marks (and key marks) under `path`."""
         self._count += 1
+        if id(node) in self._seen:
+            self._aliased += 1
+            if self._aliased > MAX_ALIAS_NODES:
+                raise self._error(f"alias expansion too large: aliases repeat more than "
+                                  f"{MAX_ALIAS_NODES:,} values", node.start_mark, path)
+        else:
+            self._seen.add(id(node))
         if self._count > MAX_NODES:
-            raise self._error("document too large (alias expansion?)", node.start_mark, path)
+            raise self._error(f"document too large: more than {MAX_NODES:,} values after "
+                              "alias expansion", node.start_mark, path)
+        if len(path) > MAX_DEPTH:
+            raise self._error(f"nesting too deep: more than {MAX_DEPTH} levels of mappings "
+                              "and lists (after alias expansion)", node.start_mark, path)
         if id(node) in stack:
             raise self._error("recursive alias (a node that contains itself)", node.start_mark, path)
         if (isinstance(node, ScalarNode) and node.value == "" and node.style is None
@@ -175,6 +224,10 @@ _install_float_resolver(MarkedLoader)
 def parse_yaml(text: str, filename: str = "<deck>") -> tuple[object, MarkMap]:
     """Parse one YAML document: (data, marks). Raises DeckError on any YAML problem."""
     loader = None
+    if len(text) > MAX_DOCUMENT_BYTES:
+        raise DeckError(f"document too large: {len(text):,} characters, at most "
+                        f"{MAX_DOCUMENT_BYTES:,} (give long tables as csv files)",
+                        file=filename, line=1, col=1)
     try:
         try:
             loader = MarkedLoader(text, filename)
@@ -235,6 +288,14 @@ def make_excerpt(text: str | None, line: int | None, col: int | None) -> str | N
     if not 1 <= line <= len(lines):
         return None
     src = lines[line - 1].rstrip("\r\n").replace("\0", "")
+    if len(src) > EXCERPT_WIDTH:
+        # a window of the long line around the column, so that the message stays readable
+        c = min(max(col or 1, 1), len(src) + 1)
+        lo = max(0, min(c - 1 - EXCERPT_WIDTH // 2, len(src) - EXCERPT_WIDTH))
+        hi = lo + EXCERPT_WIDTH
+        src = ("..." if lo > 0 else "") + src[lo:hi] + ("..." if hi < len(src) else "")
+        if col is not None:
+            col = c - lo + (3 if lo > 0 else 0)
     num = str(line)
     gutter = " " * len(num)
     out = f" {num} | {src}"

@@ -537,7 +537,68 @@ def _reject_double_constraints(deck, bc):
 
 
 def build_model(deck) -> Model:
-    """Assemble the flat-array Model from a validated Deck (units already converted)."""
+    """Assemble the flat-array Model from a validated Deck (units already converted).
+
+    Refused with a DeckError before anything is allocated when the memory estimate
+    (model.memory) exceeds the machine or control.max_memory, and after the build when the
+    initial stable step is NaN, zero or below control.dt_floor (check_initial_step)."""
+    from .memory import check_deck_memory, out_of_memory
+    check_deck_memory(deck)
+    try:
+        model = _build_model(deck)
+    except MemoryError as exc:
+        raise out_of_memory(deck, exc) from None
+    check_initial_step(deck, model)
+    return model
+
+
+# a run of more than this many steps at the initial step is refused (control.dt_floor null)
+MAX_STEPS = 1e10
+
+
+def check_initial_step(deck, model: Model) -> None:
+    """The step the run would start with (dt_fixed, else dt_scale x sqrt(1 + beta) x the
+    smallest element step) must be finite, > 0 and >= control.dt_floor (default end_time /
+    MAX_STEPS): else a DeckError naming the element and the values that gave its step."""
+    control = deck.data["control"]
+    end = float(control["end_time"])
+    floor = control.get("dt_floor")
+    floor_phrase = f"control.dt_floor = {float(floor):.3g}" if floor is not None else (
+        f"end_time / {MAX_STEPS:.0e} = {end / MAX_STEPS:.3g} (control.dt_floor: null)")
+    floor = float(floor) if floor is not None else end / MAX_STEPS
+    dte = np.asarray(model.dt_elem0, float)
+    if dte.size == 0:
+        return
+    scale = float(control.get("dt_scale", 0.9)) * float(np.sqrt(1.0 + model.sms_beta))
+    bad = ~(np.isfinite(dte) & (dte > 0.0))
+    e = int(np.flatnonzero(bad)[0]) if bad.any() else int(np.argmin(dte))
+    dt = scale * float(dte[e])
+    fixed = control.get("dt_fixed")
+    if not bad.any():
+        if fixed is not None and float(fixed) < floor:
+            raise deck.error(("control", "dt_fixed"), f"the fixed time step {float(fixed):.3g} "
+                             f"is below {floor_phrase}: the run would take more than "
+                             f"{end / float(fixed):.3g} steps")
+        if fixed is not None or dt >= floor:
+            return
+    part = model.part_names[int(model.epart[e])]
+    mat = model.mat_names[int(model.emat[e])]
+    eref = model.eref[e]
+    xs = model.x0[model.conn[e]]
+    lmax = float(np.max(np.linalg.norm(np.roll(xs, -1, axis=0) - xs, axis=1)))
+    values = (f"density {float(model.mprops[model.emat[e], RHO]):.6g} (with mass scaling "
+              f"{float(eref[REF_RHO]):.6g}), wave modulus "
+              f"{float(model.mprops[model.emat[e], CWAVE]):.6g}, thickness "
+              f"{float(eref[REF_T0]):.6g}, area {float(eref[REF_A0]):.6g}, longest edge "
+              f"{lmax:.6g}")
+    what = ("not a number" if np.isnan(dt) else "zero" if dt == 0.0 else
+            f"{dt:.3g}, below {floor_phrase}")
+    raise deck.error(("materials", mat) if bad.any() else ("parts", part),
+                     f"the initial stable time step is {what}: element {e} of part {part} "
+                     f"(material {mat}: {values})", at="key")
+
+
+def _build_model(deck) -> Model:
     d = deck.data
     control = dict(d["control"])
     # curves of the deck (ids 0..k-1); materials may add their own after them
@@ -622,6 +683,12 @@ def build_model(deck) -> Model:
                     hg.get("bending", 0.05), hg.get("rotation", 0.05)])
         noff += mesh.x.shape[0]
         eoff += ne
+    # the mesh files are read now: the memory estimate again, with the real counts, before
+    # the shells are assembled
+    from .memory import check_estimate, estimate_deck
+    check_estimate(deck, estimate_deck(
+        deck, counts={n: (m.n_nodes, m.n_elements) for n, m in meshes.items()},
+        facets={n: 2 * m.n_elements for n, (m, _) in rigid.items()}))
     mprops = np.ascontiguousarray(np.array(rows))
     mlaw = np.array(laws, dtype=np.int64)
     cx, cy, coff = pack_curves(ctx.all_curves())

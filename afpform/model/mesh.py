@@ -721,7 +721,10 @@ def read_mesh(path: str | Path, scale: float = 1.0, translate=(0.0, 0.0, 0.0),
         raise MeshError(f"mesh file {str(path)!r}: {k.size} cell(s) repeat a node, e.g. cell "
                         f"{int(cell_ids[k[0]])} with nodes {(node_ids[conn[k[0]]]).tolist()}")
     if not np.all(np.isfinite(x)):
-        raise MeshError(f"mesh file {str(path)!r} has non-finite node coordinates")
+        k = int(np.flatnonzero(~np.isfinite(x).all(axis=1))[0])
+        raise MeshError(f"mesh file {str(path)!r}: node {int(node_ids[k])} has coordinates "
+                        f"{points[keep[k]].tolist()}: expected finite numbers (after scale "
+                        f"{s:g} and translate {t.tolist()})")
     area = element_areas(x, conn)
     span = float(np.linalg.norm(x.max(0) - x.min(0)))
     zero = np.flatnonzero(area <= 1e-12 * span * span)
