@@ -970,7 +970,9 @@ def _normalise_curve(c: dict, base: tuple, label: str, ld: _Loader) -> dict:
     y = [float(v) * ys for v in y]
     for i, (a, b) in enumerate(zip(x, y, strict=True)):
         if not (math.isfinite(a) and math.isfinite(b)):
-            msg = f"curve '{label}': point {i} ({_num(a)}, {_num(b)}) is not finite"
+            bad = a if not math.isfinite(a) else b
+            msg = (f"expected a finite number, found {bad!r} (curve '{label}': point {i} is "
+                   f"({_num(a)}, {_num(b)})" + (", after the scales)" if rows is None else ")"))
             if rows:
                 raise DeckError(msg, file=csv_name, line=rows[i], col=1,
                                 keypath=base + ("csv",),

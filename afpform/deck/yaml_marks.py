@@ -16,6 +16,7 @@ import re
 from dataclasses import dataclass
 
 import yaml
+from yaml.events import MappingStartEvent, SequenceStartEvent
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 from ..errors import DeckError
@@ -129,7 +130,8 @@ class MarkedLoader(yaml.SafeLoader):
         step = (index if isinstance(index, int) else index.value
                 if isinstance(index, ScalarNode) else None)
         self._cpath.append(step)
-        self._depth += 1
+        nested = self.check_event(SequenceStartEvent, MappingStartEvent)
+        self._depth += nested    # the root mapping is level 1
         try:
             if self._depth > MAX_DEPTH:
                 m = self.peek_event().start_mark
@@ -142,7 +144,7 @@ class MarkedLoader(yaml.SafeLoader):
                                   "(give long tables as csv files)", m, self._compose_path())
             return super().compose_node(parent, index)
         finally:
-            self._depth -= 1
+            self._depth -= nested
             self._cpath.pop()
 
     def _compose_path(self) -> tuple:
@@ -169,7 +171,7 @@ class MarkedLoader(yaml.SafeLoader):
         if self._count > MAX_NODES:
             raise self._error(f"document too large: more than {MAX_NODES:,} values after "
                               "alias expansion", node.start_mark, path)
-        if len(path) > MAX_DEPTH:
+        if len(path) >= MAX_DEPTH and isinstance(node, (SequenceNode, MappingNode)):
             raise self._error(f"nesting too deep: more than {MAX_DEPTH} levels of mappings "
                               "and lists (after alias expansion)", node.start_mark, path)
         if id(node) in stack:

@@ -543,11 +543,16 @@ def build_model(deck) -> Model:
     (model.memory) exceeds the machine or control.max_memory, and after the build when the
     initial stable step is NaN, zero or below control.dt_floor (check_initial_step)."""
     from .memory import check_deck_memory, out_of_memory
+    from .mesh import MeshError
     check_deck_memory(deck)
     try:
         model = _build_model(deck)
     except MemoryError as exc:
         raise out_of_memory(deck, exc) from None
+    except MeshError as exc:
+        # a mesh that the generators made but the element set-up rejects (e.g. coordinates
+        # so large that the elements' edges vanish in rounding)
+        raise deck.error(("parts",), f"a mesh cannot be used: {exc}", at="key") from None
     check_initial_step(deck, model)
     return model
 

@@ -80,7 +80,7 @@ def format_gib(nbytes: float) -> str:
     """'12 MiB' (below 0.1 GiB), '3.4 GiB', '298,023 GiB'."""
     g = nbytes / GIB
     if not math.isfinite(g):
-        return "inf GiB"
+        return "more than 1e300 GiB"
     if g < 0.1:
         return f"{nbytes / 2 ** 20:.2g} MiB"
     if g >= 100:
@@ -90,13 +90,27 @@ def format_gib(nbytes: float) -> str:
 
 # ---------------------------------------------------------------------------- counting
 
+def _float(v) -> float:
+    """float(v), inf for an integer beyond the float range (a YAML integer of 400 digits)."""
+    try:
+        return float(v)
+    except OverflowError:
+        return math.inf
+
+
+def _floor(r: float) -> float:
+    """max(1, floor(r)) of a float that may be infinite (counts overflow to inf, not to an
+    OverflowError: the estimate then refuses them)."""
+    return max(1.0, float(math.floor(r))) if math.isfinite(r) else math.inf
+
+
 def _plate_counts(p: dict) -> tuple[float, float]:
     """(nodes, shells) of a plate mesh spec (mesh.plate_mesh's rule), as floats."""
     if p.get("elements"):
-        nx, ny = (float(v) for v in p["elements"])
+        nx, ny = (_float(v) for v in p["elements"])
     else:
         h = float(p["element_size"])
-        nx, ny = (max(1.0, math.floor(float(s) / h + 0.5)) for s in p["size"])
+        nx, ny = (_floor(float(s) / h + 0.5) for s in p["size"])
     return (nx + 1.0) * (ny + 1.0), nx * ny
 
 
@@ -106,7 +120,7 @@ def _mesh_counts(spec: dict) -> tuple[float, float] | None:
     if "plate" in spec:
         return _plate_counts(spec["plate"])
     if "sphere" in spec:
-        n = float(spec["sphere"]["divisions"])
+        n = _float(spec["sphere"]["divisions"])
         return 6.0 * n * n + 2.0, 6.0 * n * n
     return None
 
@@ -138,7 +152,25 @@ def _tool_facets(surface: dict) -> float | None:
         for x in (v if isinstance(v, list) else [v]):
             if isinstance(x, (int, float)) and not isinstance(x, bool) and "angle" not in k:
                 lengths.append(abs(float(x)))
-    return 8.0 * (max(lengths) / float(h)) ** 2
+    r = max(lengths) / float(h)
+    return 8.0 * r * r
+
+
+def _set_size(s: dict, parts: dict, per_part: dict, everything: float) -> float:
+    """Members of a set before the build: exact for ids, the nodes along a plate's edge for
+    edge; the whole part (or model) for the selectors whose count needs the mesh."""
+    sel = s.get("select") or {}
+    part = s.get("part")
+    if sel.get("ids"):
+        return float(len(sel["ids"]))
+    if sel.get("edge") and part in parts and "plate" in (parts[part].get("mesh") or {}):
+        p = parts[part]["mesh"]["plate"]
+        if p.get("elements"):
+            nx, ny = (_float(v) for v in p["elements"])
+        else:
+            nx, ny = (_floor(float(x) / float(p["element_size"]) + 0.5) for x in p["size"])
+        return (ny if sel["edge"] in ("xmin", "xmax") else nx) + 1.0
+    return per_part.get(part, everything)
 
 
 def _output_items(est: Estimate, d: dict, part_nodes: dict, part_shells: dict) -> None:
@@ -158,12 +190,11 @@ def _output_items(est: Estimate, d: dict, part_nodes: dict, part_shells: dict) -
     for kind in ("nodes", "elements"):
         for h in out["histories"].get(kind) or []:
             s = sets.get(h.get("set")) or {}
-            part = s.get("part")
+            n = _set_size(s, d["parts"], part_nodes if kind == "nodes" else part_shells,
+                          all_nodes if kind == "nodes" else all_shells)
             if kind == "nodes":
-                n = part_nodes.get(part, all_nodes)
                 width = sum(NODE_FIELD_WIDTH.get(f, 3) for f in h.get("fields") or ())
             else:
-                n = part_shells.get(part, all_shells)
                 width = ELEMENT_ROW_VALUES
             row += 8.0 * n * width
     every = out["histories"].get("every")
@@ -239,7 +270,9 @@ def check_estimate(deck, est: Estimate) -> None:
     kp, what, _ = est.largest()
     hint = ("" if deck.data["control"].get("max_memory") is not None
             else "; a coarser mesh, fewer outputs, or control.max_memory")
-    raise deck.error(kp, f"the model would need about {format_gib(total)} of memory (largest "
+    need = format_gib(total)
+    need = need if need.startswith("more") else "about " + need
+    raise deck.error(kp, f"the model would need {need} of memory (largest "
                      f"item: {what}), {phrase}{hint}", at="key")
 
 

@@ -31,6 +31,12 @@ class Integrator:
         self.dt_scale = float(dt_scale) * float(np.sqrt(1.0 + model.sms_beta))
         self.dt_fixed = float(dt_fixed)
         dt0 = self.dt_scale * float(np.min(model.dt_elem0))
+        if self.dt_fixed == 0.0 and not (np.isfinite(dt0) and dt0 > 0.0):
+            # a NaN or zero step never reaches an output time: stop before the first step
+            # (build_model refuses such decks already; this guards models built otherwise)
+            e = int(np.flatnonzero(~(np.isfinite(model.dt_elem0) & (model.dt_elem0 > 0.0)))[0])
+            raise SolverError(f"the initial stable time step is {dt0:.3g}", 0, 0.0,
+                              f"element {e} of part {model.part_names[int(model.epart[e])]}")
         self.dt_floor = float(dt_collapse) * dt0 if self.dt_fixed == 0.0 else 0.0
         self._bundles = step_bundles(model, self.state)
         self._initial_energy_pending = True
