@@ -24,6 +24,14 @@ milliseconds for ~20 series) can leave some datasets one flush longer than other
 ``ds[:nrows]``. Data reach the operating system at each flush; no fsync is done, so a power
 loss may lose more.
 
+Live reading. The writer holds HDF5's file lock, so another process opens the file with
+``h5py.File(path, "r", locking=False)``. HDF5 gives such a reader no isolation from a flush
+under way, so every flush is fenced by the root attribute ``flush_seq`` (a sequence lock):
+made odd (and flushed to the file) before the first byte of a flush changes, even again
+(with ``nrows`` and ``nframes``) when the flush is complete. :func:`read_consistent` opens
+the file, reads, and accepts what it read when ``flush_seq`` was the same even number before
+and after; otherwise it reads again. Between flushes the file on disk does not change.
+
 The file is created with HDF5's default (earliest) format versions on purpose: with
 ``libver="latest"`` (or "v110" and newer) HDF5 sets a "file open for write" flag in the
 superblock, and a file whose writer died is then refused by every reader ("file is already
@@ -46,7 +54,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-__all__ = ["HistoryWriter", "read_part_names"]
+__all__ = ["HistoryWriter", "read_consistent", "read_histories", "read_part_names"]
 
 _STR = h5py.string_dtype("utf-8")
 
@@ -163,6 +171,10 @@ class HistoryWriter:
         f = self._f
         f.attrs["format"] = "afpform-results"
         f.attrs["format_version"] = 1
+        # the sequence lock of live readers (module docstring): odd while a flush writes
+        self._seq = 1
+        self._writing = True
+        f.attrs["flush_seq"] = np.int64(self._seq)
 
         meta = dict(metadata or {})
         if "afpform_version" not in meta:
@@ -201,8 +213,7 @@ class HistoryWriter:
 
         s = f.create_group("summary")
         s.attrs["status"] = "running"
-        f.flush()
-        self._last_flush = _time.monotonic()
+        self._flush_file()      # flush_seq even: the new file is consistent
         _open_writers.add(self)
 
     # ------------------------------------------------------------------ series
@@ -252,6 +263,7 @@ class HistoryWriter:
                     f"series {name!r}: {len(columns)} column names for a last axis of {last}")
 
         # flush first so the new dataset starts with exactly the rows already on file
+        self._begin_write()
         self._flush_rows()
         rowbytes = 8 * int(np.prod(shape, dtype=np.int64))
         chunk_rows = max(1, min(1 << 16, _CHUNK_BYTES // max(rowbytes, 1)))
@@ -327,11 +339,21 @@ class HistoryWriter:
                 _time.monotonic() - self._last_flush >= self.flush_interval_s):
             self.flush()
 
+    def _begin_write(self) -> None:
+        """Make flush_seq odd on file before the file changes (the live readers' fence)."""
+        if self._writing:
+            return
+        self._seq += 1
+        self._f.attrs.modify("flush_seq", np.int64(self._seq))
+        self._f.flush()
+        self._writing = True
+
     def _flush_rows(self) -> None:
         """Write the buffered rows; every history dataset ends with exactly nrows rows."""
         nb = self._nbuf
         if nb == 0:
             return
+        self._begin_write()
         n0 = self._nrows
         n1 = n0 + nb
         # the buffers and counters change only after every dataset holds the rows: an
@@ -357,10 +379,17 @@ class HistoryWriter:
             # then the row/frame counts are updated in place (one small write each). A
             # process killed in the middle of a flush leaves counts that match data which
             # is completely on file, even if some datasets were already resized.
+            self._begin_write()
             f.flush()
             self._hist_grp.attrs.modify("nrows", np.int64(self._nrows))
             self._frames_grp.attrs.modify("nframes", np.int64(self._nframes))
             self._committed = committed
+        if self._writing:
+            # the flush is complete once this reaches the file: flush_seq even again
+            f.flush()
+            self._seq += 1
+            f.attrs.modify("flush_seq", np.int64(self._seq))
+            self._writing = False
         f.flush()
         self._last_flush = _time.monotonic()
 
@@ -374,6 +403,7 @@ class HistoryWriter:
     def add_frame(self, time: float, filename: str) -> None:
         """Record a frame file (path relative to the output folder) at ``time``; flushes."""
         self._check_open()
+        self._begin_write()
         k = self._nframes
         self._frame_time.resize((k + 1,))
         self._frame_file.resize((k + 1,))
@@ -388,6 +418,7 @@ class HistoryWriter:
         Keys not given keep their previous value; dicts are stored as JSON strings.
         """
         self._check_open()
+        self._begin_write()
         s = self._f["summary"]
         _write_attrs(s, summary)
         self._summary_written = True
@@ -449,3 +480,54 @@ def read_part_names(f) -> list[str] | None:
     if isinstance(v, str):
         return [str(s) for s in json.loads(v)]
     return [s.decode() if isinstance(s, bytes) else str(s) for s in np.ravel(v)]
+
+
+def read_consistent(path, read, timeout_s: float = 30.0, retry_s: float = 0.02):
+    """``read(f)`` on the results file at path, also while a run writes it: opened with
+    ``locking=False`` (the writer holds HDF5's lock), and read again until no flush
+    overlapped the read (the sequence lock ``flush_seq``, module docstring). Files without
+    ``flush_seq`` (written by older versions) are read once. Raises TimeoutError when no
+    consistent read succeeded within timeout_s (a writer that died inside a flush leaves
+    flush_seq odd: open such a file normally, it holds the rows of ``nrows``)."""
+    deadline = _time.monotonic() + timeout_s
+    last: BaseException | None = None
+    while True:
+        try:
+            with h5py.File(path, "r", locking=False) as f:
+                seq = f.attrs.get("flush_seq")
+                if seq is None:
+                    return read(f)
+                seq = int(seq)
+                if seq % 2 == 0:
+                    out = read(f)
+            if seq % 2 == 0:
+                with h5py.File(path, "r", locking=False) as f:
+                    if int(f.attrs["flush_seq"]) == seq:
+                        return out
+        except (OSError, KeyError, ValueError, RuntimeError) as exc:
+            # a read that overlapped a flush may see a torn file: read again
+            last = exc
+        if _time.monotonic() > deadline:
+            raise TimeoutError(f"{path}: no consistent read within {timeout_s:g} s (the file "
+                               f"changed during every read{f'; last error: {last}' if last else ''})")
+        _time.sleep(retry_s)
+
+
+def read_histories(path, names: Sequence[str] | None = None, timeout_s: float = 30.0) -> dict:
+    """{"time": (nrows,), name: (nrows, ...)} of the history series names (all when None) of
+    a results file, complete rows only (``nrows``), consistent also during a run
+    (read_consistent)."""
+    def read(f):
+        h = f["histories"]
+        n = int(h.attrs.get("nrows", h["time"].shape[0]))
+        out = {"time": np.asarray(h["time"][:n])}
+        if names is None:
+            keys: list = []
+            h.visititems(lambda k, o: keys.append(k) if isinstance(o, h5py.Dataset)
+                         and k != "time" else None)
+        else:
+            keys = list(names)
+        for k in keys:
+            out[k] = np.asarray(h[k][:n])
+        return out
+    return read_consistent(path, read, timeout_s)
