@@ -390,15 +390,19 @@ def _write_history(cal: Calibration, history: list) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from .characterization import experiment_legend
     fig, ax = plt.subplots(figsize=(6, 4))
     for h in history:
         c = h["curve"]
         ax.plot(c.x, c.y, label=f"iteration {h['iteration']}")
     last = history[-1]["curve"]
     if np.isfinite(last.experiment).any():
-        ax.plot(last.x, last.experiment, "k--", label="experiment")
-    ax.set_xlabel(last.x_name)
-    ax.set_ylabel(last.y_name)
+        ax.plot(last.x, last.experiment, "k--", label=experiment_legend(last))
+    ax.set_xlabel(last.x_label or last.x_name)
+    ax.set_ylabel(last.y_label or last.y_name)
+    what = cal.param_path or cal.curve or cal.table or "the parameter"
+    ax.set_title(f"calibration of {what}: {cal.deck.name}\n{last.title}", fontsize=8)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(cal.out / "iterations.png", dpi=100)

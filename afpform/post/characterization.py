@@ -55,6 +55,12 @@ class TestCurve:
     # picture frame: x_local is the frame's shear angle gamma [deg] at each point and gain
     # dy/dG (kN per GPa) of a uniformly sheared specimen; None for the other tests
     gain: np.ndarray | None = None
+    # plot labels with units in the deck's unit system, the plot title and the experiment's
+    # source (label_curve fills them from the deck)
+    x_label: str = ""
+    y_label: str = ""
+    title: str = ""
+    experiment_source: str = ""
 
     def rows(self) -> list[list[float]]:
         return [[float(a), float(b), float(c)] for a, b, c in zip(self.x, self.y, self.experiment,
@@ -130,7 +136,7 @@ def measure(path) -> TestCurve:
         kind = test["type"]
         fn = {"friction": _friction, "tensile": _tensile, "bending": _bending,
               "picture_frame": _picture_frame}[kind]
-        curve = fn(f, deck, test)
+        curve = label_curve(fn(f, deck, test), deck, test)
     curve.experiment = experiment_at(test.get("experiment"), curve.x)
     ok = np.isfinite(curve.experiment) & np.isfinite(curve.y)
     if kind == "friction" and len(curve.x):       # the steady slide, as for mu_mean
@@ -144,6 +150,33 @@ def measure(path) -> TestCurve:
 
 
 AXES = {"x": 0, "y": 1, "z": 2}
+
+# test -> (x quantity, x dimension, y quantity, y dimension) of its curve, for the plot axes
+QUANTITIES = {
+    "friction": ("slide distance", "length", "friction coefficient mu", "dimensionless"),
+    "tensile": ("log strain eps_ln", "dimensionless", "true stress sigma_T", "stress"),
+    "bending": ("time", "time", "chord angle", "angle"),
+    "picture_frame": ("head displacement", "length", "machine force F_m", "force"),
+}
+
+
+def axis_label(quantity: str, dim: str, units: dict | None) -> str:
+    """'quantity [unit]' with the deck unit of `dim` ('[-]' for a dimensionless one)."""
+    from ..deck.units import DEFAULT_UNITS, UnitSystem
+    u = UnitSystem(**{**DEFAULT_UNITS, **(units or {})})
+    name = u.name(dim)
+    return f"{quantity} [{'-' if name == '1' else name}]"
+
+
+def label_curve(curve: TestCurve, deck: dict, test: dict) -> TestCurve:
+    """Fill the plot labels, title and experiment source of a test's curve from its deck."""
+    qx, dx, qy, dy = QUANTITIES[curve.test]
+    units = deck.get("units")
+    curve.x_label, curve.y_label = axis_label(qx, dx, units), axis_label(qy, dy, units)
+    title = deck.get("title") or ""
+    curve.title = f"{title} ({curve.test.replace('_', ' ')} test)" if title else curve.test
+    curve.experiment_source = str((test.get("experiment") or {}).get("source") or "")
+    return curve
 
 
 def _friction(f, deck, test) -> TestCurve:
@@ -233,6 +266,10 @@ def _picture_frame(f, deck, test) -> TestCurve:
                      np.full(len(d), np.nan), sc, np.degrees(theta), gain)
 
 
+def experiment_legend(curve: TestCurve) -> str:
+    return f"experiment ({curve.experiment_source})" if curve.experiment_source else "experiment"
+
+
 def write_outputs(curve: TestCurve, out_dir) -> tuple[Path, Path]:
     """<test>.csv and <test>.png (simulated against experiment) in out_dir."""
     out = Path(out_dir)
@@ -249,10 +286,10 @@ def write_outputs(curve: TestCurve, out_dir) -> tuple[Path, Path]:
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(curve.x, curve.y, label="afpform")
     if np.isfinite(curve.experiment).any():
-        ax.plot(curve.x, curve.experiment, "--", label="experiment")
-    ax.set_xlabel(curve.x_name)
-    ax.set_ylabel(curve.y_name)
-    ax.set_title(curve.test)
+        ax.plot(curve.x, curve.experiment, "--", label=experiment_legend(curve))
+    ax.set_xlabel(curve.x_label or curve.x_name)
+    ax.set_ylabel(curve.y_label or curve.y_name)
+    ax.set_title(curve.title or curve.test, fontsize=9)
     ax.legend()
     fig.tight_layout()
     fig.savefig(png, dpi=100)
