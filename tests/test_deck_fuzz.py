@@ -38,8 +38,11 @@ ALL = SMALL + sorted(DECKS.glob("validation/*_quarter.yaml")) + [
     DECKS / "validation" / "hemisphere.yaml", DECKS / "validation" / "double_sine.yaml",
     DECKS / "flange" / "l_flange.yaml", DECKS / "flange" / "z_flange.yaml"]
 
-#: seconds one check may take (the slowest small deck checks in well under 1 s)
+#: seconds one check may take: the slowest small deck checks in well under 1 s; a big deck
+#: in 2-5 s, but a valid mutation can make its ply contact search slow (plies 1e9 mm long:
+#: every facet in one search cell, 45 s), which is no hang
 TIME_LIMIT_S = 20
+TIME_LIMIT_BIG_S = 120
 OPS = ("nan", "negative", "zero", "huge", "string", "list", "delete", "duplicate")
 HUGE = (1e30, 1e300, 10 ** 20, 1.0e9)
 STRINGS = ("abc", "", "1 furlong", "-1 mm", "nan GPa", "1e400 GPa")
@@ -143,10 +146,10 @@ def _alarm(signum, frame):
     raise _Hang()
 
 
-def check_in_process(path: Path):
+def check_in_process(path: Path, limit_s: int = TIME_LIMIT_S):
     """(exit code, output, traceback text or None, seconds) of `afpform check path`."""
     old = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(TIME_LIMIT_S)
+    signal.alarm(limit_s)
     t0 = time.perf_counter()
     try:
         res = CliRunner().invoke(main, ["check", str(path)], catch_exceptions=True)
@@ -174,7 +177,8 @@ def fuzz(decks, n: int, seed: int, tmp_path: Path):
         text, what = mutate(data, rng)
         p = tmp_path / f"m{i:04d}_{deck.stem}.yaml"
         p.write_text(text)
-        code, out, tb, dt = check_in_process(p)
+        code, out, tb, dt = check_in_process(p, TIME_LIMIT_S if deck in SMALL
+                                             else TIME_LIMIT_BIG_S)
         label = f"#{i} {deck.relative_to(ROOT)}: {what} (seed {seed})"
         if tb is not None or code not in (0, 2) or "Traceback" in out:
             failures.append(f"{label}: exit {code}, {dt:.1f} s\n{tb or out[-2000:]}")

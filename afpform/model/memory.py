@@ -151,7 +151,7 @@ def _tool_facets(surface: dict) -> float | None:
             continue
         for x in (v if isinstance(v, list) else [v]):
             if isinstance(x, (int, float)) and not isinstance(x, bool) and "angle" not in k:
-                lengths.append(abs(float(x)))
+                lengths.append(abs(_float(x)))
     r = max(lengths) / float(h)
     return 8.0 * r * r
 
