@@ -352,7 +352,8 @@ def test_compare_end_to_end(results_dir, tmp_path):
         assert name in text
     line_a1 = next(li for li in text.splitlines() if li.startswith("A1 "))
     assert line_a1.split() == ["A1", "ud0", "16", "19.00", "0.50", "20.00",
-                               f"{float(rows['A1']['simulated_std']):.2f}", "1.00", "1.00"]
+                               f"{float(rows['A1']['simulated_std']):.2f}", "1.00", "1.00",
+                               "50.0", "25.0"]    # unmoved: the material lies where it lay
     assert float(rows["A1"]["fibre_coverage"]) == pytest.approx(1.0, rel=1e-12)  # flat, as laid
     # A1: 4 columns at 18.5, 19.5, 20.5, 21.5 deg: RMS spread sqrt(1.25)
     assert float(rows["A1"]["simulated_std"]) == pytest.approx(math.sqrt(1.25), rel=1e-3)
@@ -672,3 +673,43 @@ def test_compare_plot_maps_the_plys_fibre_angles_and_writes_the_values(results_d
     texts = [t.get_text() for t in ax0.texts]
     a1 = next(t for t in texts if t.startswith("A1\n"))
     assert a1 == f"A1\nmeas 19.0\nsim {theta0(50.0):.1f}"
+
+
+def test_material_origin_of_a_moved_ply(tmp_path):
+    """A 10 x 10 plate moved by (3, -7, 2) as a rigid body and turned about z by 20 deg: an
+    area at its current centre reports the reference centre (5, 5), and a square of side 4
+    at current point q the reference point R^T (q - c) + (5, 5) of its centre, within the
+    elements' discretisation (the square covers whole elements, centred, on the 1 mm
+    grid); a frame without displacement gives NaN."""
+    pts0, conn = grid(10, 10, 10.0, 10.0)
+    th = math.radians(20.0)
+    rot = np.array([[math.cos(th), -math.sin(th), 0.0], [math.sin(th), math.cos(th), 0.0],
+                    [0.0, 0.0, 1.0]])
+    centre0 = np.array([5.0, 5.0, 0.0])
+    shift = np.array([3.0, -7.0, 2.0])
+    pts = (pts0 - centre0) @ rot.T + centre0 + shift
+    ne = conn.shape[0]
+    f1 = np.tile([math.cos(th), math.sin(th), 0.0], (ne, 1))
+    for name, pdata in (("moved", {"displacement": pts - pts0}), ("bare", {})):
+        out = tmp_path / name
+        out.mkdir()
+        h = HistoryWriter(out / "results.h5", {"parts": json.dumps(["ply"])})
+        fw = FrameWriter(out, "plate", conn)
+        h.add_frame(1.0, fw.write(1.0, pts, pdata, {"fibre1": f1,
+                                                     "part_id": np.zeros(ne, np.int32)}))
+        h.close()
+    c = centre0 + shift
+    # the reference point of element (2, 7)'s centre (2.5, 7.5), where it lies now
+    q = (np.array([2.5, 7.5, 0.0]) - centre0) @ rot.T + c
+    csv_path = tmp_path / "a.csv"
+    csv_path.write_text(f"name,x,y,size,ply,axis,measured\nC,{float(c[0])!r},{float(c[1])!r},3,ply,"
+                        f"x,20\nQ,{float(q[0])!r},{float(q[1])!r},0.9,ply,x,20\n")
+    for wgt in ("area", "overlap"):
+        rc, rq = compare_results(tmp_path / "moved", csv_path, weight=wgt).rows
+        assert (rc.origin_x, rc.origin_y) == pytest.approx((5.0, 5.0), abs=1e-9), wgt
+        assert rc.mean == pytest.approx(20.0, abs=1e-9)     # the fibres turned with the ply
+        if wgt == "area":       # the one element whose centre lies in the small square
+            assert rq.n_elements == 1
+            assert (rq.origin_x, rq.origin_y) == pytest.approx((2.5, 7.5), abs=1e-9)
+    (rb, _) = compare_results(tmp_path / "bare", csv_path).rows
+    assert math.isnan(rb.origin_x) and math.isnan(rb.origin_y)

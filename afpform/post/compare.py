@@ -44,7 +44,7 @@ WEIGHTS = ("area", "count", "overlap")
 
 OUTPUT_COLUMNS = ("area", "ply", "frame", "x", "y", "n_elements", "measured", "measured_std",
                   "simulated_mean", "simulated_std", "deviation", "abs_deviation",
-                  "fibre_coverage")
+                  "fibre_coverage", "origin_x", "origin_y")
 
 #: below this fibre coverage an area is more tow gap than tow: the run warns that its mean
 #: rests on few fibres (docs/compare.md)
@@ -338,6 +338,11 @@ class AreaResult:
     #: the tows spread s-fold into gaps, > 1 where the ply gathered); NaN where no element
     #: overlaps
     coverage: float = math.nan
+    #: where the area's material lay before forming: the same weighted mean as the angle's of
+    #: the elements' reference centres (frame positions minus the `displacement` field),
+    #: projected on the plane; NaN where the frame has no displacement or no element counts
+    origin_x: float = math.nan
+    origin_y: float = math.nan
 
     @property
     def abs_deviation(self) -> float:
@@ -442,11 +447,11 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
         surface_area = cell_areas(fr.points, fr.conn)
         fibre_area = _fibre_areas(fr, surface_area) / aproj
         surface_area = surface_area / aproj
-        geo[k] = (xy, w, ang0, fibre_area, surface_area)
+        geo[k] = (xy, w, ang0, fibre_area, surface_area, _reference_centres(fr, basis))
 
     for a, pid, pname, k in resolved:
         fr = report.frames[k]
-        xy, w0, ang0, fibre_area, surface_area = geo[k]
+        xy, w0, ang0, fibre_area, surface_area, xy0 = geo[k]
         inside = (fr.part_id == pid) & fa.area_mask(xy, (a.x, a.y), a.size, a.shape)
         ang = fa.fold_axial(ang0 - a.axis_deg)
         nx, ny = a.split
@@ -474,15 +479,29 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
                     w = ov * fibre_area
                 mean, std, n = fa.axial_mean(ang[sel], w[sel])
                 dev = float(fa.fold_axial(mean - a.measured)) if n else math.nan
+                ox = oy = math.nan
+                wsum = float(w[sel].sum()) if n else 0.0
+                if xy0 is not None and wsum > 0.0:
+                    ox, oy = (float(v) for v in w[sel] @ xy0[sel] / wsum)
                 row = AreaResult(name=name, ply=pname, part_id=pid, frame=k, x=cx, y=cy,
                                  n_elements=n, n_inside=int(sel.sum()), measured=a.measured,
                                  measured_std=a.std, mean=mean, std=std, deviation=dev,
-                                 line=a.line, coverage=coverage)
+                                 line=a.line, coverage=coverage, origin_x=ox, origin_y=oy)
                 f = report.fields[k]
                 f["angle_deviation"][sel] = fa.fold_axial(ang[sel] - a.measured)
                 f["compare_area"][sel] = len(report.rows)
                 report.rows.append(row)
     return report
+
+
+def _reference_centres(fr: _Frame, basis) -> np.ndarray | None:
+    """(e, 2) projected reference centres of a frame's elements (positions minus the
+    `displacement` point field); None where the frame has no such field."""
+    d = fr.mesh.point_data.get("displacement")
+    if d is None or np.shape(d) != fr.points.shape:
+        return None
+    x0 = fr.points - np.asarray(d, dtype=np.float64)
+    return fa.project(fa.element_centres(x0, fr.conn), basis)
 
 
 def _fibre_areas(fr: _Frame, a: np.ndarray) -> np.ndarray:
@@ -513,13 +532,14 @@ def _fmt(v: float, nd: int = 2, axial: bool = False) -> str:
 
 def format_table(report: CompareReport) -> str:
     """The printed table: one line per area."""
-    head = ("area", "ply", "n", "measured", "meas std", "sim mean", "sim std", "|dev|", "cover")
+    head = ("area", "ply", "n", "measured", "meas std", "sim mean", "sim std", "|dev|", "cover",
+            "from x", "from y")
     lines = []
     for r in report.rows:
         lines.append((r.name, r.ply, str(r.n_elements), _fmt(r.measured),
                       "" if not math.isfinite(r.measured_std) else _fmt(r.measured_std),
                       _fmt(r.mean, axial=True), _fmt(r.std), _fmt(r.abs_deviation),
-                      _fmt(r.coverage)))
+                      _fmt(r.coverage), _fmt(r.origin_x, 1), _fmt(r.origin_y, 1)))
     wid = [max(len(h), *(len(li[c]) for li in lines)) for c, h in enumerate(head)]
     left = 2  # area and ply left-aligned, numbers right-aligned
 
@@ -543,7 +563,7 @@ def write_csv(report: CompareReport, path: Path) -> None:
     for r in report.rows:
         wr.writerow([r.name, r.ply, r.frame, num(r.x), num(r.y), r.n_elements, num(r.measured),
                      num(r.measured_std), num(r.mean), num(r.std), num(r.deviation),
-                     num(r.abs_deviation), num(r.coverage)])
+                     num(r.abs_deviation), num(r.coverage), num(r.origin_x), num(r.origin_y)])
     path.write_text(buf.getvalue(), encoding="utf-8")
 
 
