@@ -339,7 +339,11 @@ def test_compare_end_to_end(results_dir, tmp_path):
         assert float(row["simulated_mean"]) == pytest.approx(mean, abs=1e-9), name
         assert float(row["deviation"]) == pytest.approx(dev, abs=1e-9), name
         assert float(row["abs_deviation"]) == pytest.approx(abs(dev), abs=1e-9), name
-        assert float(row["simulated_std"]) >= 0.0
+        # spread: ud45, A6 (frame 0) uniform; A1 four columns at theta0 = 18.5 ... 21.5 (RMS
+        # sqrt(1.25)); each A4 sub-area two columns 1 deg apart (RMS 0.5); the circular std
+        # equals the RMS to 1e-3 at these spreads
+        std = {"A1": math.sqrt(1.25), "A2": 0.0, "A3": 0.0, "A6": 0.0}.get(name, 0.5)
+        assert float(row["simulated_std"]) == pytest.approx(std, rel=1e-3, abs=1e-6), name
     assert rows["A2"]["ply"] == "ud45" and rows["A3"]["ply"] == "ud45"
     assert rows["A6"]["frame"] == "0" and rows["A1"]["frame"] == "1"
     assert float(rows["A2"]["simulated_std"]) == pytest.approx(0.0, abs=1e-6)
