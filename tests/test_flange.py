@@ -80,6 +80,19 @@ def _ply_nodes(m, parts):
             if name.startswith("lam_")}
 
 
+def _flux_volume(m, part: int) -> float:
+    """sum over the part's quads, split into triangles (a, b, c), (a, c, d), of
+    a . (b x c) / 6: the flux of x / 3 through its surface (mm^3). Its change between two
+    frames is the volume the surface swept, its boundary being held."""
+    conn = m.cells[0].data[m.cell_data["part_id"][0] == part]
+    x = m.points
+    vol = 0.0
+    for a, b, c in ((0, 1, 2), (0, 2, 3)):
+        xa, xb, xc = x[conn[:, a]], x[conn[:, b]], x[conn[:, c]]
+        vol += float(np.einsum("ij,ij->", xa, np.cross(xb, xc))) / 6.0
+    return vol
+
+
 def check_flange_run(out: Path, deck: dict, n_plies: int, *, set_pressure: float,
                      on_tool: bool = True, bridge: float = 1.0):
     """What both variants must show: completed, the regulator holds the set pressure, the gas
@@ -106,8 +119,21 @@ def check_flange_run(out: Path, deck: dict, n_plies: int, *, set_pressure: float
         last = f["frames"]["file"].asstr()[-1]
     # the regulator closed at the set pressure and the gas holds it (the laminate settles)
     assert p[-1] == pytest.approx(set_pressure, rel=0.01)
-    # isothermal air: (p + ambient) V = m R T in the solver's units (GPa mm^3 = J, kg, K)
-    assert np.allclose((p + 1.01325e-4) * vol, mass * 287.05 * temp, rtol=1e-9)
+    # isothermal air, (p + ambient) V = m R T in the solver's units (GPa mm^3 = J, kg, K),
+    # at the end: p the regulator's target, V the reservoir plus the volume the bladder's
+    # shells swept (from the frames' mesh, by triangles, not the kernel's quads), T the deck's
+    cell = deck["fluid_cells"]["bladder"]
+    t_c = cell["gas"]["temperature"]
+    assert t_c.endswith("degC")
+    temp_deck = 273.15 + float(t_c.split()[0])
+    with h5py.File(out / "results.h5", "r") as f:
+        first = f["frames"]["file"].asstr()[0]
+    assert float(cell["initial_volume"].split()[0]) == 1.0 and cell["initial_volume"].endswith(" l")
+    bid = parts.index("bladder")
+    swept = [_flux_volume(meshio.read(out / name), bid) for name in (first, last)]
+    v_mesh = 1.0e6 + abs(swept[1] - swept[0])          # 1 l = 1e6 mm^3; the bladder inflates
+    assert (set_pressure + 1.01325e-4) * v_mesh == pytest.approx(mass[-1] * 287.05 * temp_deck,
+                                                                 rel=0.015)
     # settled at the end, and not growing: what is left is the undamped plies' and the
     # bladder's vibration about their place (0.1 mm/ms rms in the plies; 4 plies: 2.5 % of
     # the internal energy, 36 plies: 6.6 % on the L)
