@@ -11,6 +11,15 @@ import numpy as np
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
 
+#: tests/ and the repository root; the data folders of the tests beside this file
+TESTS = Path(__file__).resolve().parent
+ROOT = TESTS.parent
+BAD_DECKS_DIR = TESTS / "bad_decks"
+CLI_DECKS_DIR = TESTS / "cli_decks"
+DECK_FIXTURES = TESTS / "deck_fixtures"
+REFERENCE_DIR = TESTS / "reference"
+DECKS = ROOT / "decks"
+
 STEEL = {"type": "elastic", "density": 7.85e-6, "E": 210.0, "nu": 0.3}
 
 
@@ -85,3 +94,72 @@ def run_deck(deck: Path, out: Path, threads: int = 1) -> Path:
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     return out
+
+
+# ================================================================ deck texts and loaders
+# The deck fragments several test files build their decks from (tests/conftest.py hands the
+# common ones out as fixtures). A fragment is whole YAML lines, so a deck built from them
+# keeps the line numbers its error-mark checks expect.
+
+#: structural steel in mm, ms, kg (GPa, kg/mm^3)
+STEEL_CARD = "steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}"
+#: a soft elastic stand-in for a ply
+UD_CARD = "ud: {type: elastic, density: 1.5e-6, E: 10.0, nu: 0.3}"
+
+
+def materials_yaml(*cards: str) -> str:
+    """A `materials:` block of one-line cards (STEEL_CARD, ...) and multi-line ones (afp_ply)."""
+    body = "".join(c if c.endswith("\n") else f"  {c}\n" for c in cards)
+    return "materials:\n" + body
+
+
+#: `afpform: 1` and the steel card: the head of the steel decks
+STEEL_HEAD = "afpform: 1\n" + materials_yaml(STEEL_CARD)
+#: `afpform: 1` and the soft elastic ply card
+UD_HEAD = "afpform: 1\n" + materials_yaml(UD_CARD)
+
+
+def afp_ply(name: str = "ply", law: str = "afp_ud", E1="2.5",
+            transverse: str = "{curve: {x: [0, 0.1], y: [0, 3.8e-5]}}",
+            shear: str = "{bilinear: {G: 1.0e-4, G_lock: 1.0e-3, gamma_lock: 40}}",
+            bending: str = "{E1: 1.727, E2: 7.19e-4}") -> str:
+    """An afp_ud card as indented YAML lines under `materials:` (seven lines: name, type,
+    density, fibre, transverse, shear, bending; shear may be a block, "\n" and its lines
+    indented by six); the defaults are the soft ply of the
+    kernel tests (E1 2.5 GPa, a transverse ramp to 38 kPa, bilinear shear)."""
+    sep = "" if shear.startswith("\n") else " "        # a block on the lines below
+    return (f"  {name}:\n    type: {law}\n    density: 1.193e-6\n    fibre: {{E1: {E1}}}\n"
+            f"    transverse: {transverse}\n    shear:{sep}{shear}\n    bending: {bending}\n")
+
+
+def plate_part(name: str, size, elements, material: str, thickness, extra: str = "") -> str:
+    """A part meshed as a plate (two lines under `parts:`, plus extra's lines)."""
+    s = ", ".join(str(v) for v in size)
+    e = ", ".join(str(v) for v in elements)
+    return (f"  {name}:\n    mesh: {{plate: {{size: [{s}], elements: [{e}]}}}}\n"
+            f"    section: {{material: {material}, thickness: {thickness}}}\n" + extra)
+
+
+#: the steel plate deck of the deck-layer tests: 100 x 10 mm, 20 x 2 shells, 1 mm, 10 ms
+STEEL_PLATE_DECK = (STEEL_HEAD + "parts:\n" + plate_part("plate", (100, 10), (20, 2), "steel", 1.0)
+                    + "control: {end_time: 10}\n")
+
+
+def write_text(tmp_path: Path, text: str, name: str = "deck.yaml") -> Path:
+    """text written to tmp_path/name (folders made); its path."""
+    p = tmp_path / name
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(text)
+    return p
+
+
+def load_text(tmp_path: Path, text: str, overrides=(), name: str = "deck.yaml"):
+    """The Deck of text written to tmp_path/name, with --set overrides."""
+    from afpform.deck import load_deck
+    return load_deck(write_text(tmp_path, text, name), overrides)
+
+
+def build_text(tmp_path: Path, text: str, overrides=(), name: str = "deck.yaml"):
+    """The Model built from the deck text (load_text, then build_model)."""
+    from afpform.model.build import build_model
+    return build_model(load_text(tmp_path, text, overrides, name))

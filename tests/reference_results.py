@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 from afpform.post.history_diff import assert_matches
+from tests.helpers import REFERENCE_DIR
 
-REF = Path(__file__).resolve().parent / "reference"
+REF = REFERENCE_DIR
 
 
 def copy_histories(src_path, dst_path, series: list[str], until: float | None = None):

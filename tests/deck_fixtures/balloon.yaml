@@ -1,5 +1,5 @@
 afpform: 1
-title: Neo-Hookean balloon inflated by gas mass inflow (tests/test_fluid_cell.py)
+title: Neo-Hookean balloon inflated by gas mass inflow (tests/verification/test_fluid_cell.py)
 curves:
   ramp: {x: [0, 10, 1000], y: [0, 1, 1]}
 materials:

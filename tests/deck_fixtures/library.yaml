@@ -1,4 +1,4 @@
-# A shared library included by tests/test_deck.py decks.
+# A shared library included by tests/cli/test_deck.py decks.
 include: [sub/more.yaml]
 materials:
   steel: {type: elastic, density: 7.85e-6, E: "200 GPa", nu: 0.3}

@@ -1,4 +1,4 @@
-# a deck of bare numbers (tests/test_deck.py: loading it must not import numba or pint)
+# a deck of bare numbers (tests/cli/test_deck.py: loading it must not import numba or pint)
 afpform: 1
 materials:
   steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}

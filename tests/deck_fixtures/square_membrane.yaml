@@ -1,5 +1,5 @@
 afpform: 1
-title: Clamped square membrane under a prescribed pressure (tests/test_fluid_cell.py)
+title: Clamped square membrane under a prescribed pressure (tests/verification/test_fluid_cell.py)
 curves:
   ramp: {x: [0, 10, 40], y: [0, 1, 1]}
 materials:
