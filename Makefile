@@ -29,7 +29,8 @@ regress: $(STAMP)
 # rewrite tests/reference/*.h5 (the short variants' histories) after a deliberate change;
 # the full decks' references: AFPFORM_UPDATE_REFERENCES=1 make regress
 references: $(STAMP)
-	AFPFORM_UPDATE_REFERENCES=1 $(BIN)/python -m pytest -q tests/verification/test_characterization.py tests/verification/test_validation.py -k "deck or short"
+	AFPFORM_UPDATE_REFERENCES=1 $(BIN)/python -m pytest -q -m "regress or not regress" \
+	  tests/verification/test_characterization.py tests/regress/test_validation_short.py -k "deck or short"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_shell.py

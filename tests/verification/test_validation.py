@@ -14,7 +14,6 @@ import pytest
 import yaml
 
 from tests.helpers import ROOT, run_deck
-from tests.reference_results import check_reference
 
 SHORT_UNTIL = 80.0     # ms: the short variants' reference histories end here (see their tests)
 DS_SETTLE = 100.0      # ms: the Double Sine's settling stage before its stroke
@@ -172,7 +171,7 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
         dy = 0.5 * (_series(f, "nodes/top_ymin/draw_in")[-1].mean()
                     + _series(f, "nodes/top_ymax/draw_in")[-1].mean())
         last = f["frames"]["file"].asstr()[-1]
-        # to 80 ms, where this coarse deck is reproducible (see check_reference below):
+        # to 80 ms, where this coarse deck is reproducible (as its reference histories):
         # supplied - used never below 0; 1.3e-3 J of 0.078 J at 56 ms, 0.012 J at 57 ms while
         # the punch's force jumps from 3.7 to 13 N (stored in the contact), 2.0e-3 J at 80 ms.
         # After it the coarse flange snaps: under rounding-level changes of the code the law
@@ -205,11 +204,8 @@ def test_hemisphere_short_variant_forms_to_full_depth(tmp_path):
         if r.n_elements and (name.endswith("_f0") or name.endswith("_f90")):
             assert abs(r.mean) < 3.0, (name, r.mean)
     assert rows["p54_f45"].mean < rows["p36_f45"].mean < 0.0
-    # compared to 80 ms: after it the coarse flange snaps and this deck moved 4-7 % under
-    # rounding-level changes of the code (2026-12-20; within 2 % to 80 ms)
-    check_reference(out, "hemisphere_short", ["energy/internal", "energy/external",
-                                              "nodes/top_*/draw_in"],
-                    {"energy/*": 0.05, "nodes/*/draw_in": {"abs": 2.0}}, until=SHORT_UNTIL)
+    # its stored reference histories (a snapshot of this coarse, chaotic deck): make regress,
+    # tests/regress/test_validation_short.py
 
 
 def test_hemisphere_quarter_deck_forms_as_the_full_deck(tmp_path):
@@ -263,14 +259,13 @@ def sine_path_position(wavelength, amplitude, s):
 
 def test_double_sine_short_variant_follows_the_tool(tmp_path):
     """15 mm shells, 2 plies on the Double Sine (the punch's clearance the 2-ply stack): the
-    energy balances; in the punch zone (r < 112) the laminate lies on the die (vertical gap
-    of the bottom ply's nodes 0.115 +- 0.5) and the top ply's nodes on the centre fibre end
-    where an inextensible fibre on the die's centre section would (within 0.6 mm, 4 % of an
-    element); the edges draw in about as far as that fibre: from 5 % less (less its
-    elongation: a fibre bridging a trough of the outer zone) to 50 % more (a bulge under the
-    blankholder). Measured 9.09-9.5 mm along x against 9.17 mm, over code changes at the
-    level of rounding (the bound dx > ref failed by 0.9 %); 9.27 mm with the settling stage
-    and the blankholder that follows the punch (2026-12-20)."""
+    energy balances and the tools supply what the run used; in the punch zone (r < 112) the
+    laminate lies on the die (vertical gap of the bottom ply's nodes 0.115 +- 0.5); the
+    top ply's nodes on the centre fibre, out to the edge under the blankholder, end where
+    an inextensible fibre on the die's centre section would (the taut path: within 0.6 mm,
+    4 % of an element), and so the edges' draw-in histories are that fibre's draw-in, less
+    the centre fibre's elongation (from its deformed length in the last frame), within the
+    same 0.6 mm."""
     import meshio
     out = _run(short_deck("double_sine", tmp_path), tmp_path / "ds")
     lam, A = 159.59, 12.7
@@ -280,39 +275,36 @@ def test_double_sine_short_variant_follows_the_tool(tmp_path):
         dx = 0.5 * (_series(f, "nodes/top_xmin/draw_in")[-1].mean()
                     + _series(f, "nodes/top_xmax/draw_in")[-1].mean())
         last = f["frames"]["file"].asstr()[-1]
-        # to 180 ms (the reproducible part, as check_reference below): used - supplied at
+        # to 180 ms (the reproducible part, as its reference histories): used - supplied at
         # most 0.2 % of the supply, the settling stage within 0.3 %; when the tools close
         # (200-220 ms) the squeezed stack stored 0.027 J (12 % of 0.227 J) in one run
         assert_tools_supply(f, until=DS_SETTLE + SHORT_UNTIL)
     ref = 150.0 - sine_path_position(lam, A, 150.0)
     m = meshio.read(out / last)
     pid, conn = m.cell_data["part_id"][0], m.cells[0].data
-    # an inextensible fibre on the tool draws in ref; off the tool, in the outer zone under
-    # the light blankholder, its path can be longer (a bulge) or a little shorter (bridging
-    # a trough), and a fibre that stretched draws in less by its elongation (top ply, the
-    # element rows beside the centre fibre)
+    # an inextensible fibre on the die's centre section draws in ref at the edge; the
+    # blankholder holds the outer zone on the die, so the top ply's centre fibre does, less
+    # its elongation (the mean fibre strain of the element rows beside it times 150 mm; a
+    # chord polyline through the nodes would read the chords' shortfall on the curved die,
+    # about 0.2 mm, as a shortening)
     Xc = (m.points - m.point_data["displacement"])[conn].mean(axis=1)
     row = (pid == 1) & (np.abs(Xc[:, 1]) < 15.0) & (Xc[:, 0] > 0)
-    stretch = max(float(m.cell_data["eps1"][0][row].mean()) * 150.0, 0.0)
-    assert 0.95 * ref - stretch < dx < 1.5 * ref, (dx, ref, stretch)
+    eps1 = float(m.cell_data["eps1"][0][row].mean())
+    assert abs(eps1) < 0.01, eps1                               # nearly inextensible fibres
+    assert dx == pytest.approx(ref - eps1 * 150.0, abs=0.6), (dx, ref, eps1)
+    top = np.unique(conn[pid == 1])
+    X = m.points[top] - m.point_data["displacement"][top]
+    fibre = np.flatnonzero((np.abs(X[:, 1]) < 1.0) & (X[:, 0] > 0))
+    assert X[fibre, 0].max() == pytest.approx(150.0, abs=1e-6)  # out to the edge
     k = 2 * np.pi / lam
     bottom = np.unique(conn[pid == 0])
     x = m.points[bottom]
     inner = np.hypot(x[:, 0], x[:, 1]) < 100.0
     gap = x[inner, 2] - A * (np.cos(k * x[inner, 0]) + np.cos(k * x[inner, 1]))
     assert np.abs(gap - 0.115).max() < 0.5
-    top = np.unique(conn[pid == 1])
-    X = m.points[top] - m.point_data["displacement"][top]
-    line = np.flatnonzero((np.abs(X[:, 1]) < 1.0) & (X[:, 0] > 0) & (X[:, 0] < 106))
-    assert len(line) >= 6
-    for i in line:
+    assert len(fibre) >= 10                         # the punch zone and the outer zone
+    for i in fibre:
         assert m.points[top[i], 0] == pytest.approx(sine_path_position(lam, A, X[i, 0]),
-                                                    abs=0.6)
-    # the external work of this coarse deck moved 5.8 %, 5.9 % and 16.9 % under rounding-level
-    # changes of the code (summation order of element and contact forces, 2026-12-14/15; one
-    # more array argument of the step loop, 2026-12-20), all after 90 ms where its flanges
-    # snap: compared to 80 ms (within 1.8 % there), external work within 10 %
-    check_reference(out, "double_sine_short", ["energy/internal", "energy/external",
-                                               "nodes/top_*/draw_in"],
-                    {"energy/internal": 0.05, "energy/external": 0.10,
-                     "nodes/*/draw_in": {"abs": 2.0}}, until=DS_SETTLE + SHORT_UNTIL)
+                                                    abs=0.6), X[i, 0]
+    # its stored reference histories (a snapshot of this coarse, chaotic deck): make regress,
+    # tests/regress/test_validation_short.py
