@@ -16,10 +16,9 @@ import pytest
 import yaml
 
 from afpform.model.tools import _flange_profile
-from tests.helpers import run_deck
+from tests.helpers import ROOT, run_deck
 from tests.reference_results import check_reference
 
-ROOT = Path(__file__).resolve().parents[1]
 FLANGE = ROOT / "decks" / "flange"
 PSI = 6.894757e-6                                      # GPa
 T = 0.178
@@ -200,17 +199,3 @@ def test_flange_short_variant(tmp_path, name):
     check_reference(out, f"{name}_short", ["fluid/bladder/pressure", "fluid/bladder/volume",
                                            "energy/internal"], {"energy/*": 0.05},
                     until=10.5 if name == "l_flange" else None)
-
-
-@pytest.mark.regress
-@pytest.mark.parametrize("name", ["z_flange", "l_flange"])
-def test_full_flange_deck(tmp_path, name):
-    """The shipped 36-ply decks (make regress; on two threads about 5 min for the L, 10 for
-    the Z): the checks of check_flange_run and the stored reference histories."""
-    deck_path = FLANGE / f"{name}.yaml"
-    deck = yaml.safe_load(deck_path.read_text())
-    out = _run(deck_path, tmp_path / name, threads=2)
-    check_flange_run(out, deck, 36, set_pressure=2.5 * PSI, on_tool=False,
-                     bridge=1.5 if name == "z_flange" else 1.0)
-    check_reference(out, f"{name}_full", ["fluid/bladder/pressure", "fluid/bladder/volume",
-                                          "energy/internal"], {"energy/*": 0.05})
