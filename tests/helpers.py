@@ -163,3 +163,57 @@ def build_text(tmp_path: Path, text: str, overrides=(), name: str = "deck.yaml")
     """The Model built from the deck text (load_text, then build_model)."""
     from afpform.model.build import build_model
     return build_model(load_text(tmp_path, text, overrides, name))
+
+
+# ================================================================ a small laminate model
+#: the elastic stand-in of a ply in ply_stack (E as the fibre modulus), its thickness
+PLY_STACK_CARD = {"type": "elastic", "density": 1.193e-6, "E": 20.0, "nu": 0.3}
+PLY_T = 0.23
+
+
+def ply_stack(n_plies, size=6.0, ne=6, gap=0.0, curves=(), beside=None, shape=None):
+    """The small laminate model several files form: n plies of size x size (ne x ne
+    shells) stacked along z, mid-surfaces PLY_T + gap apart; beside=g puts them side by side
+    in one plane instead, their edges g apart along x; shape(x, k) -> x maps ply k's flat
+    node positions (n,3) to its reference shape. Returns (model, nodes per ply, elements
+    per ply)."""
+    from afpform.model.build import assemble_shells
+    from afpform.model.model import Model
+    from afpform.physics.curves import pack_curves
+    from afpform.physics.materials import PackContext, get_law
+    xs, conns, part = [], [], []
+    off = 0
+    for k in range(n_plies):
+        origin = (0.0, 0.0, k * (PLY_T + gap)) if beside is None else (k * (size + beside), 0.0, 0.0)
+        m = plate_mesh((size, size), elements=(ne, ne), origin=origin)
+        xs.append(m.x if shape is None else shape(m.x.copy(), k))
+        conns.append(m.conn + off)
+        part.append(np.full(len(m.conn), k))
+        off += len(m.x)
+    x = np.concatenate(xs)
+    conn = np.concatenate(conns)
+    epart = np.concatenate(part)
+    law = get_law("elastic")
+    ctx = PackContext({f"c{i}": c for i, c in enumerate(curves)}, PLY_T)
+    mprops = law.pack(PLY_STACK_CARD, ctx)[None, :]
+    ne_all = len(conn)
+    core = assemble_shells(x, conn, epart, np.zeros(ne_all, np.int64), mprops, np.zeros(1, np.int64),
+                           np.full(ne_all, PLY_T), np.tile([1.0, 0, 0], (ne_all, 1)),
+                           np.full(ne_all, 5 / 6), n_plies)
+    cx, cy, coff = pack_curves(ctx.all_curves())
+    zi, zf = np.zeros(0, np.int64), np.zeros(0)
+    npn = len(xs[0])
+    model = Model(**core, emat=np.zeros(ne_all, np.int64), epart=epart,
+                  node_part=np.repeat(np.arange(n_plies), npn), mprops=mprops,
+                  mlaw=np.zeros(1, np.int64), nhist=0,
+                  phg=np.tile([0.0, 0.05, 0.05, 0.05], (n_plies, 1)), cx=cx, cy=cy, coff=coff,
+                  grav=np.zeros(3), grav_curve=-1, pr_elem=zi, pr_val=zf, pr_curve=zi, pl_node=zi,
+                  pl_val=np.zeros((0, 6)), pl_curve=zi, dq=np.zeros((len(x), 0)), dq_dof=zi,
+                  dq_curve=zi,
+                  bc_node=zi, bc_dof=zi, bc_type=zi, bc_curve=zi, bc_scale=zf, bc_group=zi,
+                  part_names=[f"ply{k}" for k in range(n_plies)], mat_names=["m"],
+                  curve_names=[f"c{i}" for i in range(len(curves))], bc_group_names=[], sets={},
+                  control={"dt_scale": 0.9})
+    nodes = [np.arange(k * npn, (k + 1) * npn) for k in range(n_plies)]
+    elems = [np.flatnonzero(epart == k) for k in range(n_plies)]
+    return model, nodes, elems

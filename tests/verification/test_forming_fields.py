@@ -15,8 +15,7 @@ from afpform.solver.forming_fields import (
     rings_for,
     wrinkle_indicator,
 )
-from tests.helpers import STEEL_HEAD, UD_HEAD
-from tests.verification.test_contact_shell import _stack
+from tests.helpers import STEEL_HEAD, UD_HEAD, ply_stack
 
 
 def _plate(n=40, size=80.0):
@@ -150,7 +149,7 @@ control: {end_time: 1}
 
 
 def test_ply_slip_is_the_relative_tangential_displacement_of_stacked_plies():
-    model, nodes, elems = _stack(2, size=6.0, ne=6)
+    model, nodes, elems = ply_stack(2, size=6.0, ne=6)
     add_shell_contact(model, nodes[1], elems[0], friction_row(0.3), name="1-0")
     add_shell_contact(model, nodes[0], elems[1], friction_row(0.3), name="0-1")
     ff = FormingFields(model)
