@@ -17,6 +17,11 @@ CHAR = ROOT / "decks" / "characterization"
 # short variants: the brief's set-ups on coarser meshes and shorter schedules
 FRICTION_SHORT = ["curves.press.x=[0, 5]", "curves.pull.x=[0, 6, 7, 25]", "control.end_time=25"]
 TENSILE_SHORT = ["parts.strip.mesh.plate={size: [30, 20], elements: [6, 2]}", "test.width=20"]
+BENDING_SHORT = ["parts.tow.mesh.plate.elements=[10, 2]",
+                 "curves.gravity_ramp={x: [0, 800, 1200], y: [0, 1, 1]}", "control.end_time=1200"]
+# the calibration's deck: half the elements (half the steps) and half the schedule, 5x faster
+BENDING_CAL = ["parts.tow.mesh.plate.elements=[5, 1]",
+               "curves.gravity_ramp={x: [0, 400, 600], y: [0, 1, 1]}", "control.end_time=600"]
 
 
 def _run(deck, out, sets=()):
@@ -34,6 +39,15 @@ def _post(out):
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     return res.stdout
+
+
+@pytest.fixture(scope="module")
+def tensile_short(tmp_path_factory):
+    """The tensile deck's short variant, run once for the tests that read it (the deck
+    test and the calibrations' truth), with afpform post's files (post/tensile.csv)."""
+    out = _run(CHAR / "tensile.yaml", tmp_path_factory.mktemp("tensile") / "t", TENSILE_SHORT)
+    _post(out)
+    return out
 
 
 def test_experiment_pieces_and_tables():
@@ -64,10 +78,10 @@ def test_friction_deck_returns_the_input_mu(tmp_path, mu):
                                                 "energy/external"])
 
 
-def test_tensile_deck_follows_the_transverse_curve_then_localises(tmp_path):
+def test_tensile_deck_follows_the_transverse_curve_then_localises(tensile_short):
     """Before the peak sigma_T = F / (b t) follows the brief's calibrated curve (the input) within
     5 %; after it the strain localises in one element row and the global stress drops."""
-    out = _run(CHAR / "tensile.yaml", tmp_path / "t", TENSILE_SHORT)
+    out = tensile_short
     c = measure(out)
     pre = (c.x > 0.035) & (c.x < 0.06)
     rel = np.abs(c.y[pre] - c.experiment[pre]) / c.experiment[pre]
@@ -79,10 +93,10 @@ def test_tensile_deck_follows_the_transverse_curve_then_localises(tmp_path):
                                            "energy/external"])
 
 
-def test_calibrate_recovers_a_known_scalar(tmp_path):
+def test_calibrate_recovers_a_known_scalar(tmp_path, tensile_short):
     """Start 30 % off (transverse.scale = 1.3) and calibrate the peak stress against the value
     simulated with the true scale 1: the secant returns 1 within 1 %."""
-    truth = measure(_run(CHAR / "tensile.yaml", tmp_path / "truth", TENSILE_SHORT))
+    truth = measure(tensile_short)
     target = truth.scalars["peak_stress"]
     f = tmp_path / "calib.yaml"
     sets = "\n".join(f"  {s.split('=', 1)[0]}: {s.split('=', 1)[1]}" for s in TENSILE_SHORT)
@@ -107,10 +121,13 @@ def _calib_file(tmp_path, name, body, sets):
 
 def test_calibrate_recovers_a_bending_modulus_30_percent_off(tmp_path):
     """Bending modulus across the fibres started at 1.3 x the truth, calibrated against the
-    chord angle simulated with the truth: the secant returns it within 1 %."""
+    chord angle simulated with the truth: the secant returns it within 1 %. Truth and
+    iterations on the coarse, fast variant BENDING_CAL (the chord angle 41.7 deg against
+    the elastica's 41.49: the deck's accuracy is the elastica test's business, this one
+    needs the same deck on both sides)."""
     true_e2 = 7.69e-4
-    truth = measure(_run(CHAR / "bending_90.yaml", tmp_path / "truth", BENDING_SHORT))
-    sets = dict(s.split("=", 1) for s in BENDING_SHORT)
+    truth = measure(_run(CHAR / "bending_90.yaml", tmp_path / "truth", BENDING_CAL))
+    sets = dict(s.split("=", 1) for s in BENDING_CAL)
     cal = _calib_file(tmp_path, "cal_b", f"deck: {CHAR / 'bending_90.yaml'}\n"
                       "parameter: {path: materials.t800_3900_2.bending.E2, "
                       f"start: {1.3 * true_e2}}}\n"
@@ -121,12 +138,11 @@ def test_calibrate_recovers_a_bending_modulus_30_percent_off(tmp_path):
     assert res["value"] == pytest.approx(true_e2, rel=0.01)
 
 
-def test_calibrate_recovers_a_transverse_curve_scaled_by_0_6(tmp_path):
+def test_calibrate_recovers_a_transverse_curve_scaled_by_0_6(tmp_path, tensile_short):
     """The transverse curve started at 0.6 x the truth, calibrated point-wise against the
     tensile test simulated with the truth (as a CSV experiment): returns the true curve
     within 1 % at every point."""
-    truth_out = _run(CHAR / "tensile.yaml", tmp_path / "truth", TENSILE_SHORT)
-    _post(truth_out)
+    truth_out = tensile_short
     from afpform.deck import load_deck
     d = load_deck(CHAR / "tensile.yaml")
     c = d.data["curves"]["t800_3900_2_transverse"]
@@ -201,8 +217,6 @@ def test_calibrate_rejects_bad_files(tmp_path):
     assert res.returncode == 2 and "Traceback" not in res.stderr
 
 
-BENDING_SHORT = ["parts.tow.mesh.plate.elements=[10, 2]",
-                 "curves.gravity_ramp={x: [0, 800, 1200], y: [0, 1, 1]}", "control.end_time=1200"]
 
 
 def elastica_chord_angle(k):
