@@ -317,13 +317,16 @@ def test_contact_ranges_take_every_entry_once_in_blocks_dealt_in_turn():
             assert counts.max() - counts.min() <= 2 * ENTRY_BLOCK
 
 
-def _pressed_stack(p, fric, nranges=1):
-    """A 4-ply stack (3 750 ply-contact entries, two-way pairs of row fric, the plies' nodes
-    over each other's) on a rigid plane (2 500 tool entries), pressed at p, its contact loops
-    split into nranges ranges; the Integrator."""
+def _pressed_stack(p, fric, nranges=1, n=24):
+    """A 4-ply stack of n x n mm (1 mm shells; n = 24: 3 750 ply-contact entries, two-way
+    pairs of row fric, the plies' nodes over each other's) on a rigid plane (n = 24: 2 500
+    tool entries), pressed at p, its contact loops split into nranges ranges; the
+    Integrator."""
     from afpform.model.build import add_rigid_contact
     from afpform.solver.bundles import step_bundles
-    model, nodes, elems = _stack(4, size=24.0, ne=24, curves=[([0.0, 1.0, 1e9], [0.0, 1.0, 1.0])])
+    assert n <= 30                                  # the plane's grid reaches x, y = 30
+    model, nodes, elems = _stack(4, size=float(n), ne=n,
+                                 curves=[([0.0, 1.0, 1e9], [0.0, 1.0, 1.0])])
     for k in range(3):
         add_shell_contact(model, nodes[k + 1], elems[k], fric, name=f"{k + 1}-{k}")
         add_shell_contact(model, nodes[k], elems[k + 1], fric, name=f"{k}-{k + 1}")
@@ -347,14 +350,15 @@ def _pressed_stack(p, fric, nranges=1):
 
 
 def test_parallel_contact_ranges_give_the_serial_forces():
-    """A 4-ply stack (3 750 ply-contact entries, two-way pairs) on a rigid plane (2 500 tool
-    entries), pressed at 1 MPa: the force loops split into 3 ranges give the run of one
-    serial range, to rounding (only the order in which a node's forces add up differs)."""
+    """A 4-ply stack of 16 x 16 mm (1 734 ply-contact entries, two-way pairs) on a rigid
+    plane (1 156 tool entries; both above SERIAL_ENTRIES, so the loops run in ranges),
+    pressed at 1 MPa: the force loops split into 3 ranges give the run of one serial range,
+    to rounding (only the order in which a node's forces add up differs)."""
     from afpform.physics.contact_rigid import ACC_FN, SERIAL_ENTRIES
     p = 1e-3
 
     def run(nranges):
-        it = _pressed_stack(p, friction_row(0.3), nranges)
+        it = _pressed_stack(p, friction_row(0.3), nranges, n=16)
         s, model = it.state, it.model
         assert len(model.cs_node) >= SERIAL_ENTRIES and len(model.sh_node) >= SERIAL_ENTRIES
         it.advance(1.5)
@@ -363,7 +367,7 @@ def test_parallel_contact_ranges_give_the_serial_forces():
     x1, tool1, ply1 = run(1)
     x3, tool3, ply3 = run(3)
     assert abs(x1[:, 2].min()) < 0.05 * T     # the bottom ply's mid-surface rests on the plane
-    assert tool1 == pytest.approx(p * 24.0 ** 2, rel=0.02)    # and the plane carries the load
+    assert tool1 == pytest.approx(p * 16.0 ** 2, rel=0.02)    # and the plane carries the load
     np.testing.assert_allclose(x3, x1, rtol=0, atol=1e-9 * T)
     assert tool3 == pytest.approx(tool1, rel=1e-9)
     np.testing.assert_allclose(ply3, ply1, rtol=1e-9)
@@ -471,7 +475,7 @@ def test_smooth_max_pushes_as_the_gradient_of_one_potential():
 
 
 def test_smooth_max_over_the_masters_nodes_is_as_stiff_as_the_closest_facet():
-    """normal: smooth_max on a 4-ply stack whose nodes lie exactly over the master's nodes
+    """normal: smooth_max on a 4-ply stack (12 x 12 mm) whose nodes lie exactly over the master's nodes
     (vertices of six triangles: P = 6^(1/8) p, the contact 6^(1/4) = 1.57x stiffer there),
     pressed at 1 MPa (ramped over 1 ms): with its penalty factor scaled by 6^(-1/4)
     (SMOOTH_K) it comes to rest as the closest facet does; with the unscaled penalty 0.1 the
@@ -484,7 +488,7 @@ def test_smooth_max_over_the_masters_nodes_is_as_stiff_as_the_closest_facet():
         assert fric[FR_ALPHA] == pytest.approx(0.1 * SMOOTH_K)
         if case == "unscaled":
             fric[FR_ALPHA] = 0.1
-        it = _pressed_stack(1e-3, fric)
+        it = _pressed_stack(1e-3, fric, n=12)
         it.advance(1.5)
         vmax[case] = np.abs(it.state.v).max()
         diss[case] = it.energies()["contact_dissipation"]
