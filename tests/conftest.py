@@ -4,8 +4,10 @@ Layout: tests/unit (components against facts), tests/verification (against close
 independently computed references), tests/cli (the command line and the deck input),
 tests/regress (the long decks: `make regress`); the data folders bad_decks/, cli_decks/,
 deck_fixtures/ and reference/ beside this file (tests.helpers names them). The deck texts
-and loaders are plain functions in tests/helpers.py (importable at module level, where a
-parametrize list needs them); the fixtures here bind them to a test's tmp_path."""
+(STEEL_PLATE_DECK, afp_ply, ...), the loaders (write_text, load_text, build_text) and the
+small laminate model (ply_stack) are plain functions in tests/helpers.py, importable at
+module level where a constant or a parametrize list needs them; the fixtures here bind
+them to a test's tmp_path."""
 
 from __future__ import annotations
 
@@ -28,26 +30,7 @@ def pytest_collection_modifyitems(config, items):
 
 
 @pytest.fixture
-def write_deck(tmp_path):
-    """write_deck(text, name="deck.yaml") -> the path of text written in tmp_path."""
-    return lambda text, name="deck.yaml": helpers.write_text(tmp_path, text, name)
-
-
-@pytest.fixture
 def load_text(tmp_path):
     """load_text(text, overrides=(), name="deck.yaml") -> the Deck of text (in tmp_path)."""
     return lambda text, overrides=(), name="deck.yaml": helpers.load_text(tmp_path, text,
                                                                            overrides, name)
-
-
-@pytest.fixture
-def build_text(tmp_path):
-    """build_text(text, overrides=(), name="deck.yaml") -> the Model of the deck text."""
-    return lambda text, overrides=(), name="deck.yaml": helpers.build_text(tmp_path, text,
-                                                                            overrides, name)
-
-
-@pytest.fixture
-def steel_plate_deck():
-    """The steel plate deck text (100 x 10 mm, 20 x 2 shells, 1 mm thick, 10 ms)."""
-    return helpers.STEEL_PLATE_DECK

@@ -14,7 +14,7 @@ import yaml
 from afpform.deck import deck_json_schema, load_deck
 from afpform.deck.schema import SURFACE_KINDS
 from afpform.errors import DeckError
-from tests.helpers import STEEL_CARD, TESTS, materials_yaml
+from tests.helpers import STEEL_CARD, TESTS, load_text, materials_yaml
 
 FIX = TESTS / "deck_fixtures"
 
@@ -36,12 +36,6 @@ PUNCH = """\
       motion:
         uz: {curve: down, scale: 20}
 """
-
-
-def load_text(tmp_path: Path, text: str, overrides=(), name: str = "deck.yaml"):
-    p = tmp_path / name
-    p.write_text(text)
-    return load_deck(p, overrides)
 
 
 def raises(tmp_path: Path, text: str, overrides=()) -> DeckError:
