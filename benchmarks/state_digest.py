@@ -36,8 +36,13 @@ CHAR = ROOT / "decks" / "characterization"
 
 def cases(tmp: Path) -> dict[str, tuple[Path, list[str]]]:
     """name -> (deck, --set overrides): the example decks and the tests' short variants."""
-    from tests.test_characterization import BENDING_SHORT, FRICTION_SHORT, PF_SHORT, TENSILE_SHORT
-    from tests.test_validation import short_deck
+    from tests.verification.test_characterization import (
+        BENDING_SHORT,
+        FRICTION_SHORT,
+        PF_SHORT,
+        TENSILE_SHORT,
+    )
+    from tests.verification.test_validation import short_deck
     c = {p.stem: (p, []) for p in sorted(EX.glob("*.yaml"))}
     c["friction_short"] = (CHAR / "friction.yaml", FRICTION_SHORT)
     c["tensile_short"] = (CHAR / "tensile.yaml", TENSILE_SHORT)
