@@ -19,6 +19,7 @@ import time
 import traceback
 from pathlib import Path
 
+import pytest
 import yaml
 from click.testing import CliRunner
 
@@ -185,6 +186,16 @@ def fuzz(decks, n: int, seed: int, tmp_path: Path):
             codes[code] += 1
             p.unlink()
     return failures, codes
+
+
+@pytest.fixture(scope="module", autouse=True)
+def compiled_check_kernels():
+    """`afpform check` of a deck with contacts compiles the kernels of its initial-penetration
+    report on a fresh numba cache (over 20 s under load, once per cache): check every small
+    deck once, untimed, so that the timed checks below measure the check and not the compile
+    (in make test's order this file runs before the tests that used to compile them)."""
+    for deck in SMALL:
+        CliRunner().invoke(main, ["check", str(deck)])
 
 
 def test_mutations_round_trip_unchanged_decks(tmp_path):
