@@ -5,7 +5,8 @@
 # 2.2 g/cm^3; 0.05 mm is a common release-film thickness. Linear elastic: PTFE yields near
 # 8-12 MPa, which the film in the hemisphere deck reaches only in its most stressed tenth.
 # Friction of the film on aluminium: the brief's aluminium / release ply value, 0.22; on the
-# prepreg: not measured, 0.22 taken too.
+# prepreg: not measured, 0.22 taken too. The hemisphere's 45° areas depend on the film's
+# stiffness (docs/validation.md, "Hemisphere"): replace these values by the film's data.
 #
 # Use it from a deck with
 #   include: [../materials/ptfe-film.yaml]
