@@ -218,6 +218,7 @@ class _Results:
     parts: list[str] | None
     frames: list[tuple[float, str]]
     time_unit: str
+    length_unit: str = ""
 
 
 def _open_results(path) -> _Results:
@@ -245,12 +246,14 @@ def _open_results(path) -> _Results:
         with h5py.File(h5, "r", locking=False) as f:
             meta = f["meta"].attrs if "meta" in f else {}
             parts = read_part_names(f)
-            time_unit = ""
+            time_unit = length_unit = ""
             if "units" in meta:
                 try:
-                    time_unit = str(json.loads(meta["units"]).get("time", ""))
+                    units = json.loads(meta["units"])
+                    time_unit = str(units.get("time", ""))
+                    length_unit = str(units.get("length", ""))
                 except (TypeError, ValueError, AttributeError):
-                    time_unit = ""
+                    time_unit = length_unit = ""
             if "frames" not in f:
                 raise _err("no /frames group: not an afpform results file", h5)
             g = f["frames"]
@@ -264,7 +267,7 @@ def _open_results(path) -> _Results:
     if not files:
         raise _err("the results file lists no frames", h5)
     return _Results(folder=h5.parent, h5=h5, parts=parts, frames=list(zip(times, files,
-                    strict=True)), time_unit=time_unit)
+                    strict=True)), time_unit=time_unit, length_unit=length_unit)
 
 
 @dataclass

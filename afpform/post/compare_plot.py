@@ -86,9 +86,12 @@ def plot_report(report, path: Path, normal=(0.0, 0.0, 1.0), dpi: int = 150):
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal")
-        ax.set_xlabel("e1 [model length]")
-        ax.set_ylabel("e2 [model length]")
-        ax.set_title(f"{pname}: fibre angle in top view, t = {t:.4g}")
+        res = report.results
+        lu = (res.length_unit if res is not None else "") or "model length"
+        tu = f" {res.time_unit}" if res is not None and res.time_unit else ""
+        ax.set_xlabel(f"e1 [{lu}]")
+        ax.set_ylabel(f"e2 [{lu}]")
+        ax.set_title(f"{pname}: fibre angle in top view, t = {t:.4g}{tu}")
         fig.colorbar(pc, ax=ax, shrink=0.8, label="fibre angle to e1 [deg]")
     fig.suptitle(f"mean |deviation| {report.mean_abs_deviation:.2f} deg over "
                  f"{len(report.rows) - report.n_empty} areas ({report.weight} weights)")

@@ -677,6 +677,9 @@ def test_compare_plot_maps_the_plys_fibre_angles_and_writes_the_values(results_d
     texts = [t.get_text() for t in ax0.texts]
     a1 = next(t for t in texts if t.startswith("A1\n"))
     assert a1 == f"A1\nmeas 19.0\nsim {theta0(50.0):.1f}"
+    # the axes in the results' length unit, the time in its time unit
+    assert ax0.get_xlabel() == "e1 [mm]" and ax0.get_ylabel() == "e2 [mm]"
+    assert ax0.get_title().endswith("t = 2 ms")
 
 
 def test_material_origin_of_a_moved_ply(tmp_path):
