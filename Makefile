@@ -5,6 +5,8 @@ BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 DECK    ?= decks/examples/cantilever_plate.yaml
 OUT     ?= results/example
+# test workers (pytest-xdist): one per core; each runs its kernels on one thread (tests/conftest.py)
+TEST_JOBS ?= auto
 
 .PHONY: install run test regress references bench lint clean
 
@@ -21,7 +23,7 @@ run: $(STAMP)
 	@echo "Results: $(OUT)/results.h5 (histories) and $(OUT)/*.pvd (open in ParaView)"
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile
 
 regress: $(STAMP)
 	$(BIN)/python -m pytest -q -m regress

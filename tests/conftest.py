@@ -11,7 +11,16 @@ them to a test's tmp_path."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+# Under pytest-xdist (make test: one worker per core) each worker runs its kernels on one
+# thread: two workers on two cores with two threads each would make every parallel loop
+# wait for a thread the other worker holds (a small model's step then takes a scheduler
+# time slice). numba reads NUMBA_NUM_THREADS when it is imported, so this precedes every
+# import of afpform; a test that needs more threads runs its own process with them.
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import pytest
 

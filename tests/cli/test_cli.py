@@ -717,9 +717,17 @@ def test_ctrl_c_between_a_frames_vtu_and_its_h5_row_keeps_them_in_step(tmp_path,
 
 # ================================================================================ 8. threads
 
-def test_threads_1_same_answer(example_run, tmp_path):
-    base_res, base_out = example_run
-    assert_exit(base_res, 0)
+def test_threads_1_same_answer(tmp_path):
+    """The example on two threads (its own process: make test's workers run one thread each,
+    tests/conftest.py) and on one: the same steps and tip displacement to rounding."""
+    base_out = tmp_path / "t2"
+    env = dict(os.environ, NUMBA_NUM_THREADS="2")
+    r = subprocess.run([sys.executable, "-m", "afpform.cli", "run", str(EXAMPLE), "--out",
+                        str(base_out), "--no-progress", "--threads", "2", *SHORT],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    info = json.loads(str(np.load(base_out / "restart.npz")["__info__"]))
+    assert info["threads"] == 2
     out = tmp_path / "t1"
     res = run_example(out, threads=1)
     assert_exit(res, 0)
