@@ -12,6 +12,11 @@
         per frame: each ply's largest transverse log strain eps2 and the reference centre of
         that element; the top-view drift across the fibres (y - y0) of the ply's nodes at
         x0 = 0 for y0 = 10, 18, 30 and 40 mm
+    python benchmarks/hemisphere_drift.py gaps RUN [--ply ply4] [--radius 40] [--eps2 0.1]
+        the ply's element rows along the fibres (one reference y0 each) that have opened on
+        top, at the last frame: elements within `radius` of the punch axis in top view with
+        eps2 above `eps2` (a gap between tows); per row its y0, count, largest eps2 and the
+        reference x0 range, then how many rows have opened
 
 Fibres along x and the view along z are assumed (the hemisphere decks). Reads the frames
 while a run is going too (HDF5 file locking off for this reader).
@@ -115,6 +120,28 @@ def splits(run, ply):
         print("  ".join(out))
 
 
+def gaps(run, ply, radius, eps2):
+    files, parts, _ = _frames(run)
+    m = meshio.read(files[-1])
+    conn = m.cells[0].data
+    cd = _cells(m)
+    own = cd["part_id"] == parts.index(ply)
+    c = m.points[conn].mean(axis=1)
+    c0 = (m.points - m.point_data["displacement"])[conn].mean(axis=1)
+    top = own & (np.hypot(c[:, 0], c[:, 1]) < radius)
+    open_ = top & (cd["eps2"] > eps2)
+    rows = np.round(c0[:, 1], 3)
+    print(f"{ply}: {top.sum()} elements within {radius:g} of the axis, {open_.sum()} with "
+          f"eps2 > {eps2:g}")
+    print("     y0  elements  max eps2   x0 range")
+    opened = np.unique(rows[open_])
+    for y in opened:
+        r = open_ & (rows == y)
+        print(f"{y:7.2f}  {r.sum():8d}  {cd['eps2'][r].max():8.3f}   "
+              f"{c0[r, 0].min():5.1f}..{c0[r, 0].max():5.1f}")
+    print(f"rows opened: {len(opened)}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -132,13 +159,20 @@ def main():
     a = sub.add_parser("splits")
     a.add_argument("run")
     a.add_argument("--ply", default="ply4")
+    a = sub.add_parser("gaps")
+    a.add_argument("run")
+    a.add_argument("--ply", default="ply4")
+    a.add_argument("--radius", type=float, default=40.0)
+    a.add_argument("--eps2", type=float, default=0.1)
     args = ap.parse_args()
     if args.cmd == "track":
         track(args.run, args.x, args.y, args.size, args.ply)
     elif args.cmd == "line":
         line(args.run, args.y0, args.ply, args.frame)
-    else:
+    elif args.cmd == "splits":
         splits(args.run, args.ply)
+    else:
+        gaps(args.run, args.ply, args.radius, args.eps2)
 
 
 if __name__ == "__main__":

@@ -315,8 +315,8 @@ def node_areas(conn, eref, n):
     return np.maximum(area, 1e-300)
 
 
-def pair_row(c: dict, curve_id, tack_share: float = 1.0) -> np.ndarray:
-    """Contact pair row (physics.contact_rigid.friction_row) of a validated contacts item;
+def pair_row(c: dict, curve_id, tack_share: float = 1.0):
+    """Contact pair row and codes (physics.contact_rigid.friction_row) of a validated contacts item;
     tack_share: the fraction of the tack stress this pass carries."""
     from ..physics.contact_rigid import friction_row
     f = c["friction"]
@@ -339,8 +339,8 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     if not rigid:
         return {}
     tool_names = list(rigid)
-    xs, tris, ftool, curves, scales, free, tmass = [], [], [], [], [], [], []
-    vtool, refs, rots = [], [], []
+    xs, tris, ftool, curves, scales, free, free_load, tmass = [], [], [], [], [], [], [], []
+    vtool, refs, rots, rot_curves = [], [], [], []
     noff = 0
     sizes = []
     for k, (mesh, spec) in enumerate(rigid.values()):
@@ -358,23 +358,26 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
         curves.append([curve_id(drive[a].get("curve")) for a in ("ux", "uy", "uz")])
         scales.append([float(drive[a].get("scale", 1.0) or 1.0) for a in ("ux", "uy", "uz")])
         damp = spec.get("damping") or {}
-        free.append([1.0 if a in (spec.get("free") or []) else 0.0 for a in ("ux", "uy", "uz")]
-                    + [float(damp.get("q") or 0.0), float(curve_id(damp.get("curve")))]
-                    + [float(f) for f in (spec.get("force") or [0.0, 0.0, 0.0])])
+        free.append([1 if a in (spec.get("free") or []) else 0 for a in ("ux", "uy", "uz")]
+                    + [curve_id(damp.get("curve"))])
+        free_load.append([float(damp.get("q") or 0.0)]
+                         + [float(f) for f in (spec.get("force") or [0.0, 0.0, 0.0])])
         tmass.append(float(spec.get("mass") or 1.0))
         vtool.append(np.full(len(mesh.x), k))
         centre = spec.get("centre")
         refs.append(mesh.x.mean(axis=0) if centre is None else np.asarray(centre, float))
         rot = motion.get("rotation")
         if rot is None:
-            rots.append([0.0, 0.0, 1.0, -1.0, 0.0])
+            rots.append([0.0, 0.0, 1.0, 0.0])
+            rot_curves.append(-1)
         else:
             ax = np.asarray(rot["axis"], float)
             if not np.linalg.norm(ax) > 0.0:
                 raise deck.error(("parts", tool_names[k], "rigid", "motion", "rotation", "axis"),
                                  "the rotation axis must not be zero")
             ax = ax / np.linalg.norm(ax)
-            rots.append([*ax, float(curve_id(rot["curve"])), float(rot.get("scale", 1.0))])
+            rots.append([*ax, float(rot.get("scale", 1.0))])
+            rot_curves.append(curve_id(rot["curve"]))
     # slave nodes: one entry per (pair, node)
     half = np.zeros(len(x0))
     np.maximum.at(half, conn.reshape(-1), np.repeat(0.5 * eref[:, REF_T0], 4))
@@ -390,8 +393,11 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
     tools = dict(rig_x0=np.ascontiguousarray(np.concatenate(xs)), rig_tri=np.concatenate(tris),
                  rig_ftool=np.concatenate(ftool).astype(np.int64),
                  rig_vtool=np.concatenate(vtool).astype(np.int64), rig_ref=np.array(refs, float),
-                 rig_rot=np.array(rots, float), rig_curve=np.array(curves, dtype=np.int64),
-                 rig_scale=np.array(scales, float), rig_free=np.array(free, float),
+                 rig_rot=np.array(rots, float),
+                 rig_rot_curve=np.array(rot_curves, dtype=np.int64),
+                 rig_curve=np.array(curves, dtype=np.int64),
+                 rig_scale=np.array(scales, float), rig_free=np.array(free, dtype=np.int64),
+                 rig_free_load=np.array(free_load, float),
                  rig_mass=np.array(tmass, float), tool_names=tool_names)
     if not cs_node:
         return tools     # tools without contacts (moved for ties and the histories)
@@ -405,7 +411,9 @@ def _contacts(deck, d, rigid, part_names, node_part, x0, conn, eref, curve_id):
                 cs_area=np.ascontiguousarray(node_areas(conn, eref, len(x0))[cs_node]),
                 cs_node=cs_node, cs_half=np.ascontiguousarray(half[cs_node]),
                 cs_pair=np.concatenate(cs_pair).astype(np.int64),
-                cp_tool=np.array(ptool, dtype=np.int64), cp_fric=np.array(fric),
+                cp_tool=np.array(ptool, dtype=np.int64),
+                cp_fric=np.array([r.fric for r in fric]),
+                cp_code=np.array([r.code for r in fric], dtype=np.int64),
                 contact_margin=margin, contact_cell=fmax + 4.0 * margin, contact_depth=depth,
                 pair_names=pnames)
 
@@ -1013,8 +1021,9 @@ def add_constraints(model: Model, nodes, dofs, kind="fixed", curve=-1, scale=0.0
 def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, name="pair"):
     """Append one ordered shell-shell contact pair (slave nodes against master elements).
 
-    fric: pair row of physics.contact_rigid.friction_row (NFRIC,), with the tack separation
-    stress of this pass (0: no tack), rebond, self contact (slave part = master part).
+    fric: pair row and codes of physics.contact_rigid.friction_row (a PairRow), with the
+    tack separation stress of this pass (0: no tack), rebond, self contact (slave part =
+    master part).
     """
     from ..physics.shell_bt import REF_T0
     slave = np.asarray(slave_nodes, dtype=np.int64)
@@ -1026,8 +1035,10 @@ def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, name="pa
     tri = _triangles(conn[elems])
     owner = np.concatenate([elems, elems[conn[elems, 3] != conn[elems, 2]]])
     p = len(model.shell_pair_names)
-    row = np.asarray(fric, float)
-    model.sp_fric = row[None, :] if p == 0 else np.vstack([model.sp_fric, row])
+    row = np.asarray(fric.fric, float)[None, :]
+    code = np.asarray(fric.code, np.int64)[None, :]
+    model.sp_fric = row if p == 0 else np.vstack([model.sp_fric, row])
+    model.sp_code = code if p == 0 else np.vstack([model.sp_code, code])
     model.sh_node = np.concatenate([model.sh_node, slave])
     model.sh_half = np.concatenate([model.sh_half, half[slave]])
     model.sh_area = np.concatenate([model.sh_area, area[slave]])
@@ -1047,8 +1058,9 @@ def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, name="pa
 def add_rigid_contact(model: Model, tool_x, tool_tri, slave_nodes, fric, *, half=None,
                       name="pair", tool="tool", margin=None, cell=None, depth=None):
     """Append a rigid tool (vertices tool_x (nm,3), triangles tool_tri (nf,3), fixed in
-    space; set rig_curve / rig_rot rows afterwards to move it) and one contact pair of
-    slave_nodes against it (tests, benchmarks). fric: pair row (friction_row); half: slave
+    space; set rig_curve / rig_rot / rig_rot_curve rows afterwards to move it) and one contact
+    pair of
+    slave_nodes against it (tests, benchmarks). fric: pair row and codes (friction_row); half: slave
     half thickness (default: half the largest thickness at each node)."""
     from ..physics.shell_bt import REF_T0
     tool_x = np.asarray(tool_x, float)
@@ -1072,10 +1084,12 @@ def add_rigid_contact(model: Model, tool_x, tool_tri, slave_nodes, fric, *, half
     model.rig_vtool = np.concatenate([model.rig_vtool, np.full(len(tool_x), k, np.int64)])
     model.rig_curve = grow(model.rig_curve, np.full((1, 3), -1, np.int64))
     model.rig_scale = grow(model.rig_scale, np.zeros((1, 3)))
-    model.rig_free = grow(model.rig_free, np.array([[0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]))
+    model.rig_free = grow(model.rig_free, np.array([[0, 0, 0, -1]], np.int64))
+    model.rig_free_load = grow(model.rig_free_load, np.zeros((1, 4)))
     model.rig_mass = grow(model.rig_mass, np.ones(1))
     model.rig_ref = grow(model.rig_ref, tool_x.mean(axis=0)[None, :])
-    model.rig_rot = grow(model.rig_rot, np.array([[0.0, 0.0, 1.0, -1.0, 0.0]]))
+    model.rig_rot = grow(model.rig_rot, np.array([[0.0, 0.0, 1.0, 0.0]]))
+    model.rig_rot_curve = grow(model.rig_rot_curve, np.full(1, -1, np.int64))
     model.tool_names.append(tool)
     model.cs_node = np.concatenate([model.cs_node, slave])
     model.cs_half = np.concatenate([model.cs_half, np.broadcast_to(half, slave.shape)])
@@ -1084,8 +1098,10 @@ def add_rigid_contact(model: Model, tool_x, tool_tri, slave_nodes, fric, *, half
     model.cs_pair = np.concatenate([model.cs_pair, np.full(len(slave), p, np.int64)])
     model.cp_tool = (np.array([k], np.int64) if p == 0
                      else np.concatenate([model.cp_tool, np.array([k], np.int64)]))
-    row = np.asarray(fric, float)[None, :]
+    row = np.asarray(fric.fric, float)[None, :]
+    code = np.asarray(fric.code, np.int64)[None, :]
     model.cp_fric = row if p == 0 else np.vstack([model.cp_fric, row])
+    model.cp_code = code if p == 0 else np.vstack([model.cp_code, code])
     model.pair_names.append(name)
     e = np.linalg.norm(model.rig_x0[model.rig_tri] - np.roll(model.rig_x0[model.rig_tri], -1, axis=1),
                        axis=2)

@@ -14,14 +14,14 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics.fluid_cell import (
-    FP_CURVE,
+    FC_CURVE,
+    FC_MODE,
+    FC_RCURVE,
     FP_GAMMA,
-    FP_MODE,
     FP_PAMB,
     FP_PMAX,
     FP_R,
     FP_RATE,
-    FP_RCURVE,
     FP_T,
     FP_VALUE,
     FP_VOFF,
@@ -35,6 +35,7 @@ from ..physics.fluid_cell import (
     MODE_ADIABATIC,
     MODE_ISOTHERMAL,
     MODE_PRESCRIBED,
+    NFC,
     NFP,
     NFS,
     cell_volumes,
@@ -108,7 +109,8 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
     parts = model.part_names
     elem, esign, ecell, tri, tsign, tcell = [], [], [], [], [], []
     par = np.zeros((len(cells), NFP))
-    par[:, FP_CURVE] = par[:, FP_RCURVE] = -1.0
+    code = np.zeros((len(cells), NFC), np.int64)
+    code[:, FC_CURVE] = code[:, FC_RCURVE] = -1
     names = list(cells)
     for c, (name, spec) in enumerate(cells.items()):
         at = ("fluid_cells", name)
@@ -139,18 +141,18 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
         ecell.append(np.full(len(ce), c))
         par[c, FP_PAMB] = float(spec["ambient_pressure"])
         if spec.get("pressure") is not None:
-            par[c, FP_MODE] = MODE_PRESCRIBED
+            code[c, FC_MODE] = MODE_PRESCRIBED
             par[c, FP_VALUE] = float(spec["pressure"]["value"])
-            par[c, FP_CURVE] = curve_id(spec["pressure"].get("curve"))
+            code[c, FC_CURVE] = curve_id(spec["pressure"].get("curve"))
         else:
             g = spec["gas"]
-            par[c, FP_MODE] = MODE_ISOTHERMAL if g["law"] == "isothermal" else MODE_ADIABATIC
+            code[c, FC_MODE] = MODE_ISOTHERMAL if g["law"] == "isothermal" else MODE_ADIABATIC
             par[c, FP_R] = float(g["gas_constant"])
             par[c, FP_T] = float(g["temperature"])
             par[c, FP_GAMMA] = float(g["gamma"])
             inflow = g.get("inflow")
             par[c, FP_RATE] = float(inflow["rate"]) if inflow else 0.0
-            par[c, FP_RCURVE] = curve_id(inflow.get("curve")) if inflow else -1
+            code[c, FC_RCURVE] = curve_id(inflow.get("curve")) if inflow else -1
             par[c, FP_PMAX] = float(inflow.get("max_pressure") or 0.0) if inflow else 0.0
 
     def cat(lst, dtype):
@@ -161,7 +163,7 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
                fc_ncell=cat([np.full(len(nd), c) for c, nd in enumerate(nodes)], np.int64),
                fc_elem=cat(elem, np.int64), fc_esign=cat(esign, float),
                fc_ecell=cat(ecell, np.int64), fc_tri=cat(tri, np.int64),
-               fc_tsign=cat(tsign, float), fc_tcell=cat(tcell, np.int64), fc_par=par,
+               fc_tsign=cat(tsign, float), fc_tcell=cat(tcell, np.int64), fc_par=par, fc_code=code,
                fluid_names=names)
     vol, vsh = initial_volumes(model, out)
     for c, spec in enumerate(cells.values()):
@@ -174,15 +176,15 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
     st = np.zeros((len(names), NFS))
     size = float(np.ptp(model.x0, axis=0).max()) if model.n_nodes else 1.0
     for c, (name, spec) in enumerate(cells.items()):
-        gas = par[c, FP_MODE] != MODE_PRESCRIBED
+        gas = code[c, FC_MODE] != MODE_PRESCRIBED
         if vol[c] <= 0 if gas else vol[c] < -1e-9 * size ** 3:
             raise deck.error(("fluid_cells", name, "boundary"), f"fluid cell '{name}' encloses "
                              f"a volume of {vol[c]:.6g} at the start: its normals point into the "
                              "gas (turn the pieces that do with flip: true)"
                              + (", and a gas needs a volume > 0" if gas else ""))
         st[c, FS_V] = vol[c]
-        st[c, FS_MDOT] = par[c, FP_RATE] * curve_at(int(par[c, FP_RCURVE]), 0.0)
-        st[c, FS_P] = par[c, FP_VALUE] * curve_at(int(par[c, FP_CURVE]), 0.0)
+        st[c, FS_MDOT] = par[c, FP_RATE] * curve_at(int(code[c, FC_RCURVE]), 0.0)
+        st[c, FS_P] = par[c, FP_VALUE] * curve_at(int(code[c, FC_CURVE]), 0.0)
         st[c, FS_VSHELL] = vsh[c]
         if gas:
             p0 = spec["gas"].get("initial_pressure")
@@ -192,7 +194,7 @@ def fluid_cell_arrays(deck, model, curve_id) -> dict:
             st[c, FS_M] = p0 * vol[c] / (par[c, FP_R] * par[c, FP_T])
             st[c, FS_U] = p0 * vol[c] / (par[c, FP_GAMMA] - 1.0)
     gas_frequencies(model.conn, model.x0, model.mass, out["fc_elem"], out["fc_esign"],
-                    out["fc_ecell"], out["fc_node"], out["fc_ncell"], par, st,
+                    out["fc_ecell"], out["fc_node"], out["fc_ncell"], par, code, st,
                     np.zeros((model.n_nodes, 3)))
     out["fc_st0"] = st
     return out

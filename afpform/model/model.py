@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from ..physics.contact_rigid import NFRIC
-from ..physics.fluid_cell import NFP, NFS
+from ..physics.contact_rigid import NCODE, NFRIC
+from ..physics.fluid_cell import NFC, NFP, NFS
 from ..physics.shell_bt import NREF
 
 
@@ -123,21 +123,25 @@ class Model:
     rig_ftool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     rig_curve: np.ndarray = field(default_factory=lambda: np.full((1, 3), -1, np.int64))
     rig_scale: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))
-    # free axes ux, uy, uz (1: free), damping rate q of the free axes, its curve id (-1: none),
-    # the constant force on the free axes (3, rigid.force); a free axis's rig_curve / rig_scale
-    # are its carrier's (rigid.carrier; -1: none)
-    rig_free: np.ndarray = field(default_factory=lambda: np.array([[0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]))
+    # rig_free (ntool,4) int64: the free axes ux, uy, uz (1: free) and the curve id of their
+    # damping rate (-1: constant); rig_free_load (ntool,4): the damping rate q of the free axes
+    # and the constant force on them (3, rigid.force); a free axis's rig_curve / rig_scale are
+    # its carrier's (rigid.carrier; -1: none)
+    rig_free: np.ndarray = field(default_factory=lambda: np.array([[0, 0, 0, -1]], np.int64))
+    rig_free_load: np.ndarray = field(default_factory=lambda: np.zeros((1, 4)))
     rig_mass: np.ndarray = field(default_factory=lambda: np.ones(1))
     rig_vtool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))   # tool of each vertex
     rig_ref: np.ndarray = field(default_factory=lambda: np.zeros((1, 3)))   # reference point
-    # rotation about a fixed axis through rig_ref: axis (3), curve id (-1: none), scale (rad)
-    rig_rot: np.ndarray = field(default_factory=lambda: np.array([[0.0, 0.0, 1.0, -1.0, 0.0]]))
+    # rotation about a fixed axis through rig_ref: axis (3), scale (rad); its curve id (-1: none)
+    rig_rot: np.ndarray = field(default_factory=lambda: np.array([[0.0, 0.0, 1.0, 0.0]]))
+    rig_rot_curve: np.ndarray = field(default_factory=lambda: np.full(1, -1, np.int64))
     cs_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cs_half: np.ndarray = field(default_factory=lambda: np.zeros(0))
     cs_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
     cs_pair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     cp_tool: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
     cp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, NFRIC)))
+    cp_code: np.ndarray = field(default_factory=lambda: np.zeros((1, NCODE), np.int64))
     contact_margin: float = 1.0
     contact_cell: float = 1.0
     contact_depth: float = 1.0
@@ -152,6 +156,7 @@ class Model:
     sh_fhalf: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sh_fpair: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     sp_fric: np.ndarray = field(default_factory=lambda: np.zeros((1, NFRIC)))
+    sp_code: np.ndarray = field(default_factory=lambda: np.zeros((1, NCODE), np.int64))
     shell_margin: float = 1.0
     shell_cell: float = 1.0
     shell_depth: float = 1.0
@@ -166,6 +171,7 @@ class Model:
     fc_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     fc_ncell: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     fc_par: np.ndarray = field(default_factory=lambda: np.zeros((0, NFP)))
+    fc_code: np.ndarray = field(default_factory=lambda: np.zeros((0, NFC), np.int64))
     fc_st0: np.ndarray = field(default_factory=lambda: np.zeros((0, NFS)))   # initial gas state
     fluid_names: list = field(default_factory=list)
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..physics.contact_rigid import AUX_GAP, AUX_N, FR_IGNORE
+from ..physics.contact_rigid import AUX_GAP, AUX_N, PC_IGNORE
 
 
 def evaluate_contacts(model, state, dt: float) -> None:
@@ -27,10 +27,11 @@ def evaluate_contacts(model, state, dt: float) -> None:
     m, s = model, state
     scratch = np.zeros_like(s.fext)
     if len(m.cs_node):
-        tool_motion(m.rig_curve, m.rig_scale, m.rig_rot, m.cx, m.cy, m.coff, 0.0, s.tool_u,
+        tool_motion(m.rig_curve, m.rig_scale, m.rig_rot, m.rig_rot_curve, m.cx, m.cy, m.coff,
+                    0.0, s.tool_u,
                     s.tool_v, s.tool_th, s.tool_w)
         place_tools(m.rig_x0, m.rig_vtool, m.rig_ref, m.rig_rot, s.tool_u, s.tool_th, s.rig_x)
-        facet_normals(s.rig_x, m.rig_tri, m.rig_ftool, m.rig_rot, s.rig_n, True)
+        facet_normals(s.rig_x, m.rig_tri, m.rig_ftool, m.rig_rot_curve, s.rig_n, True)
         search(s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool,
                m.contact_cell, 2.0 * m.contact_margin, s.grid_count, s.grid_start,
                s.grid_facets, s.facet_hash, s.ct_cand, s.ct_ncand, s.ct_aux)
@@ -59,9 +60,9 @@ def penetration_lines(model, state) -> list[str]:
     """One line per contact pair whose nodes start inside the master (after evaluate_contacts)."""
     m, s = model, state
     lines = []
-    for aux, pair, nodes, half, rows, names in (
-            (s.ct_aux, m.cs_pair, m.cs_node, m.cs_half, m.cp_fric, m.pair_names),
-            (s.st_aux, m.sh_pair, m.sh_node, m.sh_half, m.sp_fric, m.shell_pair_names)):
+    for aux, pair, nodes, half, codes, names in (
+            (s.ct_aux, m.cs_pair, m.cs_node, m.cs_half, m.cp_code, m.pair_names),
+            (s.st_aux, m.sh_pair, m.sh_node, m.sh_half, m.sp_code, m.shell_pair_names)):
         if not len(nodes):
             continue
         depth = np.where(np.isfinite(aux[:, AUX_GAP]), -aux[:, AUX_GAP], 0.0)
@@ -70,7 +71,7 @@ def penetration_lines(model, state) -> list[str]:
             if sel.any():
                 i = int(np.argmax(np.where(sel, depth, -1.0)))
                 what = ("ignored: only deeper penetration is resisted"
-                        if rows[k, FR_IGNORE] > 0 else "the penalty pushes them out in the "
+                        if codes[k, PC_IGNORE] else "the penalty pushes them out in the "
                         "first steps (contacts[].initial: ignore or remove to avoid it)")
                 lines.append(f"contact {name}: {int(sel.sum())} nodes start inside the master "
                              f"surface, up to {depth[i]:.3g} (node {int(nodes[i])}, half "

@@ -46,7 +46,8 @@ Constraints = namedtuple("Constraints", ["bc_node", "bc_dof", "bc_type", "bc_cur
 
 # rigid tools: vertices, facets and motion (physics.contact_rigid); None without rigid parts
 Tools = namedtuple("Tools", ["rig_x0", "rig_tri", "rig_ftool", "rig_vtool", "rig_ref", "rig_rot",
-                             "rig_curve", "rig_scale", "rig_free", "rig_mass", "rig_x", "rig_n",
+                             "rig_rot_curve", "rig_curve", "rig_scale", "rig_free",
+                             "rig_free_load", "rig_mass", "rig_x", "rig_n",
                              "tool_u", "tool_v", "tool_th", "tool_w", "tool_free_u",
                              "tool_free_v"])
 
@@ -56,7 +57,7 @@ Ties = namedtuple("Ties", ["tie_node", "tie_tool", "tie_dir", "tie_group", "tie_
 # node-on-tool contact: entries, pairs, search grid and per-entry state, and the force loops'
 # reduction buffers (shared with PlyContact); None without tool contact
 ToolContact = namedtuple("ToolContact", [
-    "cs_node", "cs_half", "cs_area", "cs_pair", "cp_tool", "cp_fric", "contact_margin",
+    "cs_node", "cs_half", "cs_area", "cs_pair", "cp_tool", "cp_fric", "cp_code", "contact_margin",
     "contact_cell", "contact_depth", "ct_ft", "ct_fn", "ct_aux", "ct_cand", "ct_ncand", "cs_fib",
     "cp_force", "cp_acc", "cs_touch", "grid_count", "grid_start", "grid_facets", "facet_hash",
     "cbuf", "tacc", "tsc"])
@@ -64,14 +65,15 @@ ToolContact = namedtuple("ToolContact", [
 # node-on-shell (ply) contact (physics.contact_shell); None without ply contact
 PlyContact = namedtuple("PlyContact", [
     "sh_node", "sh_half", "sh_area", "sh_pair", "sh_tri", "sh_fhalf", "sh_fpair", "sp_fric",
-    "shell_margin", "shell_cell", "shell_depth", "st_ft", "st_fn", "st_side", "st_bond", "st_aux",
+    "sp_code", "shell_margin", "shell_cell", "shell_depth", "st_ft", "st_fn", "st_side", "st_bond", "st_aux",
     "sp_acc", "sh_touch", "st_cand", "st_ncand", "sh_fib", "sgrid_count", "sgrid_start",
     "sgrid_facets", "sfacet_hash", "cbuf", "tacc", "tsc"])
 
 # fluid cells (physics.fluid_cell), with the tool facets that wall them (rig_tri, rig_x: the
 # same arrays as the Tools'); None without fluid cells
 FluidCells = namedtuple("FluidCells", ["fc_elem", "fc_esign", "fc_ecell", "fc_tri", "fc_tsign",
-                                       "fc_tcell", "fc_node", "fc_ncell", "fc_par", "fc_st",
+                                       "fc_tcell", "fc_node", "fc_ncell", "fc_par", "fc_code",
+                                       "fc_st",
                                        "fc_vol", "fc_vsh", "fc_g", "rig_tri", "rig_x"])
 
 # selective mass scaling (physics.selective_mass); None when off

@@ -46,13 +46,17 @@ search resets it (its candidates change there). Same idea as contact_shell's "fa
 
 Arrays: rig_x0 (nm,3) tool vertices at t = 0, rig_x (nm,3) current; rig_vtool (nm,) and
 rig_ftool (nf,) tool of each vertex / facet; rig_tri (nf,3); rig_curve, rig_scale (ntool,3);
-rig_ref (ntool,3) reference points; rig_rot (ntool,5) rotation axis (unit), curve id, scale;
+rig_ref (ntool,3) reference points; rig_rot (ntool,4) rotation axis (unit), scale [rad];
+rig_rot_curve (ntool,) int64 its curve id (-1: the tool does not rotate);
 cs_node (ns,) slave nodes; cs_half, cs_area (ns,) half thickness and area share; cs_pair
-(ns,) pair index; cp_tool (np,); cp_fric (np,NFRIC) pair rows (FR_* columns). State: ct_ft
+(ns,) pair index; cp_tool (np,); cp_fric (np,NFRIC) pair rows (FR_* columns), cp_code
+(np,NCODE) int64 their curve ids and switches (PC_* columns). State: ct_ft
 (ns,3) tangential force, ct_fn (ns,) normal force, ct_aux (ns,NAUX) gap, accumulated slip,
 p0, contact normal; ct_cand (ns,KMAX), ct_ncand (ns,); cs_fib (ns,3) fibre at the node;
 cp_force (np,3); cp_acc (np,NACC): sum f_n, sum friction (3), dissipation, moment (3).
 """
+
+from collections import namedtuple
 
 import numpy as np
 from numba import prange
@@ -65,10 +69,17 @@ HASH_P1, HASH_P2, HASH_P3, HASH_P4 = 73856093, 19349663, 83492791, 2654435761
 # hash group offset of the coarse level (hash_facets): keys no pair or tool id reaches (odd,
 # so the offset reaches the low bits that pick the bucket)
 COARSE_KEY = 1000003
-# pair row columns (cp_fric and the shell pairs' sp_fric)
-(FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_REBOND, FR_CV, FR_CP,
- FR_CH, FR_ETA, FR_PREF, FR_SELF, FR_IGNORE, FR_SMOOTH, FR_TSHEAR) = range(17)
-NFRIC = 17
+# pair row columns (cp_fric and the shell pairs' sp_fric; friction_row): the values
+(FR_MUA, FR_MUB, FR_STATIC, FR_DECAY, FR_ALPHA, FR_ZETA, FR_TACK, FR_ETA, FR_PREF,
+ FR_TSHEAR) = range(10)
+NFRIC = 10
+# and its integer codes (cp_code and sp_code, int64): the ids of the friction multiplier curves
+# of slip speed, pressure and Hersey number (-1: none), and the switches (0 / 1) rebond, self
+# contact, ignore initial penetration, smooth maximum
+PC_CV, PC_CP, PC_CH, PC_REBOND, PC_SELF, PC_IGNORE, PC_SMOOTH = range(7)
+NCODE = 7
+# a pair's row and codes, as friction_row makes them
+PairRow = namedtuple("PairRow", ["fric", "code"])
 # ply contact's normal: smooth_max (contact_shell "several"): the exponent of the smooth maximum
 # P = (sum p_i^Q)^(1/Q), and the factor on its penalty: over a vertex of six triangles P is
 # 6^(1/Q) p and its gradient 6^(1/Q) long, the contact 6^(2/Q) stiffer than over a facet;
@@ -155,11 +166,11 @@ def _add_node_buffer(n, cbuf, nr, fext):
 
 
 @kernel
-def facet_normals(rig_x, rig_tri, rig_ftool, rig_rot, rig_n, every):
+def facet_normals(rig_x, rig_tri, rig_ftool, rig_rot_curve, rig_n, every):
     """Unit normals rig_n (nf,3) of the tool facets at the vertices rig_x: of every facet
     (every True), or only of the facets of tools that rotate (the others keep theirs)."""
     for f in range(rig_tri.shape[0]):
-        if not every and rig_rot[rig_ftool[f], 3] < 0.0:
+        if not every and rig_rot_curve[rig_ftool[f]] < 0:
             continue
         i1 = rig_tri[f, 0]
         i2 = rig_tri[f, 1]
@@ -180,7 +191,7 @@ def facet_normals(rig_x, rig_tri, rig_ftool, rig_rot, rig_n, every):
 
 
 @kernel
-def tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, u, vel, th, om):
+def tool_motion(rig_curve, rig_scale, rig_rot, rig_rot_curve, cx, cy, coff, t, u, vel, th, om):
     """Translation u (ntool,3), velocity vel (ntool,3), rotation angle th (ntool,) and
     angular velocity om (ntool,3) of every tool at time t."""
     for k in range(rig_curve.shape[0]):
@@ -192,15 +203,15 @@ def tool_motion(rig_curve, rig_scale, rig_rot, cx, cy, coff, t, u, vel, th, om):
             else:
                 u[k, d] = rig_scale[k, d] * curve_value(cx, cy, coff, c, t)
                 vel[k, d] = rig_scale[k, d] * curve_slope(cx, cy, coff, c, t)
-        c = int(rig_rot[k, 3])
+        c = rig_rot_curve[k]
         if c < 0:
             th[k] = 0.0
             om[k, 0] = 0.0
             om[k, 1] = 0.0
             om[k, 2] = 0.0
         else:
-            th[k] = rig_rot[k, 4] * curve_value(cx, cy, coff, c, t)
-            wr = rig_rot[k, 4] * curve_slope(cx, cy, coff, c, t)
+            th[k] = rig_rot[k, 3] * curve_value(cx, cy, coff, c, t)
+            wr = rig_rot[k, 3] * curve_slope(cx, cy, coff, c, t)
             om[k, 0] = wr * rig_rot[k, 0]
             om[k, 1] = wr * rig_rot[k, 1]
             om[k, 2] = wr * rig_rot[k, 2]
@@ -249,6 +260,7 @@ def apply_ties(ties, tools, nodes, cons, tables, t, dt, dt_prev):
     tie_node, tie_tool, tie_dir, tie_group, tie_vprev = (ties.tie_node, ties.tie_tool, ties.tie_dir,
                                                          ties.tie_group, ties.tie_vprev)
     rig_ref, rig_rot, rig_curve, rig_scale = tools.rig_ref, tools.rig_rot, tools.rig_curve, tools.rig_scale
+    rig_rot_curve = tools.rig_rot_curve
     mass, qnode, x0, x, v = nodes.mass, nodes.qnode, nodes.x0, nodes.x, nodes.v
     reac = cons.reac
     cx, cy, coff = tables.cx, tables.cy, tables.coff
@@ -268,8 +280,8 @@ def apply_ties(ties, tools, nodes, cons, tables, t, dt, dt_prev):
         if rig_curve[tk, 2] >= 0:
             u2 = rig_scale[tk, 2] * curve_value(cx, cy, coff, rig_curve[tk, 2], tn)
         a = 0.0
-        if rig_rot[tk, 3] >= 0.0:
-            a = rig_rot[tk, 4] * curve_value(cx, cy, coff, int(rig_rot[tk, 3]), tn)
+        if rig_rot_curve[tk] >= 0:
+            a = rig_rot[tk, 3] * curve_value(cx, cy, coff, rig_rot_curve[tk], tn)
         sl = tie_vprev[k, 3]
         rx, ry, rz = rotate(rig_rot, tk, a, x0[n, 0] + sl * tie_dir[k, 3] - rig_ref[tk, 0],
                             x0[n, 1] + sl * tie_dir[k, 4] - rig_ref[tk, 1],
@@ -337,15 +349,15 @@ def penalty_spring(p, k, kcap, pref):
 
 
 @kernel
-def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff,
-                    hold):
+def friction_update(fric, code, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy,
+                    coff, hold):
     """Elastic-slip Coulomb friction of one contact node (shared by both contact kinds).
 
     The tangential force is capped at mu max(fn, 0) + hold: hold (force, >= 0) is what the
     interface holds in shear whatever its normal force (a tack bond's shear strength times
     the node's area, contact_shell "tack"; 0 for plain friction).
 
-    fric: pair row (FR_* columns); area the node's contact area (for the pressure of the
+    fric: pair row (FR_* columns), code its codes (PC_* columns); area the node's contact area (for the pressure of the
     multiplier curves); ft (ns,3) stored tangential spring force of entry s (updated); fib
     (ns,3) fibre direction; n the unit normal, vt the tangential velocity relative to the
     master. Returns the applied tangential force (fx, fy, fz) and the energy dissipated in
@@ -374,14 +386,14 @@ def friction_update(fric, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty, vtz,
     if fric[FR_STATIC] != 1.0:
         mu *= 1.0 + (fric[FR_STATIC] - 1.0) * np.exp(-fric[FR_DECAY] * vt)
     # multiplier curves (id -1: 1) of slip speed, contact pressure and Hersey number
-    if fric[FR_CV] >= 0.0:
-        mu *= curve_value(cx, cy, coff, int(fric[FR_CV]), vt)
-    if fric[FR_CP] >= 0.0 or fric[FR_CH] >= 0.0:
+    if code[PC_CV] >= 0:
+        mu *= curve_value(cx, cy, coff, code[PC_CV], vt)
+    if code[PC_CP] >= 0 or code[PC_CH] >= 0:
         pc = max(fn, 0.0) / area
-        if fric[FR_CP] >= 0.0:
-            mu *= curve_value(cx, cy, coff, int(fric[FR_CP]), pc)
-        if fric[FR_CH] >= 0.0:
-            mu *= curve_value(cx, cy, coff, int(fric[FR_CH]), fric[FR_ETA] * vt / max(pc, 1e-300))
+        if code[PC_CP] >= 0:
+            mu *= curve_value(cx, cy, coff, code[PC_CP], pc)
+        if code[PC_CH] >= 0:
+            mu *= curve_value(cx, cy, coff, code[PC_CH], fric[FR_ETA] * vt / max(pc, 1e-300))
     lim = mu * max(fn, 0.0) + hold
     # while sticking, the tangential spring is damped like the normal one
     cd = 2.0 * fric[FR_ZETA] * np.sqrt(k * m)
@@ -600,10 +612,11 @@ def contact_forces(nodes, tools, tc, tables, dt, init, travel, tstep):
     distinct slave nodes) are then added to fext in parallel, the pair sums in range order."""
     x, v, mass, fext = nodes.x, nodes.v, nodes.cmass, nodes.fext
     rig_x, rig_tri, rig_n, rig_ftool = tools.rig_x, tools.rig_tri, tools.rig_n, tools.rig_ftool
-    rig_ref, rig_rot = tools.rig_ref, tools.rig_rot
+    rig_ref, rig_rot_curve = tools.rig_ref, tools.rig_rot_curve
     tool_u, tool_v, tool_w = tools.tool_u, tools.tool_v, tools.tool_w
     cs_node, cs_half, cs_area, cs_pair, cs_fib = tc.cs_node, tc.cs_half, tc.cs_area, tc.cs_pair, tc.cs_fib
     cp_tool, cp_fric, cp_force, cp_acc, cs_touch = tc.cp_tool, tc.cp_fric, tc.cp_force, tc.cp_acc, tc.cs_touch
+    cp_code = tc.cp_code
     ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux = tc.ct_cand, tc.ct_ncand, tc.ct_ft, tc.ct_fn, tc.ct_aux
     depth, cbuf, tacc, tsc = tc.contact_depth, tc.cbuf, tc.tacc, tc.tsc
     cx, cy, coff = tables.cx, tables.cy, tables.coff
@@ -613,15 +626,15 @@ def contact_forces(nodes, tools, tc, tables, dt, init, travel, tstep):
     clear_reductions(tacc, tsc, nr, npair)
     if nr == 1:
         _tool_range(1, ns, 0, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
-                    cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w,
+                    cp_fric, cp_code, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w,
                     ct_cand, ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf,
-                    tacc, tsc, rig_rot, travel, tstep)
+                    tacc, tsc, rig_rot_curve, travel, tstep)
     else:
         for t in prange(nr):
             _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half,
-                        cs_area, cs_pair, cs_fib, cp_tool, cp_fric, rig_x, rig_tri, rig_n,
+                        cs_area, cs_pair, cs_fib, cp_tool, cp_fric, cp_code, rig_x, rig_tri, rig_n,
                         rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand, ct_ncand, ct_ft,
-                        ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, rig_rot,
+                        ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, rig_rot_curve,
                         travel, tstep)
     add_node_buffers(cs_touch, cbuf, nr, fext)
     for p in range(npair):
@@ -648,9 +661,9 @@ def contact_forces(nodes, tools, tc, tables, dt, init, travel, tstep):
 
 @kernel
 def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fib, cp_tool,
-                cp_fric, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
+                cp_fric, cp_code, rig_x, rig_tri, rig_n, rig_ftool, rig_ref, tool_u, tool_v, tool_w, ct_cand,
                 ct_ncand, ct_ft, ct_fn, ct_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc,
-                rig_rot, travel, tstep):
+                rig_rot_curve, travel, tstep):
     """The contact entries of range t of nr (range_entry) of contact_forces, ns in all, their
     forces into the buffers of range t (the speed and energy sums into tsc[t] at the end)."""
     vmax = 0.0
@@ -732,7 +745,7 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
             ct_aux[s, AUX_N + 1] = bny
             ct_aux[s, AUX_N + 2] = bnz
         pen = h - bd
-        if best >= 0 and cp_fric[pr, FR_IGNORE] > 0.0:
+        if best >= 0 and cp_code[pr, PC_IGNORE] != 0:
             # ignored initial penetration: recorded once, then only ever reduced
             if init:
                 ct_aux[s, AUX_P0] = max(pen, 0.0)
@@ -746,7 +759,7 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
             ct_ft[s, 2] = 0.0
             if travel >= 0.0:
                 ct_aux[s, AUX_SKIP] = (_skip_until(travel, dpmin, h)
-                                       if best < 0 and rig_rot[tk0, 3] < 0.0 else -1.0)
+                                       if best < 0 and rig_rot_curve[tk0] < 0 else -1.0)
             continue
         ct_aux[s, AUX_SKIP] = -1.0
         tk = rig_ftool[best]
@@ -768,8 +781,9 @@ def _tool_range(nr, ns, t, x, v, mass, cs_node, cs_half, cs_area, cs_pair, cs_fi
         vtx = rvx - vn * bnx
         vty = rvy - vn * bny
         vtz = rvz - vn * bnz
-        fx, fy, fz, dd = friction_update(cp_fric[pr], fn, cs_area[s], k, mass[n], ct_ft, s,
-                                         cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx, cy, coff, 0.0)
+        fx, fy, fz, dd = friction_update(cp_fric[pr], cp_code[pr], fn, cs_area[s], k, mass[n],
+                                         ct_ft, s, cs_fib, bnx, bny, bnz, vtx, vty, vtz, dt, cx,
+                                         cy, coff, 0.0)
         ct_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
         gx = fn * bnx + fx
         gy = fn * bny + fy
@@ -809,21 +823,34 @@ def _skip_until(travel, dmin, hsum):
 def friction_row(mu_along, mu_across=None, static_ratio=1.0, decay=0.0, penalty=0.1,
                  damping=0.2, *, tack=0.0, rebond=False, curve_velocity=-1, curve_pressure=-1,
                  curve_hersey=-1, viscosity=0.0, penetration_ref=0.0, self_contact=False,
-                 ignore_initial=False, smooth_max=False, tack_shear=0.0):
-    """Pair row (NFRIC,) (FR_* columns): mu along / across the fibres, static/dynamic ratio,
-    its decay with slip rate [time/length], penalty factor alpha (k = alpha m / dt^2), normal
-    damping (fraction of critical), tack separation stress (0: none), rebond flag, ids of
-    the multiplier curves of slip speed / contact pressure / Hersey number (-1: none), the
-    viscosity of the Hersey number, reference penetration of the stiffening penalty (0:
-    linear), self-contact flag, ignore-initial-penetration flag, and (ply contact) the normal
-    force of several penetrated facets as the smooth maximum (contact_shell "several facets")
-    instead of the closest facet and the pocket walls, its penalty factor times SMOOTH_K, and
-    the shear strength of a tack bond (0: a bond holds in the normal direction only)."""
+                 ignore_initial=False, smooth_max=False, tack_shear=0.0) -> PairRow:
+    """A pair's row (NFRIC,) (FR_* columns) and codes (NCODE,) int64 (PC_* columns).
+    The row: mu along / across the fibres, static/dynamic ratio, its decay with slip rate
+    [time/length], penalty factor alpha (k = alpha m / dt^2; with smooth_max times SMOOTH_K),
+    normal damping (fraction of critical), tack separation stress (0: none), the viscosity of
+    the Hersey number, reference penetration of the stiffening penalty (0: linear), the
+    shear strength of a tack bond (0: a bond holds in the normal direction only).
+    The codes: ids of the multiplier curves of slip speed / contact pressure / Hersey number
+    (-1: none); rebond, self contact, ignore initial penetration, and (ply contact) the normal
+    force of several penetrated facets as the smooth maximum (contact_shell "several
+    facets") instead of the closest facet and the pocket walls."""
     row = np.zeros(NFRIC)
+    row[FR_MUA] = mu_along
+    row[FR_MUB] = mu_along if mu_across is None else mu_across
+    row[FR_STATIC] = static_ratio
+    row[FR_DECAY] = decay
+    row[FR_ALPHA] = penalty * (SMOOTH_K if smooth_max else 1.0)
+    row[FR_ZETA] = damping
+    row[FR_TACK] = tack
+    row[FR_ETA] = viscosity
+    row[FR_PREF] = penetration_ref
     row[FR_TSHEAR] = tack_shear
-    row[FR_SMOOTH] = 1.0 if smooth_max else 0.0
-    row[:FR_SELF + 2] = [mu_along, mu_along if mu_across is None else mu_across, static_ratio,
-                         decay, penalty * (SMOOTH_K if smooth_max else 1.0), damping, tack, 1.0 if rebond else 0.0, curve_velocity,
-                         curve_pressure, curve_hersey, viscosity, penetration_ref,
-                         1.0 if self_contact else 0.0, 1.0 if ignore_initial else 0.0]
-    return row
+    code = np.zeros(NCODE, np.int64)
+    code[PC_CV] = curve_velocity
+    code[PC_CP] = curve_pressure
+    code[PC_CH] = curve_hersey
+    code[PC_REBOND] = 1 if rebond else 0
+    code[PC_SELF] = 1 if self_contact else 0
+    code[PC_IGNORE] = 1 if ignore_initial else 0
+    code[PC_SMOOTH] = 1 if smooth_max else 0
+    return PairRow(row, code)

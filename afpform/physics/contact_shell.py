@@ -37,7 +37,7 @@ in one step there). A node that goes round the ply's edge changes side.
            alone, a node in a pocket got one wall per step, the wall changing from step to
            step, and jittered (16 mm/ms in the closing folds of the 2 mm Double Sine, where
            the contact's damping took out 2.4 J that the switching force put in)
-  several  (normal: smooth_max, pair column FR_SMOOTH) a node pressed into more than one
+  several  (normal: smooth_max, pair code PC_SMOOTH) a node pressed into more than one
            candidate facet, not behind the closest one's mid-surface, is pushed by all of
            them as the gradient of one potential W(P) of their smooth maximum penetration
            P = (sum p_i^Q)^(1/Q), Q = SMOOTH_Q (_smooth_max_push), instead of the closest facet
@@ -63,8 +63,8 @@ barycentric weights of c, so momentum is conserved exactly.
 
 Arrays: sh_node (ns,) slave nodes, sh_half (ns,) slave half thickness, sh_area (ns,),
 sh_pair (ns,), sh_tri (nf,3) master facets (node ids), sh_fhalf (nf,) master half
-thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,NFRIC) as
-contact_rigid's (FR_TACK the separation stress, 0: no tack; FR_REBOND 0/1).
+thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,NFRIC) and codes sp_code
+(np,NCODE) as contact_rigid's (FR_TACK the separation stress, 0: no tack; PC_REBOND 0/1).
 State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1 of the last step), st_bond (ns,)
 (1 bonded, -1 released for good), st_aux (ns,NAUX) as ct_aux, st_cand (ns,KMAX),
 st_ncand (ns,); sp_acc (np,NACC) pair sums as cp_acc (no moment).
@@ -83,16 +83,16 @@ from .contact_rigid import (
     AUX_SKIP,
     AUX_SLIP,
     FR_ALPHA,
-    FR_IGNORE,
     FR_PREF,
-    FR_REBOND,
-    FR_SELF,
-    FR_SMOOTH,
     FR_TACK,
     FR_TSHEAR,
     FR_ZETA,
     KCAP,
     NACC,
+    PC_IGNORE,
+    PC_REBOND,
+    PC_SELF,
+    PC_SMOOTH,
     RED_COH,
     RED_DISS,
     RED_SKIP,
@@ -158,6 +158,7 @@ def shell_contact_forces(nodes, pc, tables, dt, init, travel, tstep):
     sh_node, sh_half, sh_area, sh_pair, sh_fib = pc.sh_node, pc.sh_half, pc.sh_area, pc.sh_pair, pc.sh_fib
     sh_tri, sh_fhalf, sp_fric, sp_acc, sh_touch = pc.sh_tri, pc.sh_fhalf, pc.sp_fric, pc.sp_acc, pc.sh_touch
     st_cand, st_ncand, st_side, st_bond = pc.st_cand, pc.st_ncand, pc.st_side, pc.st_bond
+    sp_code = pc.sp_code
     st_ft, st_fn, st_aux, depth = pc.st_ft, pc.st_fn, pc.st_aux, pc.shell_depth
     cbuf, tacc, tsc = pc.cbuf, pc.tacc, pc.tsc
     cx, cy, coff = tables.cx, tables.cy, tables.coff
@@ -166,13 +167,13 @@ def shell_contact_forces(nodes, pc, tables, dt, init, travel, tstep):
     clear_reductions(tacc, tsc, nr, sp_acc.shape[0])
     if nr == 1:
         _shell_range(1, ns, 0, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
-                     sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
-                     st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep)
+                     sh_tri, sh_fhalf, sp_fric, sp_code, st_cand, st_ncand, st_side, st_bond, st_ft,
+                     st_fn, st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep)
     else:
         for t in prange(nr):
             _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half,
-                         sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, st_cand, st_ncand,
-                         st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff,
+                         sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, sp_code, st_cand,
+                         st_ncand, st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff,
                          cbuf, tacc, tsc, travel, tstep)
     add_node_buffers(sh_touch, cbuf, nr, fext)
     for p in range(sp_acc.shape[0]):
@@ -197,8 +198,8 @@ def shell_contact_forces(nodes, pc, tables, dt, init, travel, tstep):
 
 @kernel
 def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
-                 sh_fhalf, sp_fric, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux,
-                 dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep):
+                 sh_fhalf, sp_fric, sp_code, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
+                 st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep):
     """The contact entries of range t of nr (contact_rigid.range_entry) of shell_contact_forces,
     ns in all, their forces into the buffers of range t (the speed and energy sums into tsc[t]
     at the end)."""
@@ -216,7 +217,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             nskip += 1          # too far to touch (see "far entries"): its st_fn, st_ft are 0
             continue
         pr = sh_pair[s]
-        selfc = sp_fric[pr, FR_SELF] > 0.0
+        selfc = sp_code[pr, PC_SELF] != 0
         best = -1
         bdist = 1e300
         bqx = 0.0
@@ -347,7 +348,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         st_aux[s, AUX_N] = nx
         st_aux[s, AUX_N + 1] = ny
         st_aux[s, AUX_N + 2] = nz
-        if sp_fric[pr, FR_IGNORE] > 0.0:
+        if sp_code[pr, PC_IGNORE] != 0:
             if init:
                 st_aux[s, AUX_P0] = max(-gap, 0.0)
             elif -gap < st_aux[s, AUX_P0]:
@@ -360,7 +361,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             st_ft[s, 0] = 0.0
             st_ft[s, 1] = 0.0
             st_ft[s, 2] = 0.0
-            if travel >= 0.0 and st_bond[s] != 1.0 and sp_fric[pr, FR_IGNORE] == 0.0:
+            if travel >= 0.0 and st_bond[s] != 1.0 and sp_code[pr, PC_IGNORE] == 0:
                 st_aux[s, AUX_SKIP] = _skip_until(travel, dmin, sh_half[s] + hfmax)
             continue
         k = sp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
@@ -372,8 +373,8 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         vn = rvx * nx + rvy * ny + rvz * nz
         if gap < 0.0 and sigma > 0.0 and st_bond[s] == 0.0:
             st_bond[s] = 1.0
-        several = (sp_fric[pr, FR_SMOOTH] > 0.0 and nsev > 1 and gap < 0.0 and d * sd >= 0.0
-                   and sp_fric[pr, FR_IGNORE] == 0.0)
+        several = (sp_code[pr, PC_SMOOTH] != 0 and nsev > 1 and gap < 0.0 and d * sd >= 0.0
+                   and sp_code[pr, PC_IGNORE] == 0)
         if several:
             # pressed into more than one candidate, none passed: the normal force of all of
             # them, the gradient of one potential (see "several facets"), scattered there
@@ -394,10 +395,10 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
                         # held at (1/2 k g^2 would also count the step's overshoot past the
                         # strength gap, large when a bond is pulled past it in one step)
                         glast = gprev
-                        if sp_fric[pr, FR_IGNORE] > 0.0:
+                        if sp_code[pr, PC_IGNORE] != 0:
                             glast += st_aux[s, AUX_P0]
                         coh += 0.5 * k * gap * min(max(glast, 0.0), gap)
-                        st_bond[s] = 0.0 if sp_fric[pr, FR_REBOND] > 0.0 else -1.0
+                        st_bond[s] = 0.0 if sp_code[pr, PC_REBOND] != 0 else -1.0
                         fn = 0.0
                 else:
                     fn = 0.0
@@ -409,9 +410,9 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         vtz = rvz - vn * nz
         # a bond holds in shear too, up to its shear strength (FR_TSHEAR; 0: normal only)
         hold = sp_fric[pr, FR_TSHEAR] * sh_area[s] if st_bond[s] == 1.0 else 0.0
-        fx, fy, fz, dd = friction_update(sp_fric[pr], fn, sh_area[s], k, mass[n], st_ft, s, sh_fib,
-                                         nx, ny, nz, vtx, vty, vtz, dt, cx, cy, coff,
-                                         hold)
+        fx, fy, fz, dd = friction_update(sp_fric[pr], sp_code[pr], fn, sh_area[s], k, mass[n],
+                                         st_ft, s, sh_fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy,
+                                         coff, hold)
         if fn > 0.0:
             st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
         fb = 0.0 if several else fn         # (the normal forces of several are scattered)
@@ -425,8 +426,8 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         tacc[t, pr, ACC_DISS] += dn + dd
         diss += dn + dd
         _scatter_to_facet(cbuf, t, n, a, b, c, wa, wb, wc, gx, gy, gz)
-        if gap < 0.0 and sp_fric[pr, FR_IGNORE] == 0.0 and (
-                d * sd < 0.0 or (spread and sp_fric[pr, FR_SMOOTH] == 0.0)):
+        if gap < 0.0 and sp_code[pr, PC_IGNORE] == 0 and (
+                d * sd < 0.0 or (spread and sp_code[pr, PC_SMOOTH] == 0)):
             # a node pressed into the closest facet: the other walls of its pocket too (when
             # all penetrated candidates push within 30 deg of u0, any two within 60 deg, and
             # the push, one of them unless the node is behind the mid-surface, has no other

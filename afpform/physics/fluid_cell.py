@@ -33,7 +33,8 @@ Arrays (deck units):
   fc_elem (k,) int64 shell elements, fc_esign (k,) +-1, fc_ecell (k,) int64 cell
   fc_tri (j,) int64 rigid triangles (rows of rig_tri), fc_tsign (j,), fc_tcell (j,)
   fc_node (m,) int64 nodes of each cell's shells, fc_ncell (m,) their cell
-  fc_par (nc, NFP) FP_* parameters; fc_st (nc, NFS) FS_* state (updated in the loop)
+  fc_par (nc, NFP) FP_* parameters, fc_code (nc, NFC) int64 FC_* codes (the law and the
+  curve ids, -1: none); fc_st (nc, NFS) FS_* state (updated in the loop)
 """
 
 import numpy as np
@@ -43,9 +44,11 @@ from .jit import kernel
 from .loads import area_vector
 
 MODE_PRESCRIBED, MODE_ISOTHERMAL, MODE_ADIABATIC = 0, 1, 2
-(FP_MODE, FP_VALUE, FP_CURVE, FP_PAMB, FP_R, FP_T, FP_GAMMA, FP_RATE, FP_RCURVE, FP_VOFF,
- FP_PMAX) = range(11)
-NFP = 11
+(FP_VALUE, FP_PAMB, FP_R, FP_T, FP_GAMMA, FP_RATE, FP_VOFF, FP_PMAX) = range(8)
+NFP = 8
+# the law (MODE_*), the pressure's curve and the inflow's curve
+FC_MODE, FC_CURVE, FC_RCURVE = range(3)
+NFC = 3
 (FS_V, FS_P, FS_M, FS_U, FS_W, FS_MDOT, FS_PABS, FS_VSHELL, FS_OMEGA2) = range(9)
 NFS = 9
 
@@ -81,19 +84,19 @@ def cell_volumes(conn, x, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri, f
 
 
 @kernel
-def gas_pressure(fc_par, fc_st, vol, vshell, cx, cy, coff, t, dt):
+def gas_pressure(fc_par, fc_code, fc_st, vol, vshell, cx, cy, coff, t, dt):
     """Advance each cell's gas from t - dt to t for the new volumes vol (nc,): mass,
     internal energy, gauge pressure and the work int p dV (see the module docstring)."""
     for c in range(fc_par.shape[0]):
-        mode = int(fc_par[c, FP_MODE])
+        mode = fc_code[c, FC_MODE]
         v_new = vol[c]
         v_old = fc_st[c, FS_V]
         p_old = fc_st[c, FS_P]
         if mode == MODE_PRESCRIBED:
-            p = fc_par[c, FP_VALUE] * curve_value(cx, cy, coff, int(fc_par[c, FP_CURVE]), t)
+            p = fc_par[c, FP_VALUE] * curve_value(cx, cy, coff, fc_code[c, FC_CURVE], t)
             fc_st[c, FS_PABS] = p + fc_par[c, FP_PAMB]
         else:
-            mdot = fc_par[c, FP_RATE] * curve_value(cx, cy, coff, int(fc_par[c, FP_RCURVE]), t)
+            mdot = fc_par[c, FP_RATE] * curve_value(cx, cy, coff, fc_code[c, FC_RCURVE], t)
             if fc_par[c, FP_PMAX] > 0.0 and p_old >= fc_par[c, FP_PMAX]:
                 mdot = 0.0                     # the regulator closes
             dm = 0.5 * (fc_st[c, FS_MDOT] + mdot) * dt
@@ -164,13 +167,13 @@ def apply_cell_pressure(conn, x, fc_elem, fc_esign, fc_ecell, fc_st, fext):
 
 @kernel
 def gas_frequencies(conn, x, mass, fc_elem, fc_esign, fc_ecell, fc_node, fc_ncell, fc_par,
-                    fc_st, g):
+                    fc_code, fc_st, g):
     """fc_st[:, FS_OMEGA2] = the square of the highest frequency the gas adds, for the time
     step: the gas stiffness K = (gamma p / V) dV/dx dV/dx^T has rank one, so the largest
     eigenvalue of M^-1 K is (gamma p / V) sum_i |dV/dx_i|^2 / m_i (gamma = 1 for the
     isothermal law, 0 for a prescribed pressure). g (n,3) is scratch."""
     for c in range(fc_par.shape[0]):
-        mode = int(fc_par[c, FP_MODE])
+        mode = fc_code[c, FC_MODE]
         fc_st[c, FS_OMEGA2] = 0.0
         if mode == MODE_PRESCRIBED:
             continue
@@ -203,19 +206,21 @@ def update_cells(fluid, nodes, conn, tables, t, dt):
                                                      fluid.fc_tri, fluid.fc_tsign)
     fc_tcell, fc_node, fc_ncell, fc_par, fc_st = (fluid.fc_tcell, fluid.fc_node, fluid.fc_ncell,
                                                   fluid.fc_par, fluid.fc_st)
+    fc_code = fluid.fc_code
     fc_vol, fc_vsh, fc_g = fluid.fc_vol, fluid.fc_vsh, fluid.fc_g
     cx, cy, coff = tables.cx, tables.cy, tables.coff
     cell_volumes(conn, x, rig_tri, rig_x, fc_elem, fc_esign, fc_ecell, fc_tri, fc_tsign,
                  fc_tcell, fc_vol, fc_vsh)
     for c in range(fc_vol.shape[0]):
         fc_vol[c] += fc_par[c, FP_VOFF]
-    gas_pressure(fc_par, fc_st, fc_vol, fc_vsh, cx, cy, coff, t, dt)
+    gas_pressure(fc_par, fc_code, fc_st, fc_vol, fc_vsh, cx, cy, coff, t, dt)
     gas_frequencies(conn, x, mass, fc_elem, fc_esign, fc_ecell, fc_node, fc_ncell, fc_par,
-                    fc_st, fc_g)
+                    fc_code, fc_st, fc_g)
 
 
 def empty_cells() -> dict:
     """Model arrays of a model without fluid cells."""
     zi, zf = np.zeros(0, np.int64), np.zeros(0)
     return dict(fc_elem=zi, fc_esign=zf, fc_ecell=zi, fc_tri=zi, fc_tsign=zf, fc_tcell=zi,
-                fc_node=zi, fc_ncell=zi, fc_par=np.zeros((0, NFP)))
+                fc_node=zi, fc_ncell=zi, fc_par=np.zeros((0, NFP)),
+                fc_code=np.zeros((0, NFC), np.int64))

@@ -280,10 +280,10 @@ def ply_pair_entries(model) -> np.ndarray:
     """Mask (ns,) of the shell-contact entries between plies: not self contact, and not a
     pair with a fluid cell's shells (a bladder: its distance to a ply is no delamination,
     its sliding no ply slip)."""
-    from ..physics.contact_rigid import FR_SELF
+    from ..physics.contact_rigid import PC_SELF
     if not len(model.sh_node):
         return np.zeros(0, bool)
-    use = model.sp_fric[model.sh_pair, FR_SELF] <= 0.0
+    use = model.sp_code[model.sh_pair, PC_SELF] == 0
     if len(model.fc_node):
         bag = np.zeros(len(model.shell_pair_names), bool)
         bag[model.sh_pair[np.isin(model.sh_node, model.fc_node)]] = True

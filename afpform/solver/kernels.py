@@ -221,8 +221,9 @@ def update_positions_and_work(nodes, grav, gs, dt, dt_prev):
 def free_tools(tools, tc, grav, gs, dt, dt_prev, tables, t):
     """Central-difference update of the free axes of rigid tools: m a = contact forces of this
     step (cp_force at t^n, summed over the tool's pairs) + m g (the shells' gravity curve)
-    - m q(t) v^{n-1/2} + F (rig_free (ntool,8): flags of ux, uy, uz, damping rate q, its
-    curve, the constant force F (3), rigid.force).
+    - m q(t) v^{n-1/2} + F (rig_free (ntool,4) int64: flags of ux, uy, uz and the curve of the
+    damping rate; rig_free_load (ntool,4): the damping rate q and the constant force F (3),
+    rigid.force).
     A free axis with a curve (rig_curve >= 0: its carrier, rigid.carrier) cannot get ahead
     of u_c = rig_scale curve(t) in the direction of the scale's sign: an update that would
     is put back onto the carrier, u^{n+1} = u_c(t^{n+1}), v^{n+1/2} = (u^{n+1} - u^n) / dt (the
@@ -231,18 +232,19 @@ def free_tools(tools, tc, grav, gs, dt, dt_prev, tables, t):
     motion at the start of the next step."""
     rig_free, rig_mass, rig_curve, rig_scale = (tools.rig_free, tools.rig_mass, tools.rig_curve,
                                                 tools.rig_scale)
+    rig_free_load = tools.rig_free_load
     free_u, free_v = tools.tool_free_u, tools.tool_free_v
     cp_tool, cp_force = tc.cp_tool, tc.cp_force
     cx, cy, coff = tables.cx, tables.cy, tables.coff
     dta = 0.5 * (dt + dt_prev)
     for k in range(rig_free.shape[0]):
-        q = rig_free[k, 3]
+        q = rig_free_load[k, 0]
         if q > 0.0:
-            q *= curve_value(cx, cy, coff, int(rig_free[k, 4]), t)
+            q *= curve_value(cx, cy, coff, rig_free[k, 3], t)
         for d in range(3):
-            if rig_free[k, d] == 0.0:
+            if rig_free[k, d] == 0:
                 continue
-            f = rig_mass[k] * (gs * grav[d] - q * free_v[k, d]) + rig_free[k, 5 + d]
+            f = rig_mass[k] * (gs * grav[d] - q * free_v[k, d]) + rig_free_load[k, 1 + d]
             for p in range(cp_tool.shape[0]):
                 if cp_tool[p] == k:
                     f += cp_force[p, d]
@@ -263,16 +265,17 @@ def position_tools(tools, tables, t, place):
     state); place: also move the tool vertices rig_x there (and turn the facet normals
     rig_n of the tools that rotate)."""
     tl = tools
-    tool_motion(tl.rig_curve, tl.rig_scale, tl.rig_rot, tables.cx, tables.cy, tables.coff, t,
+    tool_motion(tl.rig_curve, tl.rig_scale, tl.rig_rot, tl.rig_rot_curve, tables.cx, tables.cy,
+                tables.coff, t,
                 tl.tool_u, tl.tool_v, tl.tool_th, tl.tool_w)
     for k in range(tl.rig_free.shape[0]):
         for d in range(3):
-            if tl.rig_free[k, d] != 0.0:
+            if tl.rig_free[k, d] != 0:
                 tl.tool_u[k, d] = tl.tool_free_u[k, d]
                 tl.tool_v[k, d] = tl.tool_free_v[k, d]
     if place:
         place_tools(tl.rig_x0, tl.rig_vtool, tl.rig_ref, tl.rig_rot, tl.tool_u, tl.tool_th, tl.rig_x)
-        facet_normals(tl.rig_x, tl.rig_tri, tl.rig_ftool, tl.rig_rot, tl.rig_n, False)
+        facet_normals(tl.rig_x, tl.rig_tri, tl.rig_ftool, tl.rig_rot_curve, tl.rig_n, False)
 
 
 @kernel

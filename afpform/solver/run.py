@@ -570,9 +570,9 @@ def _define_series(hist, model: Model, deck, forming=None, wall0: float = 0.0) -
         hist.add_series(f"tool/{tname}/rotation", 1, "rad",
                         description="rotation angle about the tool's axis")
         series.append((f"tool/{tname}/rotation", lambda i, k=k: float(i.state.tool_th[k])))
-    from ..physics.fluid_cell import FP_R, FS_M, FS_P, FS_PABS, FS_V, FS_W
+    from ..physics.fluid_cell import FC_MODE, FP_R, FS_M, FS_P, FS_PABS, FS_V, FS_W, MODE_PRESCRIBED
     for c, cname in enumerate(model.fluid_names):
-        gas = model.fc_par[c, 0] != 0
+        gas = model.fc_code[c, FC_MODE] != MODE_PRESCRIBED
         for key, dim, slot, text in (
                 ("pressure", "stress", FS_P, "gauge pressure p - ambient (the load)"),
                 ("volume", "volume", FS_V, "enclosed volume"),

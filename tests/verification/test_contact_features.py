@@ -33,11 +33,13 @@ def test_place_tools_matches_the_matrix_exponential():
     X = rng.normal(size=(20, 3))
     axis = np.array([0.3, -0.5, 0.8])
     ref = np.array([[1.0, 2.0, -0.5]])
-    rot = np.array([[*(axis / np.linalg.norm(axis)), 0.0, 0.7]])     # curve 0 scaled by 0.7 rad
+    rot = np.array([[*(axis / np.linalg.norm(axis)), 0.7]])     # curve 0 scaled by 0.7 rad
+    rot_curve = np.array([0], np.int64)
     cx, cy, coff = np.array([0.0, 10.0]), np.array([0.0, 1.0]), np.array([0, 2])
     u, v, th, om = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), np.zeros((1, 3))
     curve = np.array([[0, -1, -1]])
-    tool_motion(curve, np.array([[2.0, 0.0, 0.0]]), rot, cx, cy, coff, 5.0, u, v, th, om)
+    tool_motion(curve, np.array([[2.0, 0.0, 0.0]]), rot, rot_curve, cx, cy, coff, 5.0, u, v, th,
+                om)
     assert th[0] == pytest.approx(0.35) and u[0, 0] == pytest.approx(1.0)
     assert om[0] == pytest.approx(0.07 * axis / np.linalg.norm(axis))
     xr = np.zeros_like(X)
@@ -57,8 +59,9 @@ def test_facet_normals_turn_with_a_rotating_tool_only():
     ftool = np.array([0, 0, 1, 1], np.int64)
     vtool = np.repeat(np.array([0, 1], np.int64), 6)
     axis = np.array([0.2, 0.9, -0.4])
-    rot = np.array([[*(axis / np.linalg.norm(axis)), 0.0, 1.0],    # tool 0 turns (curve 0)
-                    [1.0, 0.0, 0.0, -1.0, 0.0]])                     # tool 1 does not
+    rot = np.array([[*(axis / np.linalg.norm(axis)), 1.0],    # tool 0 turns (curve 0)
+                    [1.0, 0.0, 0.0, 0.0]])                     # tool 1 does not
+    rot_curve = np.array([0, -1], np.int64)
     ref = np.zeros((2, 3))
     u = np.array([[0.0, 0.0, 0.0], [3.0, -1.0, 2.0]])
     th = np.array([0.6, 0.0])
@@ -67,11 +70,11 @@ def test_facet_normals_turn_with_a_rotating_tool_only():
     xr = np.zeros_like(X)
     place_tools(X, vtool, ref, rot, u, th, xr)
     n = n0.copy()
-    facet_normals(xr, tri, ftool, rot, n, False)
+    facet_normals(xr, tri, ftool, rot_curve, n, False)
     R = _rodrigues(axis, 0.6)
     assert np.abs(n[:2] - n0[:2] @ R.T).max() < 1e-12
     assert np.array_equal(n[2:], n0[2:])
-    facet_normals(xr, tri, ftool, rot, n, True)          # every facet: translation keeps n
+    facet_normals(xr, tri, ftool, rot_curve, n, True)    # every facet: translation keeps n
     assert np.abs(n[2:] - n0[2:]).max() < 1e-12
 
 
@@ -89,7 +92,8 @@ def _block_on_tilting_plane(alpha_deg, mu, t_rot=40.0, t_end=52.0):
     add_rigid_contact(model, rx, rtri, np.arange(model.n_nodes), friction_row(mu), half=0.5,
                       margin=1.0, cell=12.0, depth=2.0)
     model.rig_ref[0] = [0.0, 0.0, 0.0]
-    model.rig_rot[0] = [0.0, 1.0, 0.0, 0.0, alpha]
+    model.rig_rot[0] = [0.0, 1.0, 0.0, alpha]
+    model.rig_rot_curve[0] = 0
     it = Integrator(model)
     it.advance(t_rot)
     R = _rotation_y(alpha)

@@ -485,9 +485,9 @@ def test_smooth_max_over_the_masters_nodes_is_as_stiff_as_the_closest_facet():
     vmax, diss = {}, {}
     for case in ("scaled", "unscaled"):
         fric = friction_row(0.3, smooth_max=True)
-        assert fric[FR_ALPHA] == pytest.approx(0.1 * SMOOTH_K)
+        assert fric.fric[FR_ALPHA] == pytest.approx(0.1 * SMOOTH_K)
         if case == "unscaled":
-            fric[FR_ALPHA] = 0.1
+            fric.fric[FR_ALPHA] = 0.1
         it = _pressed_stack(1e-3, fric, n=12)
         it.advance(1.5)
         vmax[case] = np.abs(it.state.v).max()

@@ -110,7 +110,7 @@ def test_tie_along_the_fibres_leaves_the_cross_direction_free(tmp_path):
             continue                                      # hinge nodes: tied fully
         tk = m.tie_tool[k]
         ax = m.rig_rot[tk, :3]
-        a = m.rig_rot[tk, 4] * curve_value(m.cx, m.cy, m.coff, int(m.rig_rot[tk, 3]), t)
+        a = m.rig_rot[tk, 3] * curve_value(m.cx, m.cy, m.coff, m.rig_rot_curve[tk], t)
         u = np.array([0.0 if m.rig_curve[tk, i] < 0 else m.rig_scale[tk, i]
                       * curve_value(m.cx, m.cy, m.coff, m.rig_curve[tk, i], t) for i in range(3)])
         K = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
