@@ -9,7 +9,7 @@ deck that asks for 10^10 shells is refused in milliseconds. Mesh files are count
 (``check_counts``), before the shells are assembled.
 
 The byte counts per item are upper estimates of the arrays of the Model and its State
-(model.model.init_state) together with the build's temporaries and the run's output buffers,
+(solver.state.init_state) together with the build's temporaries and the run's output buffers,
 measured on the shipped decks (about 1 kB per shell of an elastic plate at the peak of the
 build, State included); the estimate aims at the order of magnitude, not at the byte.
 """

@@ -87,7 +87,7 @@ def remove_initial_penetrations(model, contacts: list, rigid, reassemble,
     side's nodes are slaves once): each pass moves its nodes by half the penetration. Passes
     repeat (Jacobi iterations; a ply squeezed between a tool and another ply converges
     geometrically) until the largest move is below 1e-7 of the smallest half thickness."""
-    from .model import init_state
+    from ..solver.state import init_state
     want_rigid = {f"{c['slave']}-{c['master']}" for c in contacts
                   if c.get("initial") == "remove" and c["master"] in rigid}
     want_shell = set()

@@ -3,7 +3,7 @@ from it as if the run had never stopped.
 
 One file per output folder, ``<out>/restart.npz`` (numpy's uncompressed npz; with
 output.restart.keep = N > 1 the N newest are also kept as ``restart-t<time>.npz``): every array
-of :class:`afpform.model.model.State` under its field name, and ``__info__``, a JSON
+of :class:`afpform.solver.state.State` under its field name, and ``__info__``, a JSON
 string with what the run loop needs besides the arrays (time, step, the rows and frames
 already written, wall time so far, the thread count, the deck it was made with). It is
 replaced atomically (written to a temporary file, fsync'ed, renamed), so a run killed

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
-from ..model.model import Model, State, init_state
+from ..model.model import Model
+from .state import State, init_state
 from ..physics.bundles import StepControl
 from . import kernels as K
 from .bundles import step_bundles

@@ -273,7 +273,7 @@ class _Restarts:
 RESUME_FREE_KEYS = (("control", "end_time"), ("control", "threads"), ("output", "dir"),
                     ("output", "progress"), ("output", "restart"), ("control", "dt_scale"),
                     ("control", "dt_collapse"), ("control", "energy_error_limit"))
-# State arrays that hold nothing between steps, sized by the thread count (model.init_state)
+# State arrays that hold nothing between steps, sized by the thread count (solver.state.init_state)
 _SCRATCH = ("cbuf", "tacc", "tsc")
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state
+from afpform.solver.state import init_state
 from afpform.physics.materials import afp_ud
 from afpform.physics.shell_bt import shell_forces
 from afpform.solver.bundles import shell_force_args

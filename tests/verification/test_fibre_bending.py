@@ -7,7 +7,7 @@ import pytest
 from afpform.deck import load_deck
 from afpform.errors import DeckError
 from afpform.model.build import build_model
-from afpform.model.model import init_state
+from afpform.solver.state import init_state
 from afpform.physics import bundles as B
 from afpform.physics.fibre_bending import fibre_hinge_forces
 from afpform.solver.bundles import fill

@@ -10,7 +10,7 @@ from afpform.deck import load_deck
 from afpform.errors import DeckError
 from afpform.model.build import build_model, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state
+from afpform.solver.state import init_state
 from afpform.physics.materials import afp_ud
 from afpform.physics.nonlocal_shear import average_shear, neighbourhoods
 from afpform.physics.shell_bt import shell_forces

@@ -9,7 +9,7 @@ from scipy.linalg import eigh
 
 from afpform.model.build import add_constraints, selective_mass_fields, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state
+from afpform.solver.state import init_state
 from afpform.physics import bundles as B
 from afpform.physics.loads import BC_FIXED, BC_VELOCITY
 from afpform.physics.selective_mass import (

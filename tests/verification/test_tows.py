@@ -11,7 +11,7 @@ from afpform.deck import load_deck
 from afpform.errors import DeckError
 from afpform.model.build import add_constraints, build_model, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.model.model import init_state
+from afpform.solver.state import init_state
 from afpform.physics.materials import afp_ud
 from afpform.solver.fields import forming_fields
 from afpform.solver.integrator import Integrator
