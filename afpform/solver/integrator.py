@@ -10,10 +10,10 @@ import numpy as np
 
 from ..errors import SolverError
 from ..model.model import Model
-from .state import State, init_state
 from ..physics.bundles import StepControl
 from . import kernels as K
 from .bundles import step_bundles
+from .state import State, init_state
 
 
 class Integrator:

@@ -5,12 +5,12 @@ import pytest
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.solver.state import init_state
 from afpform.physics.materials import afp_ud
 from afpform.physics.shell_bt import shell_forces
 from afpform.solver.bundles import shell_force_args
 from afpform.solver.fields import forming_fields
 from afpform.solver.integrator import Integrator
+from afpform.solver.state import init_state
 from tests.helpers import diamond_strip, set_damping
 
 # the brief's measured card (T800/3900-2, 65.5 degC), GPa

@@ -278,9 +278,9 @@ def test_tow_angle_of_a_45_ply_over_a_0_ply(tmp_path):
     by -1 deg) and the angle is 49 deg, its change 4 deg; a 0 ply has no field (NaN)."""
     from afpform.deck import load_deck
     from afpform.model.build import build_model
-    from afpform.solver.state import init_state
     from afpform.solver import fields
     from afpform.solver.forming_fields import FormingFields
+    from afpform.solver.state import init_state
     p = tmp_path / "tow.yaml"
     p.write_text(TOW_DECK)
     deck = load_deck(p)

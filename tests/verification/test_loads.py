@@ -5,10 +5,10 @@ import pytest
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.solver.state import init_state
 from afpform.physics.shell_bt import shell_forces
 from afpform.solver.bundles import shell_force_args
 from afpform.solver.integrator import Integrator
+from afpform.solver.state import init_state
 from tests.helpers import (
     STEEL,
     STEEL_HEAD,

@@ -9,7 +9,6 @@ from scipy.linalg import eigh
 
 from afpform.model.build import add_constraints, selective_mass_fields, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.solver.state import init_state
 from afpform.physics import bundles as B
 from afpform.physics.loads import BC_FIXED, BC_VELOCITY
 from afpform.physics.selective_mass import (
@@ -22,6 +21,7 @@ from afpform.physics.shell_bt import REF_A0, REF_RHO, REF_T0, shell_forces
 from afpform.solver import kernels as K
 from afpform.solver.bundles import fill, shell_force_args
 from afpform.solver.integrator import Integrator
+from afpform.solver.state import init_state
 from tests.helpers import STEEL, diamond_strip, set_point_loads, strip
 from tests.verification.test_afp_ud import afp_card
 

@@ -6,10 +6,10 @@ from scipy.integrate import cumulative_trapezoid, solve_bvp
 
 from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.solver.state import init_state
 from afpform.physics.shell_bt import reference_frame_data, shell_forces
 from afpform.solver.bundles import shell_force_args
 from afpform.solver.integrator import Integrator
+from afpform.solver.state import init_state
 from tests.helpers import STEEL, distorted_patch, set_damping, set_point_loads, strip
 
 
