@@ -357,8 +357,8 @@ def friction_update(fric, code, fn, area, k, m, ft, s, fib, nx, ny, nz, vtx, vty
     interface holds in shear whatever its normal force (a tack bond's shear strength times
     the node's area, contact_shell "tack"; 0 for plain friction).
 
-    fric: pair row (FR_* columns), code its codes (PC_* columns); area the node's contact area (for the pressure of the
-    multiplier curves); ft (ns,3) stored tangential spring force of entry s (updated); fib
+    fric: pair row (FR_* columns), code its codes (PC_* columns); area the node's contact
+    area (for the pressure of the multiplier curves); ft (ns,3) stored tangential spring force of entry s (updated); fib
     (ns,3) fibre direction; n the unit normal, vt the tangential velocity relative to the
     master. Returns the applied tangential force (fx, fy, fz) and the energy dissipated in
     the step.
