@@ -316,8 +316,8 @@ def node_areas(conn, eref, n):
 
 
 def pair_row(c: dict, curve_id, tack_share: float = 1.0):
-    """Contact pair row and codes (physics.contact_rigid.friction_row) of a validated contacts item;
-    tack_share: the fraction of the tack stress this pass carries."""
+    """Contact pair row and codes (physics.contact_rigid.friction_row, a PairRow) of a
+    validated contacts item; tack_share: the fraction of the tack stress this pass carries."""
     from ..physics.contact_rigid import friction_row
     f = c["friction"]
     return friction_row(
@@ -1059,9 +1059,9 @@ def add_rigid_contact(model: Model, tool_x, tool_tri, slave_nodes, fric, *, half
                       name="pair", tool="tool", margin=None, cell=None, depth=None):
     """Append a rigid tool (vertices tool_x (nm,3), triangles tool_tri (nf,3), fixed in
     space; set rig_curve / rig_rot / rig_rot_curve rows afterwards to move it) and one contact
-    pair of
-    slave_nodes against it (tests, benchmarks). fric: pair row and codes (friction_row); half: slave
-    half thickness (default: half the largest thickness at each node)."""
+    pair of slave_nodes against it (tests, benchmarks). fric: pair row and codes
+    (friction_row); half: slave half thickness (default: half the largest thickness at each
+    node)."""
     from ..physics.shell_bt import REF_T0
     tool_x = np.asarray(tool_x, float)
     tri = np.asarray(tool_tri, np.int64)
