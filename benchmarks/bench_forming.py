@@ -85,8 +85,8 @@ def _best_ms(f, reps: int = 20) -> float:
 def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
     """Kernel costs of a step of the 5 mm deck after t_formed ms of forming [ms/step]."""
     from afpform.physics import bundles as B
-    from afpform.physics import contact_rigid as CR
-    from afpform.physics import contact_shell as CS
+    from afpform.physics.contact import ply as CS
+    from afpform.physics.contact import tool as CR
     from afpform.physics.shell_bt import shell_forces
     from afpform.solver.bundles import fill, ply_contact_args, shell_force_args, tool_contact_args
     numba.set_num_threads(threads)
@@ -117,14 +117,8 @@ def formed_state(t_formed: float = 30.0, threads: int = 2) -> dict:
                                              rot=s.rot.copy()), m.grav, 1.0, dt, dt)),
     }
     row = {k: _best_ms(f) for k, f in parts.items()}
-    search = _best_ms(lambda: CR.search(
-        s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool, m.contact_cell,
-        2.0 * m.contact_margin, s.grid_count, s.grid_start, s.grid_facets, s.facet_hash,
-        s.ct_cand, s.ct_ncand, s.ct_aux), 3)
-    ssearch = _best_ms(lambda: CS.shell_search(
-        s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell, 2.0 * m.shell_margin,
-        s.sgrid_count, s.sgrid_start, s.sgrid_facets, s.sfacet_hash, s.st_cand, s.st_ncand,
-        s.st_aux), 3)
+    search = _best_ms(lambda: CR.search(s.x, fill(B.Tools, m, s), fill(B.ToolContact, m, s)), 3)
+    ssearch = _best_ms(lambda: CS.shell_search(s.x, fill(B.PlyContact, m, s)), 3)
     row["tool_search"] = search * s.sc[K.SC_NSEARCH] / steps
     row["ply_search"] = ssearch * s.sc[K.SC_NSSEARCH] / steps
     row["rest"] = full - sum(row.values())

@@ -107,6 +107,12 @@ STEEL_CARD = "steel: {type: elastic, density: 7.85e-6, E: 210, nu: 0.3}"
 UD_CARD = "ud: {type: elastic, density: 1.5e-6, E: 10.0, nu: 0.3}"
 
 
+def partial_bundle(kind, **given):
+    """A kernel bundle (physics.bundles) with the given fields, the others empty float arrays:
+    for a kernel under test that reads only the given ones."""
+    return kind(**{f: given.get(f, np.zeros(0)) for f in kind._fields})
+
+
 def materials_yaml(*cards: str) -> str:
     """A `materials:` block of one-line cards (STEEL_CARD, ...) and multi-line ones (afp_ply)."""
     body = "".join(c if c.endswith("\n") else f"  {c}\n" for c in cards)

@@ -316,9 +316,9 @@ def node_areas(conn, eref, n):
 
 
 def pair_row(c: dict, curve_id, tack_share: float = 1.0):
-    """Contact pair row and codes (physics.contact_rigid.friction_row, a PairRow) of a
+    """Contact pair row and codes (physics.contact.pairs.friction_row, a PairRow) of a
     validated contacts item; tack_share: the fraction of the tack stress this pass carries."""
-    from ..physics.contact_rigid import friction_row
+    from ..physics.contact.pairs import friction_row
     f = c["friction"]
     return friction_row(
         f["along"], f.get("across"), f.get("static_ratio", 1.0), f.get("decay", 0.0),
@@ -1021,7 +1021,7 @@ def add_constraints(model: Model, nodes, dofs, kind="fixed", curve=-1, scale=0.0
 def add_shell_contact(model: Model, slave_nodes, master_elems, fric, *, name="pair"):
     """Append one ordered shell-shell contact pair (slave nodes against master elements).
 
-    fric: pair row and codes of physics.contact_rigid.friction_row (a PairRow), with the
+    fric: pair row and codes of physics.contact.pairs.friction_row (a PairRow), with the
     tack separation stress of this pass (0: no tack), rebond, self contact (slave part =
     master part).
     """

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..physics.contact_rigid import NCODE, NFRIC
+from ..physics.contact.pairs import NCODE, NFRIC
 from ..physics.fluid_cell import NFC, NFP, NFS
 from ..physics.shell_bt import NREF
 
@@ -109,14 +109,14 @@ class Model:
     # mirror planes through the nodes (fix: xsymm / ysymm / zsymm): bit k set for the plane
     # normal to axis k (n,) int64; empty = none (edges along a plane are no free boundary)
     node_mirror: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    # nodes tied to rigid tools (physics.contact_rigid.apply_ties); empty = none
+    # nodes tied to rigid tools (physics.rigid_tools.apply_ties); empty = none
     tie_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     tie_tool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     tie_group: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     # free direction (0..2; 0: all translations), slip direction (3..5) and grip force (6; 0:
     # held rigidly) of each tie (model.build._ties)
     tie_dir: np.ndarray = field(default_factory=lambda: np.zeros((0, 7)))
-    # rigid tools and contact (physics.contact_rigid); empty = no contact
+    # rigid tools (physics.rigid_tools) and contact (physics.contact.tool); empty = no contact
     rig_x0: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     rig_tri: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     rig_ftool: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -146,7 +146,7 @@ class Model:
     contact_depth: float = 1.0
     tool_names: list = field(default_factory=list)
     pair_names: list = field(default_factory=list)
-    # shell-shell contact (physics.contact_shell); empty = none
+    # shell-shell contact (physics.contact.ply); empty = none
     sh_node: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     sh_half: np.ndarray = field(default_factory=lambda: np.zeros(0))
     sh_area: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -204,16 +204,6 @@ class Model:
                          f"initial volume {self.fc_st0[c, 0]:.6g}")
         lines.append(f"initial stable time step {dt:.6g} (element {int(np.argmin(self.dt_elem0))})")
         return "\n".join(lines)
-
-
-def facet_unit_normals(x: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """Unit normals (nf,3) of triangles tri (nf,3) over vertices x (nv,3): (b - a) x (c - a)."""
-    if len(tri) == 0:
-        return np.zeros((0, 3))
-    n = np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return n / np.linalg.norm(n, axis=1)[:, None]
-
 
 
 assert NREF == 16

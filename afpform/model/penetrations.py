@@ -10,20 +10,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..physics.contact_rigid import AUX_GAP, AUX_N, PC_IGNORE
+from ..physics.contact.pairs import PC_IGNORE
+from ..physics.contact.ranges import AUX_GAP, AUX_N
 
 
 def evaluate_contacts(model, state, dt: float) -> None:
     """Search and contact forces of the initial state (no effect on the run's state)."""
-    from ..physics.contact_rigid import (
-        contact_forces,
-        facet_normals,
-        place_tools,
-        search,
-        tool_motion,
-    )
-    from ..physics.contact_shell import shell_contact_forces, shell_search
-    from ..solver.bundles import ply_contact_args, tool_contact_args
+    from ..physics import bundles as B
+    from ..physics.contact.ply import shell_contact_forces, shell_search
+    from ..physics.contact.tool import contact_forces, search
+    from ..physics.rigid_tools import facet_normals, place_tools, tool_motion
+    from ..solver.bundles import fill, ply_contact_args, tool_contact_args
     m, s = model, state
     scratch = np.zeros_like(s.fext)
     if len(m.cs_node):
@@ -32,18 +29,14 @@ def evaluate_contacts(model, state, dt: float) -> None:
                     s.tool_v, s.tool_th, s.tool_w)
         place_tools(m.rig_x0, m.rig_vtool, m.rig_ref, m.rig_rot, s.tool_u, s.tool_th, s.rig_x)
         facet_normals(s.rig_x, m.rig_tri, m.rig_ftool, m.rig_rot_curve, s.rig_n, True)
-        search(s.x, m.cs_node, m.cs_pair, m.cp_tool, s.rig_x, m.rig_tri, m.rig_ftool,
-               m.contact_cell, 2.0 * m.contact_margin, s.grid_count, s.grid_start,
-               s.grid_facets, s.facet_hash, s.ct_cand, s.ct_ncand, s.ct_aux)
+        search(s.x, fill(B.Tools, m, s), fill(B.ToolContact, m, s))
         contact_forces(*tool_contact_args(m, s, dt, True, scratch))
         s.ct_fn[:] = 0.0
         s.ct_ft[:] = 0.0
         s.cp_force[:] = 0.0
         s.cp_acc[:] = 0.0
     if len(m.sh_node):
-        shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
-                     2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
-                     s.sfacet_hash, s.st_cand, s.st_ncand, s.st_aux)
+        shell_search(s.x, fill(B.PlyContact, m, s))
         shell_contact_forces(*ply_contact_args(m, s, dt, True, scratch))
         s.st_fn[:] = 0.0
         s.st_ft[:] = 0.0

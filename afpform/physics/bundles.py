@@ -44,14 +44,14 @@ Loads = namedtuple("Loads", ["grav", "grav_curve", "pr_elem", "pr_val", "pr_curv
 Constraints = namedtuple("Constraints", ["bc_node", "bc_dof", "bc_type", "bc_curve", "bc_scale",
                                          "bc_group", "bc_vprev", "reac"])
 
-# rigid tools: vertices, facets and motion (physics.contact_rigid); None without rigid parts
+# rigid tools: vertices, facets and motion (physics.rigid_tools); None without rigid parts
 Tools = namedtuple("Tools", ["rig_x0", "rig_tri", "rig_ftool", "rig_vtool", "rig_ref", "rig_rot",
                              "rig_rot_curve", "rig_curve", "rig_scale", "rig_free",
                              "rig_free_load", "rig_mass", "rig_x", "rig_n",
                              "tool_u", "tool_v", "tool_th", "tool_w", "tool_free_u",
                              "tool_free_v"])
 
-# nodes tied to tools (physics.contact_rigid.apply_ties); None without ties
+# nodes tied to tools (physics.rigid_tools.apply_ties); None without ties
 Ties = namedtuple("Ties", ["tie_node", "tie_tool", "tie_dir", "tie_group", "tie_vprev"])
 
 # node-on-tool contact: entries, pairs, search grid and per-entry state, and the force loops'
@@ -62,7 +62,7 @@ ToolContact = namedtuple("ToolContact", [
     "cp_force", "cp_acc", "cs_touch", "grid_count", "grid_start", "grid_facets", "facet_hash",
     "cbuf", "tacc", "tsc"])
 
-# node-on-shell (ply) contact (physics.contact_shell); None without ply contact
+# node-on-shell (ply) contact (physics.contact.ply); None without ply contact
 PlyContact = namedtuple("PlyContact", [
     "sh_node", "sh_half", "sh_area", "sh_pair", "sh_tri", "sh_fhalf", "sh_fpair", "sp_fric",
     "sp_code", "shell_margin", "shell_cell", "shell_depth", "st_ft", "st_fn", "st_side", "st_bond", "st_aux",

@@ -85,7 +85,7 @@ def shell_force_args(m, s, dt_prev: float, direct: bool = False) -> tuple:
 
 
 def tool_contact_args(m, s, dt: float, init: bool, fext: np.ndarray) -> tuple:
-    """Arguments of physics.contact_rigid.contact_forces (penetration check, benchmarks):
+    """Arguments of physics.contact.tool.contact_forces (penetration check, benchmarks):
     every entry evaluated (no far-entry skip), the forces into fext; the penalties from the
     model's masses."""
     return (fill(B.Nodes, m, s, fext=fext, cmass=m.mass), fill(B.Tools, m, s),
@@ -93,7 +93,7 @@ def tool_contact_args(m, s, dt: float, init: bool, fext: np.ndarray) -> tuple:
 
 
 def ply_contact_args(m, s, dt: float, init: bool, fext: np.ndarray) -> tuple:
-    """Arguments of physics.contact_shell.shell_contact_forces (penetration check, benchmarks):
+    """Arguments of physics.contact.ply.shell_contact_forces (penetration check, benchmarks):
     every entry evaluated (no far-entry skip), the forces into fext."""
     return (fill(B.Nodes, m, s, fext=fext), fill(B.PlyContact, m, s), fill(B.Tables, m, s),
             float(dt), bool(init), -1.0, 0.0)

@@ -141,7 +141,7 @@ def contact_gap_slip(model, state) -> dict[str, np.ndarray]:
     """contact_gap (n,): smallest gap of a node to any master surface it has found (negative:
     penetration; NaN: no master within the search depth or not a slave node); contact_slip
     (n,): largest accumulated tangential slip distance while in contact (length)."""
-    from ..physics.contact_rigid import AUX_GAP, AUX_SLIP
+    from ..physics.contact.ranges import AUX_GAP, AUX_SLIP
     gap = np.full(model.n_nodes, np.inf)
     slip = np.zeros(model.n_nodes)
     for nodes, aux in ((model.cs_node, state.ct_aux), (model.sh_node, state.st_aux)):

@@ -37,13 +37,13 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from ..physics.contact_rigid import (
+from ..physics.contact.geometry import closest_on_facet, closest_on_triangle
+from ..physics.contact.grid import (
     COARSE_KEY,
-    _cell,
-    _closest_on_triangle,
-    _hash,
+    cell_index,
     gather_candidates,
     hash_facets,
+    neighbour_bucket,
 )
 from ..physics.jit import kernel
 
@@ -124,19 +124,16 @@ def _initial_points(x, nodes, ngroup, fgroup, tri, cell_h, margin, facet_hash, g
     best_f (k,) (-1: none within margin of the facets' boxes)."""
     big_h = hash_facets(x, tri, fgroup, cell_h, margin, facet_hash, grid_count, grid_start,
                         grid_facets)
-    T = grid_count.shape[0]
     for s in range(nodes.shape[0]):
         n = nodes[s]
         nc = gather_candidates(x, n, -1, ngroup[s], fgroup, x, tri, cell_h, big_h, margin,
-                               grid_start, grid_facets, T, cand, s)
+                               grid_start, grid_facets, cand, s)
         dbest = 1e300
         best_f[s] = -1
         for r in range(nc):
             f = cand[s, r]
             a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
-            px, py, pz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1],
-                                              x[a, 2], x[b, 0], x[b, 1], x[b, 2], x[c, 0],
-                                              x[c, 1], x[c, 2])
+            px, py, pz = closest_on_facet(x, n, a, b, c)
             d = (px - x[n, 0]) ** 2 + (py - x[n, 1]) ** 2 + (pz - x[n, 2]) ** 2
             if d < dbest:
                 dbest = d
@@ -152,26 +149,24 @@ def _nearest_on_level(p, s, g, key, x, tri, fgroup, cell_h, grid_start, grid_fac
     among the 27 cells (size cell_h, hash group key) around it, if nearer than best (f = -1:
     none nearer)."""
     T = grid_start.shape[0] - 1
-    i0 = _cell(p[s, 0], cell_h)
-    j0 = _cell(p[s, 1], cell_h)
-    k0 = _cell(p[s, 2], cell_h)
+    i0 = cell_index(p[s, 0], cell_h)
+    j0 = cell_index(p[s, 1], cell_h)
+    k0 = cell_index(p[s, 2], cell_h)
     bf = -1
-    for di in range(-1, 2):
-        for dj in range(-1, 2):
-            for dk in range(-1, 2):
-                hsh = _hash(i0 + di, j0 + dj, k0 + dk, key, T)
-                for q in range(grid_start[hsh], grid_start[hsh + 1]):
-                    f = grid_facets[q]
-                    if fgroup[f] != g:
-                        continue
-                    a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
-                    px, py, pz = _closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0],
-                                                      x[a, 1], x[a, 2], x[b, 0], x[b, 1],
-                                                      x[b, 2], x[c, 0], x[c, 1], x[c, 2])
-                    d = (px - p[s, 0]) ** 2 + (py - p[s, 1]) ** 2 + (pz - p[s, 2]) ** 2
-                    if d < best:
-                        best = d
-                        bf = f
+    for cc in range(27):
+        hsh = neighbour_bucket(i0, j0, k0, cc, key, T)
+        for q in range(grid_start[hsh], grid_start[hsh + 1]):
+            f = grid_facets[q]
+            if fgroup[f] != g:
+                continue
+            a, b, c = tri[f, 0], tri[f, 1], tri[f, 2]
+            px, py, pz = closest_on_triangle(p[s, 0], p[s, 1], p[s, 2], x[a, 0], x[a, 1],
+                                             x[a, 2], x[b, 0], x[b, 1], x[b, 2], x[c, 0],
+                                             x[c, 1], x[c, 2])
+            d = (px - p[s, 0]) ** 2 + (py - p[s, 1]) ** 2 + (pz - p[s, 2]) ** 2
+            if d < best:
+                best = d
+                bf = f
     return best, bf
 
 
@@ -280,7 +275,7 @@ def ply_pair_entries(model) -> np.ndarray:
     """Mask (ns,) of the shell-contact entries between plies: not self contact, and not a
     pair with a fluid cell's shells (a bladder: its distance to a ply is no delamination,
     its sliding no ply slip)."""
-    from ..physics.contact_rigid import PC_SELF
+    from ..physics.contact.pairs import PC_SELF
     if not len(model.sh_node):
         return np.zeros(0, bool)
     use = model.sp_code[model.sh_pair, PC_SELF] == 0

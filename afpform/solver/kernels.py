@@ -15,16 +15,9 @@ resume without Python holding any state.
 import numpy as np
 from numba import prange
 
-from ..physics.contact_rigid import (
-    ACC_M,
-    apply_ties,
-    contact_forces,
-    facet_normals,
-    place_tools,
-    search,
-    tool_motion,
-)
-from ..physics.contact_shell import shell_contact_forces, shell_search
+from ..physics.contact.ply import shell_contact_forces, shell_search
+from ..physics.contact.ranges import ACC_M
+from ..physics.contact.tool import contact_forces, search
 from ..physics.curves import curve_value
 from ..physics.fibre_bending import fibre_hinge_forces
 from ..physics.fluid_cell import FS_OMEGA2, apply_cell_pressure, update_cells
@@ -33,6 +26,7 @@ from ..physics.loads import apply_constraints, apply_point_loads, apply_pressure
 from ..physics.mass_scaling import add_element_mass, follow_area
 from ..physics.materials.slots import CWOUT, TEXP
 from ..physics.nonlocal_shear import average_shear
+from ..physics.rigid_tools import apply_ties, facet_normals, place_tools, tool_motion
 from ..physics.selective_mass import selective_mass_update
 from ..physics.shell_bt import REF_T0, area_ratio, shell_forces
 from .clock import cycles
@@ -50,8 +44,7 @@ SC_CLK_STEP = SC_CLK + len(PHASES)
 # kinetic energy taken out by mass added during the run (physics.mass_scaling)
 SC_WMS = SC_CLK_STEP + 1
 # SC_FULL_CONTACT: 1 evaluates every contact entry in every step (0, the default: entries
-# too far to touch wait, physics.contact_shell "far entries", physics.contact_rigid "Far
-# entries"; tests compare the two);
+# too far to touch wait, physics.contact.ranges.skip_until; tests compare the two);
 # SC_NSKIP / SC_NTSKIP: ply- / tool-contact entry evaluations skipped so far (diagnostics)
 SC_FULL_CONTACT = SC_WMS + 1
 SC_NSKIP = SC_WMS + 2
@@ -453,10 +446,7 @@ def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fl
         if tc is not None:
             if sc[SC_TRAVEL] >= tc.contact_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
-                search(x, tc.cs_node, tc.cs_pair, tc.cp_tool, tools.rig_x, tools.rig_tri,
-                       tools.rig_ftool, tc.contact_cell, 2.0 * tc.contact_margin,
-                       tc.grid_count, tc.grid_start, tc.grid_facets, tc.facet_hash, tc.ct_cand,
-                       tc.ct_ncand, tc.ct_aux)
+                search(x, tools, tc)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, tc.cs_node, tc.cs_fib)
                 sc[SC_TRAVEL] = 0.0
                 sc[SC_NSEARCH] += 1.0
@@ -486,9 +476,7 @@ def advance(sc, ctl, nodes, shells, tables, loads, cons, tools, ties, tc, pc, fl
         if pc is not None:
             if sc[SC_STRAVEL] >= pc.shell_margin or sc[SC_STEP] == 0.0:
                 c2 = cycles()
-                shell_search(x, pc.sh_node, pc.sh_pair, pc.sh_tri, pc.sh_fpair, pc.shell_cell,
-                             2.0 * pc.shell_margin, pc.sgrid_count, pc.sgrid_start,
-                             pc.sgrid_facets, pc.sfacet_hash, pc.st_cand, pc.st_ncand, pc.st_aux)
+                shell_search(x, pc)
                 node_fibres(conn, x, eref, Fst, node_ptr, node_elem, pc.sh_node, pc.sh_fib)
                 sc[SC_STRAVEL] = 0.0
                 sc[SC_NSSEARCH] += 1.0

@@ -490,12 +490,12 @@ def _define_series(hist, model: Model, deck, forming=None, wall0: float = 0.0) -
     if len(model.cs_node):
         hist.add_series("run/tool_entries_skipped", 1, "",
                         description="tool-contact entry evaluations skipped so far as too far to "
-                                    "touch (of steps x entries; physics.contact_rigid)")
+                                    "touch (of steps x entries; physics.contact.tool)")
         series.append(("run/tool_entries_skipped", lambda i: float(i.state.sc[K.SC_NTSKIP])))
     if len(model.sh_node):
         hist.add_series("run/ply_entries_skipped", 1, "",
                         description="ply-contact entry evaluations skipped so far as too far to "
-                                    "touch (of steps x entries; physics.contact_shell)")
+                                    "touch (of steps x entries; physics.contact.ply)")
         series.append(("run/ply_entries_skipped", lambda i: float(i.state.sc[K.SC_NSKIP])))
     if model.sms_beta > 0.0:
         from .clock import counter_rate
@@ -517,7 +517,7 @@ def _define_series(hist, model: Model, deck, forming=None, wall0: float = 0.0) -
                         "reaction moment of the set")
         series.append((f"reaction/{sname}/force", lambda i, g=g: i.state.reac[g, :3].copy()))
         series.append((f"reaction/{sname}/moment", lambda i, g=g: i.state.reac[g, 3:].copy()))
-    from ..physics.contact_rigid import ACC_DISS, ACC_FN, ACC_FT, ACC_M
+    from ..physics.contact.ranges import ACC_DISS, ACC_FN, ACC_FT, ACC_M
     mu_ = units.get("moment", "")
     for k, pname in enumerate(model.pair_names):
         hist.add_series(f"contact/{pname}/force", 3, fu, ["x", "y", "z"],

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..model.model import Model, facet_unit_normals
+from ..model.model import Model
 from .kernels import NSC
 
 
@@ -77,7 +77,7 @@ class State:
     fc_vol: np.ndarray
     fc_vsh: np.ndarray
     fc_g: np.ndarray
-    # contact force loops: per-range reduction buffers (physics.contact_rigid, RED_*)
+    # contact force loops: per-range reduction buffers (physics.contact.ranges, RED_*)
     # and the nodes that can take a contact force (tool contact: slaves; ply contact: slaves
     # and master facet nodes)
     cbuf: np.ndarray          # (R,n,3) nodal forces, zero between calls
@@ -103,9 +103,18 @@ class State:
     sms_pbar: np.ndarray
 
 
+def _facet_normals0(model: Model) -> np.ndarray:
+    """Unit normals (nf,3) of the tool facets at t = 0 (physics.rigid_tools.facet_normals)."""
+    n = np.zeros((len(model.rig_tri), 3))
+    if len(model.rig_tri):
+        from ..physics.rigid_tools import facet_normals
+        facet_normals(model.rig_x0, model.rig_tri, model.rig_ftool, model.rig_rot_curve, n, True)
+    return n
+
+
 def init_state(model: Model) -> State:
     """Zero state at the reference configuration (all arrays sized once, here)."""
-    from ..physics.contact_rigid import KMAX, NACC, NAUX, NRED, NTACC, RMAX
+    from ..physics.contact.ranges import KMAX, NACC, NAUX, NRED, NTACC, RMAX
     n, e = model.n_nodes, model.n_elems
     z = np.zeros
     # contact force loops: one entry range per thread at this time (results do not depend on
@@ -124,7 +133,7 @@ def init_state(model: Model) -> State:
         tool_free_u=z(model.rig_curve.shape), tool_free_v=z(model.rig_curve.shape),
         tool_th=z(len(model.rig_curve)), tool_w=z(model.rig_curve.shape),
         tie_vprev=z((len(model.tie_node), 4)),
-        rig_x=model.rig_x0.copy(), rig_n=facet_unit_normals(model.rig_x0, model.rig_tri),
+        rig_x=model.rig_x0.copy(), rig_n=_facet_normals0(model),
         ct_aux=_aux(len(model.cs_node), NAUX),
         cp_acc=z((len(model.cp_fric), NACC)), st_aux=_aux(len(model.sh_node), NAUX),
         sp_acc=z((len(model.sp_fric), NACC)),

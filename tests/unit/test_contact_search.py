@@ -6,8 +6,20 @@ however many other groups share the cells."""
 import numpy as np
 import pytest
 
-from afpform.physics.contact_rigid import AUX_SKIP, KMAX, NAUX, search
-from afpform.physics.contact_shell import shell_search
+from afpform.physics import bundles as B
+from afpform.physics.contact.ply import shell_search
+from afpform.physics.contact.ranges import AUX_SKIP, KMAX, NAUX
+from afpform.physics.contact.tool import search
+from tests.helpers import partial_bundle
+
+
+def _ply_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand, aux):
+    """shell_search of slave nodes (pair of each) against the facets tri (pair fpair of
+    each), within margin, into the given buffers."""
+    shell_search(x, partial_bundle(B.PlyContact, sh_node=nodes, sh_pair=pair, sh_tri=tri,
+                                   sh_fpair=fpair, shell_cell=cell, shell_margin=0.5 * margin,
+                                   sgrid_count=gc, sgrid_start=gs, sgrid_facets=gf,
+                                   sfacet_hash=fh, st_cand=cand, st_ncand=ncand, st_aux=aux))
 
 
 def _stacked_sheets(n_sheets=6, n=8, h=2.0, gap=0.2, seed=3):
@@ -63,7 +75,7 @@ def test_shell_search_returns_the_own_pairs_facets_only():
     margin = 0.3
     cell, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
     aux = np.zeros((len(nodes), NAUX))
-    shell_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand, aux)
+    _ply_search(x, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand, aux)
     assert (aux[:, AUX_SKIP] < 0).all()           # every entry is evaluated after a search
     assert ncand.max() < KMAX
     assert ncand.sum() > len(nodes)              # the sheets are in reach of each other
@@ -82,8 +94,12 @@ def _tool_search_checked(x, tri, sheet, pts, rng, margin, cell=None):
     cp_tool = np.arange(ntools, dtype=np.int64)
     cell0, gc, gs, gf, fh, cand, ncand = _buffers(x, tri, margin, len(nodes))
     aux = np.zeros((len(nodes), NAUX))
-    search(pts, nodes, cs_pair, cp_tool, x, tri, sheet, cell0 if cell is None else cell,
-           margin, gc, gs, gf, fh, cand, ncand, aux)
+    tools = partial_bundle(B.Tools, rig_x=x, rig_tri=tri, rig_ftool=sheet)
+    search(pts, tools, partial_bundle(B.ToolContact, cs_node=nodes, cs_pair=cs_pair,
+                                      cp_tool=cp_tool, contact_cell=cell0 if cell is None else cell,
+                                      contact_margin=0.5 * margin, grid_count=gc, grid_start=gs,
+                                      grid_facets=gf, facet_hash=fh, ct_cand=cand, ct_ncand=ncand,
+                                      ct_aux=aux))
     assert ncand.max() < KMAX and ncand.sum() > len(nodes)
     assert (aux[:, AUX_SKIP] == -1.0).all()          # every entry evaluated at the next call
     allx = np.concatenate([pts, x])              # brute force on one vertex array
@@ -135,8 +151,7 @@ def test_shell_search_finds_facets_stretched_past_the_cell():
     aux = np.zeros((len(nodes), NAUX))
     reach = np.abs(allx[tri] - allx[tri].mean(axis=1)[:, None, :]).max(axis=(1, 2)) + margin
     assert (reach >= cell).sum() >= 20            # the stretched row: past the cell
-    shell_search(allx, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand,
-                 aux)
+    _ply_search(allx, nodes, pair, tri, fpair, cell, margin, gc, gs, gf, fh, cand, ncand, aux)
     assert ncand.max() < KMAX
     found_big = 0
     for s in range(len(nodes)):
@@ -185,7 +200,7 @@ def test_nearest_facet_lookup_finds_stretched_facets_within_its_radius():
     row: hashed with radius r as the margin, it must return for every point the distance to
     the nearest facet of its group wherever that lies within r (brute force over all
     facets). One level (the lookup before) missed the stretched facets' far parts."""
-    from afpform.physics.contact_rigid import hash_facets
+    from afpform.physics.contact.grid import hash_facets
     from afpform.solver.forming_fields import _nearest_facets
 
     x, tri, sheet = _stacked_sheets(n_sheets=3, n=10, seed=19)

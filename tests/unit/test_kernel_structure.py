@@ -1,4 +1,5 @@
-"""The step kernel's structure: typed bundles, absent features compiled out, few arguments."""
+"""The kernels' structure: typed bundles, absent features compiled out, few arguments, the
+contact laws written once."""
 
 import ast
 
@@ -33,14 +34,48 @@ def test_a_plate_without_contact_compiles_the_step_without_the_features_it_does_
     assert sigs, K.advance.signatures
 
 
-def test_the_step_kernel_and_its_drivers_take_at_most_15_arguments():
-    found = {}
+def _kernels():
+    """(module path, function node) of every @kernel function of the package."""
     for p in (ROOT / "afpform").rglob("*.py"):
         for node in ast.walk(ast.parse(p.read_text())):
-            if isinstance(node, ast.FunctionDef) and node.name in DRIVERS:
-                found[node.name] = len(node.args.args)
-    assert set(found) == DRIVERS
-    assert max(found.values()) <= 15, found
+            if isinstance(node, ast.FunctionDef) and any(
+                    (isinstance(d, ast.Call) and getattr(d.func, "id", "") == "kernel")
+                    or getattr(d, "id", "") == "kernel" for d in node.decorator_list):
+                yield p.relative_to(ROOT / "afpform").as_posix(), node
+
+
+def test_every_kernel_takes_at_most_15_arguments():
+    found = {(p, f.name): len(f.args.args) for p, f in _kernels()}
+    assert {name for _, name in found} >= DRIVERS
+    assert len(found) > 80
+    over = {k: n for k, n in found.items() if n > 15}
+    assert not over, over
+
+
+def test_the_contact_laws_the_facet_normal_and_the_grid_scan_are_written_once():
+    """Tool and ply contact share one normal law, one friction law, one facet normal and one
+    scan of the grid's 27 cells (physics/contact): each is defined once, and no other
+    contact or solver kernel writes out the damping 2 zeta sqrt(k m), a facet normal or
+    the triple loop over the neighbour cells."""
+    defs = {}
+    for p, f in _kernels():
+        defs.setdefault(f.name, []).append(p)
+    assert defs["normal_force"] == ["physics/contact/laws.py"]
+    assert defs["damping_rate"] == ["physics/contact/laws.py"]
+    assert defs["penalty_spring"] == ["physics/contact/laws.py"]
+    assert defs["friction_update"] == ["physics/contact/laws.py"]
+    assert defs["unit_normal"] == ["physics/contact/geometry.py"]
+    assert defs["neighbour_bucket"] == ["physics/contact/grid.py"]
+    for p in (ROOT / "afpform").rglob("*.py"):
+        text = p.read_text()
+        rel = p.relative_to(ROOT / "afpform").as_posix()
+        if rel != "physics/contact/laws.py":
+            assert "np.sqrt(k * m" not in text, rel
+        assert "for dk in range(-1, 2)" not in text, rel
+        if rel != "physics/contact/geometry.py" and rel.startswith(
+                ("physics/contact/", "physics/rigid_tools", "solver/")):
+            # (the shells' element normal, d13 x d24 of a quad, is another quantity)
+            assert "nn = np.sqrt(nx * nx + ny * ny + nz * nz)" not in text, rel
 
 
 def test_kernel_cache_folder_follows_numba_cache_dir_and_the_jitted_sources(monkeypatch,

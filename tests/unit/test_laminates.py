@@ -103,7 +103,7 @@ def test_ply_contacts_make_every_ply_a_slave_and_one_way_pairs_make_one_pass(loa
     names = list(model.shell_pair_names)
     assert len(names) == 8 and "lam_01-lam_02" not in names and "cover-lam_02" in names
     # the one-way pass carries the whole tack, the two-way passes half of it each
-    from afpform.physics.contact_rigid import FR_TACK
+    from afpform.physics.contact.pairs import FR_TACK
     assert model.sp_fric[names.index("lam_02-lam_01"), FR_TACK] == pytest.approx(1e-5)
     with pytest.raises(DeckError, match="is a ply of the laminate itself") as info:
         load_lam(PLY_CONTACTS.replace("master: cover", "master: lam_02"))

@@ -5,7 +5,8 @@ import pytest
 
 from afpform.model.build import add_rigid_contact, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.physics.contact_rigid import ACC_DISS, friction_row
+from afpform.physics.contact.pairs import friction_row
+from afpform.physics.contact.ranges import ACC_DISS
 from afpform.solver.integrator import Integrator
 from tests.helpers import ROOT
 
@@ -356,7 +357,7 @@ def _plate_between_moving_planes(full, t_end=3.0):
 
 
 def test_far_tool_contact_entries_wait_and_the_run_is_the_same_to_the_bit():
-    """Tool-contact entries too far to touch (physics.contact_rigid, "Far entries") are not
+    """Tool-contact entries too far to touch (physics.contact.tool, "Far entries") are not
     evaluated until the search travel has covered half their clearance: the plate and the
     rising plane close 2.75 mm, the plate bounces off it (its friction dissipates) and flies
     up towards the upper plane, and every position, velocity, contact force and pair sum is

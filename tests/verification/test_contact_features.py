@@ -7,14 +7,10 @@ import pytest
 
 from afpform.model.build import add_constraints, add_rigid_contact, add_shell_contact, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.physics.contact_rigid import (
-    ACC_M,
-    AUX_GAP,
-    KCAP,
-    friction_row,
-    place_tools,
-    tool_motion,
-)
+from afpform.physics.contact.laws import KCAP
+from afpform.physics.contact.pairs import friction_row
+from afpform.physics.contact.ranges import ACC_M, AUX_GAP
+from afpform.physics.rigid_tools import place_tools, tool_motion
 from afpform.solver.integrator import Integrator
 from tests.helpers import STEEL_HEAD
 from tests.verification.test_contact import STEEL0, G, _plane, _rotation_y
@@ -51,8 +47,7 @@ def test_place_tools_matches_the_matrix_exponential():
 def test_facet_normals_turn_with_a_rotating_tool_only():
     """Facet normals, kept in the state: those of a rotating tool follow R n0 (the matrix
     exponential), those of a tool that only translates stay the reference ones."""
-    from afpform.model.model import facet_unit_normals
-    from afpform.physics.contact_rigid import facet_normals
+    from afpform.physics.rigid_tools import facet_normals
     rng = np.random.default_rng(5)
     X = rng.normal(size=(12, 3))
     tri = np.array([[0, 1, 2], [3, 4, 5], [6, 7, 8], [9, 10, 11]], np.int64)
@@ -65,7 +60,8 @@ def test_facet_normals_turn_with_a_rotating_tool_only():
     ref = np.zeros((2, 3))
     u = np.array([[0.0, 0.0, 0.0], [3.0, -1.0, 2.0]])
     th = np.array([0.6, 0.0])
-    n0 = facet_unit_normals(X, tri)
+    n0 = np.cross(X[tri[:, 1]] - X[tri[:, 0]], X[tri[:, 2]] - X[tri[:, 0]])
+    n0 /= np.linalg.norm(n0, axis=1)[:, None]
     assert np.allclose(np.linalg.norm(n0, axis=1), 1.0)
     xr = np.zeros_like(X)
     place_tools(X, vtool, ref, rot, u, th, xr)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from afpform.model.build import add_constraints, add_shell_contact
-from afpform.physics.contact_rigid import friction_row
+from afpform.physics.contact.pairs import friction_row
 from afpform.physics.loads import DQ_ALL
 from afpform.solver.bundles import ply_contact_args
 from afpform.solver.integrator import Integrator
@@ -280,7 +280,7 @@ def _run_approach(full, t_end=3.0):
 
 
 def test_far_ply_contact_entries_wait_and_the_run_is_the_same_to_the_bit():
-    """Entries too far to touch are not evaluated (physics.contact_shell, "far entries") until
+    """Entries too far to touch are not evaluated (physics.contact.ply, "far entries") until
     the search travel has covered half their clearance: the plies approach over 0.77 mm,
     touch, bond and bounce, and every position, velocity and contact force is bit-identical to
     the run that evaluates every entry in every step."""
@@ -299,7 +299,7 @@ def test_contact_ranges_take_every_entry_once_in_blocks_dealt_in_turn():
     holds about 1/nr of every stretch of the entry list (the pairs lie in it one after the
     other, so contiguous ranges gave one thread a pair's cheap entries and another the
     costly ones)."""
-    from afpform.physics.contact_rigid import ENTRY_BLOCK, range_entry
+    from afpform.physics.contact.ranges import ENTRY_BLOCK, range_entry
     for ns, nr in ((1000, 1), (5000, 2), (5003, 3), (130, 4)):
         owner = np.full(ns, -1)
         for t in range(nr):
@@ -354,7 +354,7 @@ def test_parallel_contact_ranges_give_the_serial_forces():
     plane (1 156 tool entries; both above SERIAL_ENTRIES, so the loops run in ranges),
     pressed at 1 MPa: the force loops split into 3 ranges give the run of one serial range,
     to rounding (only the order in which a node's forces add up differs)."""
-    from afpform.physics.contact_rigid import ACC_FN, SERIAL_ENTRIES
+    from afpform.physics.contact.ranges import ACC_FN, SERIAL_ENTRIES
     p = 1e-3
 
     def run(nranges):
@@ -391,8 +391,10 @@ def _probe_in_groove(normal):
     deg apart, the angle between the facets whose push alternated in the 2 mm Double Sine's
     closing), and one node of a second ply (the others 20 mm away) as the probe; the contact
     force on every node as a function of the positions (no velocity), and k."""
-    from afpform.physics.contact_rigid import FR_ALPHA
-    from afpform.physics.contact_shell import shell_contact_forces, shell_search
+    from afpform.physics import bundles as B
+    from afpform.physics.contact.pairs import FR_ALPHA
+    from afpform.physics.contact.ply import shell_contact_forces, shell_search
+    from afpform.solver.bundles import fill
     beta = np.radians(16.0)
 
     def shape(x, k):
@@ -410,9 +412,7 @@ def _probe_in_groove(normal):
         s.v[:] = 0.0
         s.st_fn[:] = 0.0
         fext = np.zeros_like(s.fext)
-        shell_search(s.x, m.sh_node, m.sh_pair, m.sh_tri, m.sh_fpair, m.shell_cell,
-                     2.0 * m.shell_margin, s.sgrid_count, s.sgrid_start, s.sgrid_facets,
-                     s.sfacet_hash, s.st_cand, s.st_ncand, s.st_aux)
+        shell_search(s.x, fill(B.PlyContact, m, s))
         shell_contact_forces(*ply_contact_args(m, s, dt, False, fext))
         return fext
 
@@ -435,7 +435,7 @@ def test_smooth_max_pushes_as_the_gradient_of_one_potential():
     (sum p_i^8)^(1/8) of the penetrations p_i = T - d_i, computed here by central differences
     with the distances to a closest point found another way. And the force is continuous
     across the bisector, where the closest facet's jumps (the switching that pumped)."""
-    from afpform.physics.contact_shell import SMOOTH_Q
+    from afpform.physics.contact.pairs import SMOOTH_Q
     m, probe, place, forces, k = _probe_in_groove("smooth_max")
 
     def energy(x):
@@ -481,7 +481,7 @@ def test_smooth_max_over_the_masters_nodes_is_as_stiff_as_the_closest_facet():
     (SMOOTH_K) it comes to rest as the closest facet does; with the unscaled penalty 0.1 the
     nodes oscillate at the step's period (|v| about 1 mm/ms) and the contact damping takes
     out what the unstable step puts in."""
-    from afpform.physics.contact_rigid import FR_ALPHA, SMOOTH_K
+    from afpform.physics.contact.pairs import FR_ALPHA, SMOOTH_K
     vmax, diss = {}, {}
     for case in ("scaled", "unscaled"):
         fric = friction_row(0.3, smooth_max=True)

@@ -7,7 +7,7 @@ import pytest
 
 from afpform.model.build import add_shell_contact
 from afpform.model.mesh import add_imperfection, plate_mesh, remove_elements
-from afpform.physics.contact_rigid import friction_row
+from afpform.physics.contact.pairs import friction_row
 from afpform.solver.forming_fields import (
     FormingFields,
     boundary_normals,

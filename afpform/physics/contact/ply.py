@@ -26,7 +26,7 @@ in one step there). A node that goes round the ply's edge changes side.
            touch when rebond is set); the spring energy at release, k g_last g / 2 (g_last
            the gap of the last step it held at, g the breaking one), is the cohesive
            energy dissipated
-  friction elastic-slip Coulomb as in contact_rigid (elliptic along/across the slave's fibres,
+  friction elastic-slip Coulomb as in contact.tool (elliptic along/across the slave's fibres,
            static ratio, multiplier curves), stiffening penalty and ignored initial
            penetrations as there
   pocket   a node pressed into its closest facet (g < 0) is also pushed by up to POCKET_WALLS
@@ -44,7 +44,7 @@ in one step there). A node that goes round the ply's edge changes side.
            and the pocket walls, whose angle thresholds make the force jump where the chosen
            facet changes (the closing pockets of the 2 mm Double Sine still pumped with them);
            friction at the closest facet with the sum of the normal forces; the pair's
-           penalty factor is alpha SMOOTH_K (contact_rigid.friction_row)
+           penalty factor is alpha SMOOTH_K (contact.pairs.friction_row)
   self     (a part against its own shells, folds) a facet counts only where the surfaces
            have come together: the current distance to it is below SELF_RATIO times the
            distance in the reference configuration (a flat or smoothly curved sheet never
@@ -64,7 +64,7 @@ barycentric weights of c, so momentum is conserved exactly.
 Arrays: sh_node (ns,) slave nodes, sh_half (ns,) slave half thickness, sh_area (ns,),
 sh_pair (ns,), sh_tri (nf,3) master facets (node ids), sh_fhalf (nf,) master half
 thickness, sh_fpair (nf,) pair of each facet; pair rows sp_fric (np,NFRIC) and codes sp_code
-(np,NCODE) as contact_rigid's (FR_TACK the separation stress, 0: no tack; PC_REBOND 0/1).
+(np,NCODE) as contact.tool's (FR_TACK the separation stress, 0: no tack; PC_REBOND 0/1).
 State: st_ft (ns,3), st_fn (ns,), st_side (ns,) (+1/-1 of the last step), st_bond (ns,)
 (1 bonded, -1 released for good), st_aux (ns,NAUX) as ct_aux, st_cand (ns,KMAX),
 st_ncand (ns,); sp_acc (np,NACC) pair sums as cp_acc (no moment).
@@ -73,7 +73,23 @@ st_ncand (ns,); sp_acc (np,NACC) pair sums as cp_acc (no moment).
 import numpy as np
 from numba import prange
 
-from .contact_rigid import (
+from ..jit import kernel
+from .geometry import barycentric, closest_on_facet, offset_from, unit_normal
+from .grid import gather_candidates, hash_facets
+from .laws import KCAP, damping_rate, friction_update, normal_force, penalty_spring
+from .pairs import (
+    FR_ALPHA,
+    FR_PREF,
+    FR_TACK,
+    FR_TSHEAR,
+    FR_ZETA,
+    PC_IGNORE,
+    PC_REBOND,
+    PC_SELF,
+    PC_SMOOTH,
+    SMOOTH_Q,
+)
+from .ranges import (
     ACC_DISS,
     ACC_FN,
     ACC_FT,
@@ -82,35 +98,18 @@ from .contact_rigid import (
     AUX_P0,
     AUX_SKIP,
     AUX_SLIP,
-    FR_ALPHA,
-    FR_PREF,
-    FR_TACK,
-    FR_TSHEAR,
-    FR_ZETA,
-    KCAP,
-    NACC,
-    PC_IGNORE,
-    PC_REBOND,
-    PC_SELF,
-    PC_SMOOTH,
     RED_COH,
     RED_DISS,
     RED_SKIP,
     RED_VMAX,
-    SMOOTH_Q,
-    _closest_on_triangle,
-    _offset_from,
-    _skip_until,
     add_node_buffers,
     clear_reductions,
     entry_ranges,
-    friction_update,
-    gather_candidates,
-    hash_facets,
-    penalty_spring,
     range_entry,
+    skip_until,
+    sum_pair_sums,
+    sum_range_scalars,
 )
-from .jit import kernel
 
 SELF_RATIO = 0.5
 # the closest facet turned by less than acos(SIDE_COS) = 60 deg from a touching node's last push
@@ -124,18 +123,21 @@ POCKET_SCREEN_COS = 0.8660254037844387
 
 
 @kernel(parallel=True)
-def shell_search(x, sh_node, sh_pair, sh_tri, sh_fpair, cell_h, margin, grid_count, grid_start,
-                 grid_facets, facet_hash, st_cand, st_ncand, st_aux):
-    """Candidate facets of each slave node (same pair, not containing the node), hashed grid
-    (the entries in parallel: each writes only its own candidate row); every entry is
-    evaluated again at the next force call (st_aux[:, AUX_SKIP] = -1)."""
-    big_h = hash_facets(x, sh_tri, sh_fpair, cell_h, margin, facet_hash, grid_count, grid_start,
-                        grid_facets)
-    T = grid_count.shape[0]
+def shell_search(x, pc):
+    """Candidate facets of each slave node (same pair, not containing the node), within twice
+    the ply contact's margin (bundle physics.bundles PlyContact; the entries in parallel: each
+    writes only its own candidate row); every entry is evaluated again at the next force call
+    (st_aux[:, AUX_SKIP] = -1)."""
+    sh_node, sh_pair, sh_tri, sh_fpair = pc.sh_node, pc.sh_pair, pc.sh_tri, pc.sh_fpair
+    st_cand, st_ncand, st_aux = pc.st_cand, pc.st_ncand, pc.st_aux
+    grid_start, grid_facets = pc.sgrid_start, pc.sgrid_facets
+    cell_h = pc.shell_cell
+    margin = 2.0 * pc.shell_margin
+    big_h = hash_facets(x, sh_tri, sh_fpair, cell_h, margin, pc.sfacet_hash, pc.sgrid_count,
+                        grid_start, grid_facets)
     for s in prange(sh_node.shape[0]):
         st_ncand[s] = gather_candidates(x, sh_node[s], sh_node[s], sh_pair[s], sh_fpair, x, sh_tri,
-                                        cell_h, big_h, margin, grid_start, grid_facets, T,
-                                        st_cand, s)
+                                        cell_h, big_h, margin, grid_start, grid_facets, st_cand, s)
         st_aux[s, AUX_SKIP] = -1.0
 
 
@@ -149,60 +151,43 @@ def shell_contact_forces(nodes, pc, tables, dt, init, travel, tstep):
     Returns (friction + damping dissipation, cohesive energy released, largest speed,
     entries skipped as too far to touch).
     The entries run in parallel in R ranges (R = cbuf.shape[0], blocks dealt in turn:
-    contact_rigid.range_entry); range t adds its nodal forces into its own buffer cbuf[t] (R,n,3) and its
+    contact.ranges.range_entry); range t adds its nodal forces into its own buffer cbuf[t] (R,n,3) and its
     pair sums into tacc[t] (R,npair,NACC), tsc[t] (R,NRED), so there are no races and the
     result does not depend on the scheduling; then the buffers of the nodes that can take a
     force (sh_touch: slave and master nodes) are added to fext in parallel and zeroed.
     """
-    x, x0, v, mass, fext = nodes.x, nodes.x0, nodes.v, nodes.cmass, nodes.fext
-    sh_node, sh_half, sh_area, sh_pair, sh_fib = pc.sh_node, pc.sh_half, pc.sh_area, pc.sh_pair, pc.sh_fib
-    sh_tri, sh_fhalf, sp_fric, sp_acc, sh_touch = pc.sh_tri, pc.sh_fhalf, pc.sp_fric, pc.sp_acc, pc.sh_touch
-    st_cand, st_ncand, st_side, st_bond = pc.st_cand, pc.st_ncand, pc.st_side, pc.st_bond
-    sp_code = pc.sp_code
-    st_ft, st_fn, st_aux, depth = pc.st_ft, pc.st_fn, pc.st_aux, pc.shell_depth
-    cbuf, tacc, tsc = pc.cbuf, pc.tacc, pc.tsc
-    cx, cy, coff = tables.cx, tables.cy, tables.coff
-    ns = sh_node.shape[0]
+    cbuf, tacc, tsc, sp_acc = pc.cbuf, pc.tacc, pc.tsc, pc.sp_acc
+    ns = pc.sh_node.shape[0]
     nr = entry_ranges(cbuf.shape[0], ns)
     clear_reductions(tacc, tsc, nr, sp_acc.shape[0])
+    # the range loop's arrays, in small tuples (a kernel that takes a whole bundle compiles
+    # code for every one of its arrays)
+    mesh = (nodes.x, nodes.x0, nodes.v, nodes.cmass)
+    ent = (pc.sh_node, pc.sh_half, pc.sh_area, pc.sh_pair, pc.sh_fib, pc.sh_tri, pc.sh_fhalf,
+           pc.sp_fric, pc.sp_code, pc.shell_depth)
+    st = (pc.st_cand, pc.st_ncand, pc.st_side, pc.st_bond, pc.st_ft, pc.st_fn, pc.st_aux, cbuf,
+          tacc, tsc)
+    curves = (tables.cx, tables.cy, tables.coff)
     if nr == 1:
-        _shell_range(1, ns, 0, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib,
-                     sh_tri, sh_fhalf, sp_fric, sp_code, st_cand, st_ncand, st_side, st_bond, st_ft,
-                     st_fn, st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep)
+        _shell_range(1, ns, 0, mesh, ent, st, curves, dt, init, travel, tstep)
     else:
         for t in prange(nr):
-            _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half,
-                         sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, sp_code, st_cand,
-                         st_ncand, st_side, st_bond, st_ft, st_fn, st_aux, dt, depth, init, cx, cy, coff,
-                         cbuf, tacc, tsc, travel, tstep)
-    add_node_buffers(sh_touch, cbuf, nr, fext)
-    for p in range(sp_acc.shape[0]):
-        sp_acc[p, ACC_FN] = 0.0
-        sp_acc[p, ACC_FT] = 0.0
-        sp_acc[p, ACC_FT + 1] = 0.0
-        sp_acc[p, ACC_FT + 2] = 0.0
-        for t in range(nr):
-            for q in range(NACC):
-                sp_acc[p, q] += tacc[t, p, q]
-    diss = 0.0
-    coh = 0.0
-    vmax = 0.0
-    nskip = 0.0
-    for t in range(nr):
-        diss += tsc[t, RED_DISS]
-        coh += tsc[t, RED_COH]
-        vmax = max(vmax, tsc[t, RED_VMAX])
-        nskip += tsc[t, RED_SKIP]
-    return diss, coh, vmax, nskip
+            _shell_range(nr, ns, t, mesh, ent, st, curves, dt, init, travel, tstep)
+    add_node_buffers(pc.sh_touch, cbuf, nr, nodes.fext)
+    sum_pair_sums(tacc, nr, sp_acc)
+    return sum_range_scalars(tsc, nr)
 
 
 @kernel
-def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri,
-                 sh_fhalf, sp_fric, sp_code, st_cand, st_ncand, st_side, st_bond, st_ft, st_fn,
-                 st_aux, dt, depth, init, cx, cy, coff, cbuf, tacc, tsc, travel, tstep):
-    """The contact entries of range t of nr (contact_rigid.range_entry) of shell_contact_forces,
-    ns in all, their forces into the buffers of range t (the speed and energy sums into tsc[t]
-    at the end)."""
+def _shell_range(nr, ns, t, mesh, ent, st, curves, dt, init, travel, tstep):
+    """The contact entries of range t of nr (contact.ranges.range_entry) of
+    shell_contact_forces, ns in all, their forces into the buffers of range t (the speed and
+    energy sums into tsc[t] at the end). mesh, ent, st, curves: the tuples of arrays that
+    shell_contact_forces makes."""
+    x, x0, v, mass = mesh
+    sh_node, sh_half, sh_area, sh_pair, sh_fib, sh_tri, sh_fhalf, sp_fric, sp_code, depth = ent
+    st_cand, st_ncand, st_side, st_bond, st_ft, st_fn, st_aux, cbuf, tacc, tsc = st
+    geo = (sh_half, sh_fhalf, sh_tri, st_cand, st_ncand)
     vmax = 0.0
     diss = 0.0
     coh = 0.0
@@ -237,8 +222,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             a = sh_tri[f, 0]
             b = sh_tri[f, 1]
             c = sh_tri[f, 2]
-            qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
-                                              x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+            qx, qy, qz = closest_on_facet(x, n, a, b, c)
             rx = x[n, 0] - qx
             ry = x[n, 1] - qy
             rz = x[n, 2] - qz
@@ -279,29 +263,17 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             st_aux[s, AUX_GAP] = np.inf
             st_aux[s, AUX_P0] = 0.0
             if travel >= 0.0:
-                st_aux[s, AUX_SKIP] = _skip_until(travel, dmin, sh_half[s] + hfmax)
+                st_aux[s, AUX_SKIP] = skip_until(travel, dmin, sh_half[s] + hfmax)
             continue
         f = best
         a = sh_tri[f, 0]
         b = sh_tri[f, 1]
         c = sh_tri[f, 2]
-        abx = x[b, 0] - x[a, 0]
-        aby = x[b, 1] - x[a, 1]
-        abz = x[b, 2] - x[a, 2]
-        acx = x[c, 0] - x[a, 0]
-        acy = x[c, 1] - x[a, 1]
-        acz = x[c, 2] - x[a, 2]
-        nx = aby * acz - abz * acy
-        ny = abz * acx - abx * acz
-        nz = abx * acy - aby * acx
-        nn = np.sqrt(nx * nx + ny * ny + nz * nz)
-        nx /= nn
-        ny /= nn
-        nz /= nn
+        nx, ny, nz = unit_normal(x, a, b, c)
         qx = bqx                  # the closest point, kept from the candidate loop
         qy = bqy
         qz = bqz
-        rx, ry, rz, d, dist, lat = _offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz, nx, ny, nz)
+        rx, ry, rz, d, dist, lat = offset_from(x[n, 0], x[n, 1], x[n, 2], qx, qy, qz, nx, ny, nz)
         push = nx * st_aux[s, AUX_N] + ny * st_aux[s, AUX_N + 1] + nz * st_aux[s, AUX_N + 2]
         hs = sh_half[s] + sh_fhalf[f]
         gprev = st_aux[s, AUX_GAP]
@@ -354,7 +326,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             elif -gap < st_aux[s, AUX_P0]:
                 st_aux[s, AUX_P0] = max(-gap, 0.0)
             gap += st_aux[s, AUX_P0]
-        wa, wb, wc = _barycentric(x, a, b, c, qx, qy, qz)
+        wa, wb, wc = barycentric(x, a, b, c, qx, qy, qz)
         sigma = sp_fric[pr, FR_TACK]
         if gap >= 0.0 and not (st_bond[s] == 1.0 and sigma > 0.0):
             st_fn[s] = 0.0
@@ -362,7 +334,7 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             st_ft[s, 1] = 0.0
             st_ft[s, 2] = 0.0
             if travel >= 0.0 and st_bond[s] != 1.0 and sp_code[pr, PC_IGNORE] == 0:
-                st_aux[s, AUX_SKIP] = _skip_until(travel, dmin, sh_half[s] + hfmax)
+                st_aux[s, AUX_SKIP] = skip_until(travel, dmin, sh_half[s] + hfmax)
             continue
         k = sp_fric[pr, FR_ALPHA] * mass[n] / (dt * dt)
         kcap = KCAP * mass[n] / (dt * dt)
@@ -378,12 +350,12 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         if several:
             # pressed into more than one candidate, none passed: the normal force of all of
             # them, the gradient of one potential (see "several facets"), scattered there
-            fn, dn = _smooth_max_push(n, s, f, ssum, x, x0, v, mass, sh_half, sh_fhalf,
-                                      sh_tri, st_cand, st_ncand, selfc, k, kcap,
-                                      sp_fric[pr, FR_PREF], sp_fric[pr, FR_ZETA], dt, cbuf, t)
+            fn, dn = _smooth_max_push(n, s, f, ssum, selfc, mesh, geo,
+                                      (k, kcap, sp_fric[pr, FR_PREF], sp_fric[pr, FR_ZETA], dt),
+                                      cbuf, t)
         else:
-            fspring = penalty_spring(-gap, k, kcap, sp_fric[pr, FR_PREF])
-            fdamp = -2.0 * sp_fric[pr, FR_ZETA] * np.sqrt(k * mass[n]) * vn
+            fspring, fdamp = normal_force(-gap, vn, k, kcap, sp_fric[pr, FR_PREF],
+                                          sp_fric[pr, FR_ZETA], mass[n])
             fn = fspring + fdamp
             if fn < 0.0:
                 if st_bond[s] == 1.0:
@@ -411,8 +383,8 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
         # a bond holds in shear too, up to its shear strength (FR_TSHEAR; 0: normal only)
         hold = sp_fric[pr, FR_TSHEAR] * sh_area[s] if st_bond[s] == 1.0 else 0.0
         fx, fy, fz, dd = friction_update(sp_fric[pr], sp_code[pr], fn, sh_area[s], k, mass[n],
-                                         st_ft, s, sh_fib, nx, ny, nz, vtx, vty, vtz, dt, cx, cy,
-                                         coff, hold)
+                                         st_ft, s, sh_fib, (nx, ny, nz), (vtx, vty, vtz), dt,
+                                         curves, hold)
         if fn > 0.0:
             st_aux[s, AUX_SLIP] += np.sqrt(vtx * vtx + vty * vty + vtz * vtz) * dt
         fb = 0.0 if several else fn         # (the normal forces of several are scattered)
@@ -433,9 +405,9 @@ def _shell_range(nr, ns, t, x, x0, v, mass, sh_node, sh_half, sh_area, sh_pair, 
             # the push, one of them unless the node is behind the mid-surface, has no other
             # wall: the search is skipped, the forces are the same); with the smooth maximum
             # only for a node pushed behind the mid-surface
-            fw, dw = _pocket_walls(n, s, f, nx, ny, nz, x, x0, v, mass, sh_half, sh_fhalf,
-                                   sh_tri, st_cand, st_ncand, selfc, k, kcap,
-                                   sp_fric[pr, FR_PREF], sp_fric[pr, FR_ZETA], dt, cbuf, t)
+            fw, dw = _pocket_walls(n, s, f, (nx, ny, nz), selfc, mesh, geo,
+                                   (k, kcap, sp_fric[pr, FR_PREF], sp_fric[pr, FR_ZETA], dt),
+                                   cbuf, t)
             tacc[t, pr, ACC_FN] += fw
             tacc[t, pr, ACC_DISS] += dw
             diss += dw
@@ -450,8 +422,7 @@ def _came_together(x0, n, a, b, c, dist):
     """Self contact: is node n, at distance dist (mm) from the facet of nodes a, b, c now, a
     fold's partner of it (closer than SELF_RATIO times its distance in the reference
     configuration x0 (N,3)), not just a neighbour on the same sheet?"""
-    px, py, pz = _closest_on_triangle(x0[n, 0], x0[n, 1], x0[n, 2], x0[a, 0], x0[a, 1], x0[a, 2],
-                                      x0[b, 0], x0[b, 1], x0[b, 2], x0[c, 0], x0[c, 1], x0[c, 2])
+    px, py, pz = closest_on_facet(x0, n, a, b, c)
     dref = np.sqrt((x0[n, 0] - px) ** 2 + (x0[n, 1] - py) ** 2 + (x0[n, 2] - pz) ** 2)
     return dist < SELF_RATIO * dref
 
@@ -475,31 +446,7 @@ def _scatter_to_facet(cbuf, t, n, a, b, c, wa, wb, wc, gx, gy, gz):
 
 
 @kernel
-def _barycentric(x, a, b, c, qx, qy, qz):
-    """Barycentric weights (wa, wb, wc) of the point q in the triangle of nodes a, b, c."""
-    abx = x[b, 0] - x[a, 0]
-    aby = x[b, 1] - x[a, 1]
-    abz = x[b, 2] - x[a, 2]
-    acx = x[c, 0] - x[a, 0]
-    acy = x[c, 1] - x[a, 1]
-    acz = x[c, 2] - x[a, 2]
-    px = qx - x[a, 0]
-    py = qy - x[a, 1]
-    pz = qz - x[a, 2]
-    d00 = abx * abx + aby * aby + abz * abz
-    d01 = abx * acx + aby * acy + abz * acz
-    d11 = acx * acx + acy * acy + acz * acz
-    d20 = px * abx + py * aby + pz * abz
-    d21 = px * acx + py * acy + pz * acz
-    den = d00 * d11 - d01 * d01
-    wb = (d11 * d20 - d01 * d21) / den
-    wc = (d00 * d21 - d01 * d20) / den
-    return 1.0 - wb - wc, wb, wc
-
-
-@kernel
-def _smooth_max_push(n, s, best, ssum, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_cand,
-                     st_ncand, selfc, k, kcap, pref, zeta, dt, cbuf, t):
+def _smooth_max_push(n, s, best, ssum, selfc, mesh, geo, law, cbuf, t):
     """The normal force of node n (entry s) pressed into several candidate facets (distance
     d_i below the thickness sum h_i, the self filter passed; best the closest): the gradient
     of the potential W(P), W' = penalty_spring, of their smooth maximum penetration
@@ -508,16 +455,20 @@ def _smooth_max_push(n, s, best, ssum, x, x0, v, mass, sh_half, sh_fhalf, sh_tri
         f_i = W'(P) w_i - 2 zeta sqrt(k m_n) w_i v_i,   w_i = dP/dp_i = (p_i / P)^(Q-1)
     (v_i the node's speed along u_i relative to c_i; compression only), balanced on the
     facet's nodes by the barycentric weights of c_i (the exact gradient: d_i is the distance
-    to the closest point). ssum: sum p_i^Q (from the candidate loop). Returns (sum of the
-    f_i (kN), energy their damping dissipated in the step (J)); the forces go into cbuf[t]."""
+    to the closest point). ssum: sum p_i^Q (from the candidate loop); mesh = (x, x0, v, mass),
+    geo = (sh_half, sh_fhalf, sh_tri, st_cand, st_ncand), law = (k, kcap, pref, zeta, dt) of
+    contact.laws. Returns (sum of the f_i (kN), energy their damping dissipated in the step
+    (J)); the forces go into cbuf[t]."""
+    x, x0, v, mass = mesh
+    sh_half, sh_fhalf, sh_tri, _, st_ncand = geo
+    k, kcap, pref, zeta, dt = law
     pmax = ssum ** (1.0 / SMOOTH_Q)
     fs = penalty_spring(pmax, k, kcap, pref)
-    c = 2.0 * zeta * np.sqrt(k * mass[n])
+    c = damping_rate(zeta, k, mass[n])
     ftot = 0.0
     diss = 0.0
     for r in range(st_ncand[s]):
-        p, f, qx, qy, qz = _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand,
-                                        selfc)
+        p, f, qx, qy, qz = _penetration(n, s, r, best, selfc, x, x0, geo)
         if p <= 0.0:
             continue
         q = p / pmax
@@ -530,7 +481,7 @@ def _smooth_max_push(n, s, best, ssum, x, x0, v, mass, sh_half, sh_fhalf, sh_tri
         ux = (x[n, 0] - qx) / dist
         uy = (x[n, 1] - qy) / dist
         uz = (x[n, 2] - qz) / dist
-        wa, wb, wc = _barycentric(x, a, b, cc, qx, qy, qz)
+        wa, wb, wc = barycentric(x, a, b, cc, qx, qy, qz)
         vn = ((v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[cc, 0])) * ux
               + (v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[cc, 1])) * uy
               + (v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[cc, 2])) * uz)
@@ -545,17 +496,17 @@ def _smooth_max_push(n, s, best, ssum, x, x0, v, mass, sh_half, sh_fhalf, sh_tri
 
 
 @kernel
-def _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand, selfc):
+def _penetration(n, s, r, best, selfc, x, x0, geo):
     """Penetration p (mm; <= 0: none or filtered out) of node n (entry s) into its candidate r:
     the thickness sum less the distance to the facet's closest point, for a distance above
     1e-9 mm and (self contact) a facet the node came together with (best, the closest facet,
     passed). Returns (p, the facet, the closest point)."""
+    sh_half, sh_fhalf, sh_tri, st_cand, _ = geo
     f = st_cand[s, r]
     a = sh_tri[f, 0]
     b = sh_tri[f, 1]
     c = sh_tri[f, 2]
-    qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
-                                      x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+    qx, qy, qz = closest_on_facet(x, n, a, b, c)
     dist = np.sqrt((x[n, 0] - qx) ** 2 + (x[n, 1] - qy) ** 2 + (x[n, 2] - qz) ** 2)
     p = sh_half[s] + sh_fhalf[f] - dist
     if dist <= 1e-9 or (selfc and f != best and p > 0.0
@@ -565,16 +516,20 @@ def _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand, selfc
 
 
 @kernel
-def _pocket_walls(n, s, best, p1x, p1y, p1z, x, x0, v, mass, sh_half, sh_fhalf, sh_tri, st_cand,
-                  st_ncand, selfc, k, kcap, pref, zeta, dt, cbuf, t):
+def _pocket_walls(n, s, best, push, selfc, mesh, geo, law, cbuf, t):
     """The other walls of a pocket that node n (entry s) is pressed into, besides its closest
-    facet best, whose push is the unit vector p1: up to POCKET_WALLS candidate facets, the
-    nearest first, that the node penetrates (distance below the thickness sum) and that
-    push it along a direction turned by more than acos(SIDE_COS) from p1 and from each
-    other (so another facet of the same wall, or the two facets at a convex crease, never
-    counts twice). Each pushes along (x_n - c) / |x_n - c| with the normal law (spring and
-    damping, compression only), balanced on its three nodes; no friction, no tack.
-    Returns (sum of their normal forces, energy their damping dissipated in the step)."""
+    facet best, whose push is the unit vector push = p1: up to POCKET_WALLS candidate
+    facets, the nearest first, that the node penetrates (distance below the thickness sum)
+    and that push it along a direction turned by more than acos(SIDE_COS) from p1 and from
+    each other (so another facet of the same wall, or the two facets at a convex crease,
+    never counts twice). Each pushes along (x_n - c) / |x_n - c| with the normal law (spring
+    and damping, compression only), balanced on its three nodes into cbuf[t]; no friction,
+    no tack. mesh, geo, law as _smooth_max_push's. Returns (sum of their normal forces,
+    energy their damping dissipated in the step)."""
+    x, x0, v, mass = mesh
+    sh_half, sh_fhalf, sh_tri, st_cand, st_ncand = geo
+    p1x, p1y, p1z = push
+    k, kcap, pref, zeta, dt = law
     ftot = 0.0
     diss = 0.0
     w1x = 0.0
@@ -593,8 +548,7 @@ def _pocket_walls(n, s, best, p1x, p1y, p1z, x, x0, v, mass, sh_half, sh_fhalf, 
             a = sh_tri[f, 0]
             b = sh_tri[f, 1]
             c = sh_tri[f, 2]
-            qx, qy, qz = _closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
-                                              x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
+            qx, qy, qz = closest_on_facet(x, n, a, b, c)
             rx = x[n, 0] - qx
             ry = x[n, 1] - qy
             rz = x[n, 2] - qz
@@ -623,12 +577,13 @@ def _pocket_walls(n, s, best, p1x, p1y, p1z, x, x0, v, mass, sh_half, sh_fhalf, 
         w1x = ux
         w1y = uy
         w1z = uz
-        wa, wb, wc = _barycentric(x, a, b, c, cqx, cqy, cqz)
+        wa, wb, wc = barycentric(x, a, b, c, cqx, cqy, cqz)
         vn = ((v[n, 0] - (wa * v[a, 0] + wb * v[b, 0] + wc * v[c, 0])) * ux
               + (v[n, 1] - (wa * v[a, 1] + wb * v[b, 1] + wc * v[c, 1])) * uy
               + (v[n, 2] - (wa * v[a, 2] + wb * v[b, 2] + wc * v[c, 2])) * uz)
-        fdamp = -2.0 * zeta * np.sqrt(k * mass[n]) * vn
-        fn = penalty_spring(sh_half[s] + sh_fhalf[bw] - bd, k, kcap, pref) + fdamp
+        fspring, fdamp = normal_force(sh_half[s] + sh_fhalf[bw] - bd, vn, k, kcap, pref, zeta,
+                                      mass[n])
+        fn = fspring + fdamp
         if fn <= 0.0:
             continue
         diss -= fdamp * vn * dt
