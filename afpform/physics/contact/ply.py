@@ -74,7 +74,7 @@ import numpy as np
 from numba import prange
 
 from ..jit import kernel
-from .geometry import barycentric, closest_on_facet, offset_from, unit_normal
+from .geometry import barycentric, closest_on_facet, closest_on_triangle, offset_from, unit_normal
 from .grid import gather_candidates, hash_facets
 from .laws import KCAP, damping_rate, friction_update, normal_force, penalty_spring
 from .pairs import (
@@ -222,7 +222,8 @@ def _shell_range(nr, ns, t, mesh, ent, st, curves, dt, init, travel, tstep):
             a = sh_tri[f, 0]
             b = sh_tri[f, 1]
             c = sh_tri[f, 2]
-            qx, qy, qz = closest_on_facet(x, n, a, b, c)
+            qx, qy, qz = closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                             x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
             rx = x[n, 0] - qx
             ry = x[n, 1] - qy
             rz = x[n, 2] - qz
@@ -460,7 +461,7 @@ def _smooth_max_push(n, s, best, ssum, selfc, mesh, geo, law, cbuf, t):
     contact.laws. Returns (sum of the f_i (kN), energy their damping dissipated in the step
     (J)); the forces go into cbuf[t]."""
     x, x0, v, mass = mesh
-    sh_half, sh_fhalf, sh_tri, _, st_ncand = geo
+    sh_half, sh_fhalf, sh_tri, st_cand, st_ncand = geo
     k, kcap, pref, zeta, dt = law
     pmax = ssum ** (1.0 / SMOOTH_Q)
     fs = penalty_spring(pmax, k, kcap, pref)
@@ -468,7 +469,8 @@ def _smooth_max_push(n, s, best, ssum, selfc, mesh, geo, law, cbuf, t):
     ftot = 0.0
     diss = 0.0
     for r in range(st_ncand[s]):
-        p, f, qx, qy, qz = _penetration(n, s, r, best, selfc, x, x0, geo)
+        p, f, qx, qy, qz = _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand,
+                                        selfc)
         if p <= 0.0:
             continue
         q = p / pmax
@@ -496,17 +498,17 @@ def _smooth_max_push(n, s, best, ssum, selfc, mesh, geo, law, cbuf, t):
 
 
 @kernel
-def _penetration(n, s, r, best, selfc, x, x0, geo):
+def _penetration(n, s, r, best, x, x0, sh_half, sh_fhalf, sh_tri, st_cand, selfc):
     """Penetration p (mm; <= 0: none or filtered out) of node n (entry s) into its candidate r:
     the thickness sum less the distance to the facet's closest point, for a distance above
     1e-9 mm and (self contact) a facet the node came together with (best, the closest facet,
     passed). Returns (p, the facet, the closest point)."""
-    sh_half, sh_fhalf, sh_tri, st_cand, _ = geo
     f = st_cand[s, r]
     a = sh_tri[f, 0]
     b = sh_tri[f, 1]
     c = sh_tri[f, 2]
-    qx, qy, qz = closest_on_facet(x, n, a, b, c)
+    qx, qy, qz = closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                     x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
     dist = np.sqrt((x[n, 0] - qx) ** 2 + (x[n, 1] - qy) ** 2 + (x[n, 2] - qz) ** 2)
     p = sh_half[s] + sh_fhalf[f] - dist
     if dist <= 1e-9 or (selfc and f != best and p > 0.0
@@ -548,7 +550,8 @@ def _pocket_walls(n, s, best, push, selfc, mesh, geo, law, cbuf, t):
             a = sh_tri[f, 0]
             b = sh_tri[f, 1]
             c = sh_tri[f, 2]
-            qx, qy, qz = closest_on_facet(x, n, a, b, c)
+            qx, qy, qz = closest_on_triangle(x[n, 0], x[n, 1], x[n, 2], x[a, 0], x[a, 1], x[a, 2],
+                                             x[b, 0], x[b, 1], x[b, 2], x[c, 0], x[c, 1], x[c, 2])
             rx = x[n, 0] - qx
             ry = x[n, 1] - qy
             rz = x[n, 2] - qz
