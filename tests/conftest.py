@@ -29,6 +29,28 @@ from tests import helpers
 REGRESS = Path(__file__).resolve().parent / "regress"
 
 
+def pytest_sessionstart(session):
+    """Under pytest-xdist over the whole suite (make test), compile the shared kernel
+    specialisations once, two processes side by side, before the workers start
+    (tests/warmup.py; a warm cache makes this a few seconds). AFPFORM_TEST_WARMUP=0 skips it.
+    It runs before xdist starts its workers: xdist's own sessionstart is trylast."""
+    config = session.config
+    workers = getattr(config.option, "numprocesses", None) or 0
+    if (os.environ.get("PYTEST_XDIST_WORKER") or workers < 2
+            or os.environ.get("AFPFORM_TEST_WARMUP", "1") == "0"
+            or [Path(a).resolve() for a in config.args] != [Path(__file__).resolve().parent]):
+        return
+    import subprocess
+    import sys
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    root = Path(__file__).resolve().parents[1]
+    procs = [subprocess.Popen([sys.executable, "-m", "tests.warmup", str(g)], cwd=root, env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for g in range(2)]
+    for p in procs:
+        p.wait()
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     """Every test under tests/regress is a regress test (deselected by make test's
