@@ -268,11 +268,13 @@ def test_a_restart_of_an_older_afpform_goes_on_and_says_which_counters_start_ane
     stopped, the new history is NaN before the resume time and counts from it, and the run
     says so."""
     whole, out = tmp_path / "whole", tmp_path / "old"
-    # the plane rises by 2 um over the run, against the pressed sled: the tool does work
+    # the plane rises at 0.002 / 40 mm/ms against the pressed sled: the tool does work (the
+    # first 16 ms of the deck's 40, stopped at 8)
     lift = ("--set", "curves.lift={x: [0, 40], y: [0, 1]}",
-            "--set", "parts.plane.rigid.motion={uz: {curve: lift, scale: 0.002}}")
+            "--set", "parts.plane.rigid.motion={uz: {curve: lift, scale: 0.002}}",
+            "--set", "control.end_time=16")
     ok(run(SLED, whole, *lift))
-    ok(run(SLED, out, "--set", "control.end_time=20", *lift))
+    ok(run(SLED, out, *lift, "--set", "control.end_time=8"))
     arrays, info = read_restart(out / RESTART_FILE)
     from afpform.solver import kernels as K
     arrays["sc"] = arrays["sc"][:K.SC_WTOOL]            # the older array
@@ -288,11 +290,11 @@ def test_a_restart_of_an_older_afpform_goes_on_and_says_which_counters_start_ane
     for name in a:
         if name not in ("frames", "summary", "energy/tools"):
             assert np.array_equal(a[name], b[name], equal_nan=True), name
-    k = int(np.searchsorted(t, 20.0 + 1e-9))            # the rows after the restart time
+    k = int(np.searchsorted(t, 8.0 + 1e-9))             # the rows after the restart time
     assert np.isnan(b["energy/tools"][:k]).all()
     # the tool's work: the normal force p A (the pressure ramped over 0-5 ms) times the
-    # plane's rise at 0.002 / 40 mm/ms, over the run: p A 5e-5 (40 - 2.5) = 1.4715e-7 J
-    assert a["energy/tools"][-1] == pytest.approx(7.848e-5 * 5e-5 * 37.5, rel=0.02)
+    # plane's rise at 0.002 / 40 mm/ms, over the run: p A 5e-5 (16 - 2.5) = 5.297e-8 J
+    assert a["energy/tools"][-1] == pytest.approx(7.848e-5 * 5e-5 * 13.5, rel=0.02)
     w0 = a["energy/tools"][k - 1]
     assert w0 > 0.0
     assert np.allclose(b["energy/tools"][k:], a["energy/tools"][k:] - w0, rtol=1e-12, atol=1e-15)
