@@ -4,7 +4,7 @@ start (tests/conftest.py, under pytest-xdist).
 Each worker of `make test` compiles what its tests need on first use and stores it in the
 kernel cache. With an empty cache the workers would compile the same specialisations of the
 step kernel side by side (numba has no lock between processes), so the cost of the shared
-ones was paid twice. Here two processes (one per core) run short versions of shipped decks,
+ones would be paid twice. Here two processes (one per core) run short versions of shipped decks,
 each group touching its own features (the plain shells and the tool contact in one, the ply
 contact in the other), and the workers then load the compiled code from the cache.
 Correctness never depends on this: a kernel missing from the cache is compiled where needed.
