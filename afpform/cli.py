@@ -99,7 +99,7 @@ def run(deck_path, overrides, out_dir, threads, progress, resume, resume_from):
 @click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE")
 def check(deck_path, overrides):
     """Validate DECK and print a model summary without running."""
-    from .model.build import build_model
+    from .solver.setup import build_model
     try:
         deck = _load(deck_path, overrides)
         model = build_model(deck)

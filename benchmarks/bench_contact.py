@@ -28,8 +28,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from afpform.deck import load_deck  # noqa: E402
-from afpform.model.build import build_model  # noqa: E402
 from afpform.solver.integrator import Integrator  # noqa: E402
+from afpform.solver.setup import build_model  # noqa: E402
 
 DECK = """
 afpform: 1

@@ -35,11 +35,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from afpform.deck import load_deck  # noqa: E402
-from afpform.model.build import build_model  # noqa: E402
 from afpform.solver import fields  # noqa: E402
 from afpform.solver import kernels as K  # noqa: E402
 from afpform.solver.forming_fields import FormingFields  # noqa: E402
 from afpform.solver.integrator import Integrator  # noqa: E402
+from afpform.solver.setup import build_model  # noqa: E402
 
 DECK = ROOT / "decks" / "validation" / "hemisphere.yaml"
 TOOLS = ("[{slave: ply4, master: punch, friction: 0.22}, {slave: ply4, master: blankholder, "

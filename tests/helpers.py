@@ -167,7 +167,7 @@ def load_text(tmp_path: Path, text: str, overrides=(), name: str = "deck.yaml"):
 
 def build_text(tmp_path: Path, text: str, overrides=(), name: str = "deck.yaml"):
     """The Model built from the deck text (load_text, then build_model)."""
-    from afpform.model.build import build_model
+    from afpform.solver.setup import build_model
     return build_model(load_text(tmp_path, text, overrides, name))
 
 

@@ -3,7 +3,9 @@
     deck = load_deck("plate.yaml", overrides=["control.end_time=5"])
     deck.data["parts"]["plate"]["section"]["thickness"]   # float, deck units
 
-Importing this package is cheap: no numba, and pint only once a unit string is met.
+Loading a deck compiles nothing: the schema is built from the material laws' modules, which
+import numba to declare their kernels (about 0.4 s); pint is imported only once a unit
+string is met.
 """
 
 from .loader import Deck, load_deck

@@ -33,166 +33,40 @@ from __future__ import annotations
 
 import copy
 
-SCHEMA_ID = "urn:afpform:deck-schema:1"
+from .schema_builders import (  # noqa: F401  (QUANTITY_PATTERN: read by the loader)
+    QUANTITY_PATTERN,
+    allow_null,
+    array,
+    curve_ref,
+    curve_table,
+    enum,
+    exactly_one_of,
+    expected_phrase,
+    integer,
+    length_value,
+    name_ref,
+    named_map,
+    nullable_number,
+    number,
+    obj,
+    quantity,
+    size_value,
+    string,
+    vector,
+)
 
-# A unit string must start with a number: "1.5 psi", "-9.81 m/s^2", ".5 mm".
-QUANTITY_PATTERN = r"^\s*[-+]?(\d|\.\d)"
+SCHEMA_ID = "urn:afpform:deck-schema:1"
 
 DOFS = ["ux", "uy", "uz", "rx", "ry", "rz"]
 NODE_FIELDS = ["displacement", "velocity", "position", "force", "draw_in"]
 NODE_DEFAULT_FIELDS = NODE_FIELDS[:4]        # draw_in only when asked for
 ELEMENT_FIELDS = ["stress", "strain", "thickness", "moment", "stress_fibre", "shear_angle", "eps1", "eps2"]
-MATERIAL_TYPES = ["elastic", "orthotropic", "afp_ud", "neo_hookean"]
-VISCOSITY_MODELS = {  # model -> keys it needs (not null)
-    "none": [],
-    "constant": ["eta"],
-    "power_law": ["K", "n"],
-    "cross": ["eta", "n", "lambda"],
-}
-VISCOSITY_FORMULAS = {
-    "constant": "tau_v = eta * rate",
-    "power_law": "eta = K * rate^(n-1)",
-    "cross": "eta(rate) = eta_inf + (eta - eta_inf) / (1 + (lambda * rate)^(1-n)), eta the "
-             "zero-rate viscosity",
-}
-
-
 def prescribe_dim(type_: str | None, dof: str | None) -> str:
     """Dimension of boundary[].prescribe.scale for a prescribed `type` and `dof`."""
     rot = isinstance(dof, str) and dof.startswith("r")
     if type_ == "displacement":
         return "rotation" if rot else "length"
     return "rate" if rot else "velocity"
-
-
-# ------------------------------------------------------------------------------ builders
-
-def _nullable(s: dict) -> dict:
-    t = s.get("type")
-    if isinstance(t, list):
-        s["type"] = t + ["null"]
-    elif isinstance(t, str):
-        s["type"] = [t, "null"]
-    return s
-
-
-def quantity(dim: str, description: str, default=None, nullable: bool = False, **constraints) -> dict:
-    """A number or a string with units of `dim`."""
-    unit_note = {"angle": " Bare numbers are degrees.", "rotation": " Bare numbers are radians."}
-    s = {
-        "description": description + unit_note.get(dim, ""),
-        "type": ["number", "string"],
-        "pattern": QUANTITY_PATTERN,
-        "x-dim": dim,
-    }
-    s.update(constraints)
-    if default is not None:
-        s["default"] = default
-    return _nullable(s) if nullable else s
-
-
-def number(description: str, default=None, **constraints) -> dict:
-    s = {"description": description, "type": "number"}
-    s.update(constraints)
-    if default is not None:
-        s["default"] = default
-    return s
-
-
-def integer(description: str, default=None, **constraints) -> dict:
-    s = {"description": description, "type": "integer"}
-    s.update(constraints)
-    if default is not None:
-        s["default"] = default
-    return s
-
-
-def string(description: str, default=None, nullable: bool = False, **kw) -> dict:
-    s = {"description": description, "type": "string"}
-    s.update(kw)
-    if default is not None:
-        s["default"] = default
-    return _nullable(s) if nullable else s
-
-
-def name_ref(what: str, description: str, nullable: bool = False) -> dict:
-    return string(description, nullable=nullable, minLength=1, **{"x-expected": f"the name of a {what}"})
-
-
-def enum(values: list, description: str, default=None) -> dict:
-    s = {"description": description, "type": "string", "enum": list(values)}
-    if default is not None:
-        s["default"] = default
-    return s
-
-
-def vector(dim: str, n: int, description: str, default=None, component: str = "component",
-           **item_constraints) -> dict:
-    s = {
-        "description": description,
-        "type": "array",
-        "items": quantity(dim, f"a {component} ({dim})", **item_constraints),
-        "minItems": n,
-        "maxItems": n,
-        "x-expected": f"a list of {n} numbers or strings with units of {dim}",
-    }
-    if default is not None:
-        s["default"] = default
-    return s
-
-
-def obj(description: str, properties: dict, required=(), nullable: bool = False,
-        exactly_one: list | None = None, **kw) -> dict:
-    """A mapping with exactly these keys. exactly_one: keys of which exactly one must be given."""
-    s = {
-        "description": description,
-        "type": "object",
-        "properties": properties,
-        "additionalProperties": False,
-    }
-    if required:
-        s["required"] = list(required)
-    if exactly_one:
-        s["oneOf"] = [{"required": [k]} for k in exactly_one]
-    s.update(kw)
-    return _nullable(s) if nullable else s
-
-
-def exactly_one_of(groups: list) -> dict:
-    """Schema keywords for "exactly one of these keys (or groups of keys) is given".
-
-    groups: keys or lists of keys (a group is given as a whole). A key counts as given when
-    present and not null (null-filled optional keys keep the resolved deck valid), and the
-    keys of the other groups must then be absent or null.
-    """
-    groups = [[g] if isinstance(g, str) else list(g) for g in groups]
-    branches = []
-    for i, g in enumerate(groups):
-        props = {k: {"description": "given (not null)", "not": {"type": "null"}} for k in g}
-        for j, other in enumerate(groups):
-            if j != i:
-                for k in other:
-                    props[k] = {"description": "not given (absent or null)", "type": "null"}
-        branches.append({"required": list(g), "properties": props})
-    return {"oneOf": branches, "x-exactly-one": groups}
-
-
-def named_map(description: str, item: dict, what: str, **kw) -> dict:
-    s = {
-        "description": description,
-        "type": "object",
-        "propertyNames": {"minLength": 1},
-        "additionalProperties": item,
-        "x-expected": f"a mapping of {what} names to {what} definitions",
-    }
-    s.update(kw)
-    return s
-
-
-def array(description: str, items: dict, **kw) -> dict:
-    s = {"description": description, "type": "array", "items": items}
-    s.update(kw)
-    return s
 
 
 # ------------------------------------------------------------------------------ sections
@@ -211,256 +85,6 @@ def _units() -> dict:
     )
 
 
-def _curve() -> dict:
-    point = {
-        "description": "A point [x, y].",
-        "type": "array",
-        "items": {"type": "number", "description": "x or y"},
-        "minItems": 2,
-        "maxItems": 2,
-        "x-expected": "a point [x, y] of two numbers",
-    }
-    return obj(
-        "A tabulated function y(x), linear between points and constant beyond the ends. Give "
-        "exactly one of x/y, points or csv. x must be strictly increasing (after x_scale)."
-        " x_shift delays the curve: x -> x * x_scale + x_shift.",
-        {
-            "x": array("Abscissae (plain numbers, strictly increasing), same length as y.",
-                       {"type": "number", "description": "an x value"}, minItems=1),
-            "y": array("Ordinates (plain numbers), same length as x.",
-                       {"type": "number", "description": "a y value"}, minItems=1),
-            "points": array("Points [[x, y], ...] (x strictly increasing).", point, minItems=1),
-            "csv": string("CSV file with two numeric columns x, y (optional header line); path "
-                          "relative to the deck file.", minLength=1),
-            "scale": number("Multiplies y.", default=1),
-            "x_scale": number("Multiplies x (> 0).", default=1, exclusiveMinimum=0),
-            "x_shift": number("Added to x after x_scale (e.g. a stroke that starts after a "
-                              "settling stage).", default=0),
-        },
-        exactly_one=["x", "points", "csv"],
-        dependentRequired={"x": ["y"], "y": ["x"]},
-    )
-
-
-def _curve_ref(description: str, nullable: bool = False) -> dict:
-    """A curve reference: the name of a deck curve or an inline curve table."""
-    branches = [
-        name_ref("curve", "The name of a curve defined under curves."),
-        _curve(),
-    ]
-    if nullable:
-        branches.append({"description": "No curve.", "type": "null"})
-    expected = ("a curve name or an inline curve {x: [...], y: [...]} or {points: [[x, y], "
-                "...]}")
-    return {
-        "description": description + " A curve name (defined under curves) or an inline curve "
-                       "({x, y}, {points} or {csv}, optional scale, x_scale and x_shift).",
-        "type": ["string", "object"] + (["null"] if nullable else []),
-        "oneOf": branches,
-        "x-curve-ref": True,
-        "x-expected": expected + (" or null" if nullable else ""),
-    }
-
-
-def _nullable_number(description: str, **constraints) -> dict:
-    return _nullable(number(description, **constraints))
-
-
-def _afp_ud() -> dict:
-    """The `afp_ud` material: one shell layer = one AFP ply (see docs/deck-format.md)."""
-    fibre = obj(
-        "Fibre direction 1 (nearly inextensible).",
-        {
-            "E1": quantity("stress", "Tensile modulus along the fibres (> 0).",
-                           exclusiveMinimum=0),
-            "curve": _curve_ref("sigma1 [stress] versus log strain 1 (tension); null: linear "
-                                "E1.", nullable=True),
-            "compression_modulus": quantity("stress", "Modulus in fibre compression (> 0); "
-                                            "null: 0.01 * E1.", nullable=True,
-                                            exclusiveMinimum=0),
-        },
-        required=["E1"],
-    )
-    transverse = obj(
-        "Transverse (matrix) direction 2.",
-        {
-            "curve": _curve_ref("sigma2 [stress] versus log strain 2 (tension; may soften "
-                                "after a peak)."),
-            "scale": quantity("dimensionless", "Multiplies the curve's stresses (> 0).",
-                              default=1, exclusiveMinimum=0),
-            "compression_modulus": quantity("stress", "Modulus in transverse compression "
-                                            "(> 0); null: the initial slope of the curve.",
-                                            nullable=True, exclusiveMinimum=0),
-            "compression_limit": quantity("stress", "Largest transverse compressive stress "
-                                          "(> 0): sigma2 = s tanh(Ec2 eps2 / s); null: "
-                                          "none (linear Ec2).", nullable=True,
-                                          exclusiveMinimum=0),
-        },
-        required=["curve"],
-    )
-    reference_table = obj(
-        "Shear modulus table in the PAM-FORM convention: cos(phi) (phi = frame angle = 90 deg "
-        "- gamma, so cos(phi) = sin(gamma)) and G*cos(phi); G = G_cos_phi / cos_phi; null: not "
-        "this form.",
-        {
-            "cos_phi": array("cos(phi) = sin(gamma), in [0, 1), strictly increasing; same "
-                             "length as G_cos_phi.",
-                             number("a cos(phi) value (0 <= cos_phi < 1)", minimum=0,
-                                    exclusiveMaximum=1), minItems=2),
-            "G_cos_phi": array("G*cos(phi) (stress, >= 0); same length as cos_phi.",
-                               quantity("stress", "a G*cos(phi) value (stress, >= 0)",
-                                        minimum=0), minItems=2),
-        },
-        required=["cos_phi", "G_cos_phi"],
-        nullable=True,
-    )
-    bilinear = obj(
-        "Bilinear shear modulus: G up to the locking angle, G_lock beyond; null: not this "
-        "form.",
-        {
-            "G": quantity("stress", "Shear modulus below gamma_lock (> 0).", exclusiveMinimum=0),
-            "G_lock": quantity("stress", "Shear modulus beyond gamma_lock (> 0).",
-                               exclusiveMinimum=0),
-            "gamma_lock": quantity("angle", "Locking shear angle (0 < gamma_lock < 90 deg).",
-                                   exclusiveMinimum=0, exclusiveMaximum=90),
-        },
-        required=["G", "G_lock", "gamma_lock"],
-        nullable=True,
-    )
-    visc_props = {
-        "model": enum(list(VISCOSITY_MODELS), "Viscosity model.", default="none"),
-        "eta": quantity("viscosity", "Viscosity (> 0): constant eta, or the zero-rate eta0 of "
-                        "the Cross model. Needed by constant and cross.", nullable=True,
-                        exclusiveMinimum=0),
-        "K": _nullable_number("Power-law consistency (> 0), eta = K * rate^(n-1), a plain "
-                              "number in deck units. Needed by power_law.", exclusiveMinimum=0),
-        "n": _nullable_number("Rate exponent (>= 0) of power_law and cross. Needed by both.",
-                              minimum=0),
-        "lambda": quantity("time", "Cross time constant (> 0), eta = eta_inf + (eta0 - eta_inf)"
-                           " / (1 + (lambda * rate)^(1-n)). Needed by cross.", nullable=True,
-                           exclusiveMinimum=0),
-        "eta_inf": quantity("viscosity", "Infinite-rate viscosity of the Cross model (>= 0).",
-                            default=0, minimum=0),
-        "modulus": quantity("stress", "Maxwell spring modulus in series with the dashpot "
-                            "(> 0); null: the builder's default.", nullable=True,
-                            exclusiveMinimum=0),
-    }
-    visc_rules = []
-    for model, keys in VISCOSITY_MODELS.items():
-        if not keys:
-            continue
-        props = {}
-        for k in keys:
-            sub = copy.deepcopy(visc_props[k])
-            sub["type"] = [t for t in sub["type"] if t != "null"]
-            sub["description"] = f"Needed by viscosity model '{model}'. " + sub["description"]
-            base = _expected_phrase(sub)
-            sub["x-expected"] = f"{base} (viscosity model '{model}' needs {k})"
-            props[k] = sub
-        need = keys[0] if len(keys) == 1 else ", ".join(keys[:-1]) + " and " + keys[-1]
-        note = f"viscosity model '{model}' needs {need} ({VISCOSITY_FORMULAS[model]})"
-        visc_rules.append({
-            "if": {"properties": {"model": {"const": model}}, "required": ["model"]},
-            "then": {"required": list(keys), "properties": props, "x-required-note": note},
-        })
-    viscosity = obj(
-        "Shear viscosity (a Maxwell branch in parallel with the elastic shear); model none: "
-        "no viscosity.",
-        visc_props,
-        default={"model": "none", "eta": None, "K": None, "n": None, "lambda": None,
-                 "eta_inf": 0, "modulus": None},
-        allOf=visc_rules,
-    )
-    shear = obj(
-        "In-plane shear: exactly one of curve, reference_table, bilinear gives G(gamma); "
-        "tau = G(gamma) tan(gamma).",
-        {
-            "curve": _curve_ref("G [stress] versus shear angle gamma [deg]; null: not this "
-                                "form.", nullable=True),
-            "reference_table": reference_table,
-            "bilinear": bilinear,
-            "scale": quantity("dimensionless", "Multiplies G (> 0).", default=1,
-                              exclusiveMinimum=0),
-            "poisson": quantity("dimensionless", "Poisson's ratio of the parent sheet "
-                                "(-1 < nu < 0.5).", default=0.3, exclusiveMinimum=-1,
-                                exclusiveMaximum=0.5),
-            "viscosity": viscosity,
-            "nonlocal_length": quantity(
-                "length", "Regularisation of the softening shear (> 0; e.g. the tow width, "
-                "6.35 mm): G is evaluated at the shear angle averaged over the element's "
-                "neighbourhood of this radius in its part (reference configuration), so a slip "
-                "band cannot be narrower than about this length and does not follow the mesh; "
-                "null: the element's own angle (local).", nullable=True, exclusiveMinimum=0),
-        },
-        **exactly_one_of(["curve", "reference_table", "bilinear"]),
-    )
-    bending = obj(
-        "Bending, decoupled from the membrane: exactly one of the pairs (E1, E2) (bending "
-        "moduli) or (B1, B2) (bending stiffness per unit width, B = E t^3 / 12).",
-        {
-            "E1": quantity("stress", "Bending modulus along the fibres (> 0).", nullable=True,
-                           exclusiveMinimum=0),
-            "E2": quantity("stress", "Bending modulus across the fibres (> 0).", nullable=True,
-                           exclusiveMinimum=0),
-            "B1": quantity("moment", "Bending stiffness per unit width along the fibres, "
-                           "B = E t^3 / 12 (> 0; force * length^2 / length = force * length, "
-                           "the dimension of a moment: e.g. '1.742 N*mm^2/mm').", nullable=True,
-                           exclusiveMinimum=0),
-            "B2": quantity("moment", "Bending stiffness per unit width across the fibres (> 0; "
-                           "force * length).", nullable=True, exclusiveMinimum=0),
-            "G12": quantity("stress", "Twisting modulus (> 0); null: E2 / 2.", nullable=True,
-                            exclusiveMinimum=0),
-            "nu12": quantity("dimensionless", "Bending Poisson's ratio (0 <= nu12 < 0.5).",
-                             default=0, minimum=0, exclusiveMaximum=0.5),
-        },
-        **exactly_one_of([["E1", "E2"], ["B1", "B2"]]),
-    )
-    separation = obj(
-        "Tow separation: what happens when the log strain in direction 2 reaches strain.",
-        {
-            "mode": enum(["none", "zero_transverse", "erode"], "none: nothing; "
-                         "zero_transverse: the transverse stress drops to zero; erode: the "
-                         "element is removed.", default="none"),
-            "strain": quantity("dimensionless", "Log strain in direction 2 at which tows "
-                               "separate (> 0).", default=0.3, exclusiveMinimum=0),
-        },
-        default={"mode": "none", "strain": 0.3},
-    )
-    return obj(
-        "AFP ply (one shell layer = one ply): fibre phase, transverse and shear curves, "
-        "decoupled bending.",
-        {
-            "type": enum(MATERIAL_TYPES, "Material model."),
-            "density": quantity("density", "Mass density (> 0).", exclusiveMinimum=0),
-            "kinematics": enum(["ud", "fabric"], "ud: direction 2 stays perpendicular to the "
-                               "fibres (tows slip past each other); fabric: both directions "
-                               "convected (non-orthogonal).", default="ud"),
-            "coupled": {"description": "Add the parent sheet's normal stresses (the reference "
-                                       "code's parasitic coupling, for comparison).",
-                        "type": "boolean", "default": False},
-            "rupture_strain": quantity("dimensionless", "Output indicator threshold on the log "
-                                       "strain in direction 2 (> 0).", default=0.10,
-                                       exclusiveMinimum=0),
-            "transverse_shear_factor": quantity("dimensionless", "Multiplies the transverse "
-                                                "shear moduli (> 0).", default=1,
-                                                exclusiveMinimum=0),
-            "fibre": fibre,
-            "transverse": transverse,
-            "shear": shear,
-            "bending": bending,
-            "separation": separation,
-        },
-        required=["type", "density", "fibre", "transverse", "shear", "bending"],
-    )
-
-
-def _expected_phrase(schema: dict) -> str:
-    dim = schema.get("x-dim")
-    if dim:
-        return f"a number or a string with units of {dim}"
-    return "a number"
-
-
 def _annotation_only(prop: dict) -> dict:
     """A copy of a property schema for the outer union of material keys: without a default,
     so a key of one material type is never filled into a material of another type."""
@@ -471,77 +95,30 @@ def _annotation_only(prop: dict) -> dict:
 
 
 def _material() -> dict:
-    density = quantity("density", "Mass density (> 0).", exclusiveMinimum=0)
-    elastic = obj(
-        "Isotropic linear elastic material.",
-        {
-            "type": enum(MATERIAL_TYPES, "Material model."),
-            "density": density,
-            "E": quantity("stress", "Young's modulus (> 0).", exclusiveMinimum=0),
-            "nu": quantity("dimensionless", "Poisson's ratio (-1 < nu < 0.5).",
-                           exclusiveMinimum=-1, exclusiveMaximum=0.5),
-        },
-        required=["type", "density", "E", "nu"],
-    )
-    ortho = obj(
-        "Orthotropic linear elastic material in the section's fibre frame (1: fibre direction).",
-        {
-            "type": enum(MATERIAL_TYPES, "Material model."),
-            "density": copy.deepcopy(density),
-            "E1": quantity("stress", "Modulus in the fibre direction 1 (> 0).", exclusiveMinimum=0),
-            "E2": quantity("stress", "Modulus in the transverse direction 2 (> 0).",
-                           exclusiveMinimum=0),
-            "nu12": quantity("dimensionless", "Major Poisson's ratio nu12."),
-            "G12": quantity("stress", "In-plane shear modulus (> 0).", exclusiveMinimum=0),
-            "G13": quantity("stress", "Transverse shear modulus 1-3 (> 0); default G12.",
-                            exclusiveMinimum=0),
-            "G23": quantity("stress", "Transverse shear modulus 2-3 (> 0); default G12.",
-                            exclusiveMinimum=0),
-        },
-        required=["type", "density", "E1", "E2", "nu12", "G12"],
-    )
-    nh = obj(
-        "Incompressible neo-Hookean thin film (bladders, bagging film): sigma = mu (b - J^-2 "
-        "I), t = t0 / J; give mu or E = 3 mu.",
-        {
-            "type": enum(MATERIAL_TYPES, "Material model."),
-            "density": copy.deepcopy(density),
-            "mu": quantity("stress", "Shear modulus (> 0); null: E / 3.", nullable=True,
-                           exclusiveMinimum=0),
-            "E": quantity("stress", "Small-strain Young's modulus 3 mu (> 0), if mu is not "
-                          "given.", nullable=True, exclusiveMinimum=0),
-            "bending_factor": quantity("dimensionless", "Multiplies the bending and "
-                                       "transverse shear moduli (> 0).", default=1,
-                                       exclusiveMinimum=0),
-        },
-        required=["type", "density"],
-    )
-    nh["oneOf"] = [{"required": ["mu"]}, {"required": ["E"]}]
+    """A material card: the registered laws' fragments (physics/materials), one ``then``
+    branch per type."""
+    from ..physics.materials import LAWS
+    types = list(LAWS)
+    branches = {}
+    for name, law in LAWS.items():
+        s = law.schema()
+        s["properties"] = {"type": enum(types, "Material model."), **s["properties"]}
+        s["required"] = ["type", *s.get("required", [])]
+        branches[name] = s
     # The outer mapping lists every key of every type (editors complete them all); the
     # `then` branch of the material's type allows only that type's keys.
-    afp = _afp_ud()
-    union = {k: _annotation_only(v) for t in (elastic, ortho, afp, nh)
-             for k, v in t["properties"].items()}
+    union = {k: _annotation_only(v) for s in branches.values()
+             for k, v in s["properties"].items()}
+    kinds = [f"`type: {n}` ({', '.join(k for k in s['properties'] if k != 'type')})"
+             for n, s in branches.items()]
     return {
-        "description": "A material: `type: elastic` (density, E, nu), `type: orthotropic` "
-                       "(density, E1, E2, nu12, G12, G13, G23), `type: afp_ud` (density, "
-                       "kinematics, coupled, rupture_strain, transverse_shear_factor, fibre, "
-                       "transverse, shear, bending, separation) or `type: neo_hookean` "
-                       "(density, mu or E, bending_factor).",
+        "description": "A material: " + ", ".join(kinds[:-1]) + " or " + kinds[-1] + ".",
         "type": "object",
         "required": ["type"],
         "properties": union,
         "additionalProperties": False,
-        "allOf": [
-            {"if": {"properties": {"type": {"const": "elastic"}}, "required": ["type"]},
-             "then": elastic},
-            {"if": {"properties": {"type": {"const": "orthotropic"}}, "required": ["type"]},
-             "then": ortho},
-            {"if": {"properties": {"type": {"const": "afp_ud"}}, "required": ["type"]},
-             "then": afp},
-            {"if": {"properties": {"type": {"const": "neo_hookean"}}, "required": ["type"]},
-             "then": nh},
-        ],
+        "allOf": [{"if": {"properties": {"type": {"const": n}}, "required": ["type"]},
+                   "then": s} for n, s in branches.items()],
     }
 
 
@@ -714,179 +291,23 @@ def _part() -> dict:
 
 # ------------------------------------------------------------------------------ rigid parts
 
-NORMALS = ["+x", "-x", "+y", "-y", "+z", "-z"]
-SURFACE_KINDS = ["rectangle", "hemisphere_punch", "die", "annular_blankholder", "double_sine",
-                 "double_sine_die", "double_sine_blankholder", "cylinder_segment",
-                 "curved_flange_tool", "file"]
-
-
-def _length(description: str, default=None, nullable: bool = False, **constraints) -> dict:
-    return quantity("length", description, default=default, nullable=nullable, **constraints)
-
-
-def _size(description: str) -> dict:
-    """A length (a square) or [lx, ly], each > 0."""
-    return {
-        "description": description,
-        "type": ["number", "string", "array"],
-        "oneOf": [
-            _length("One side length (a square).", exclusiveMinimum=0),
-            vector("length", 2, "Side lengths [lx, ly].", component="side length",
-                   exclusiveMinimum=0),
-        ],
-        "x-expected": "a length (a square) or a list [lx, ly] of two lengths",
-    }
+def surface_kinds() -> list[str]:
+    """The tool surfaces' kinds, in the order of their declarations (model/surfaces.py)."""
+    from ..model.surfaces import SURFACES
+    return list(SURFACES)
 
 
 def _rigid() -> dict:
-    h = _length("Target element edge length of the tool mesh (> 0).", exclusiveMinimum=0)
-
-    def origin(what: str) -> dict:
-        return vector("length", 3, f"{what} [x, y, z].", default=[0, 0, 0])
-
-    ds_common = {
-        "wavelength": _length("Wavelength of both waves (> 0).", exclusiveMinimum=0),
-        "amplitude": _length("Amplitude A of each wave (any sign; z = A (sin kx + sin ky) "
-                             "or A sin kx sin ky)."),
-        "size": _size("Plan size: one length (a square) or [lx, ly], centred on origin (> 0)."),
-        "h": h,
-        "origin": origin("Centre of the plan square; z = origin z + f(x - x0, y - y0)"),
-        "form": enum(["sum", "product"], "sum: A (sin kx + sin ky) (peak 2 A); product: "
-                     "A sin kx sin ky (peak A).", default="sum"),
-        "peak_at_origin": {"description": "Use cos instead of sin: a peak at the origin.",
-                           "type": "boolean", "default": False},
-    }
-    c = copy.deepcopy
-    kinds = {
-        "rectangle": obj(
-            "A flat rectangle centred on origin, normals along normal (tools.rectangle).",
-            {"size": _size("One length (a square) or [lx, ly] (> 0); lx along e1 = global x "
-                           "projected on the plane (global y when the normal is near x)."),
-             "h": c(h), "origin": origin("Centre of the rectangle"),
-             "normal": enum(NORMALS, "Normal direction = the contact side (the laminate "
-                            "lies on that side).", default="+z")},
-            required=["size", "h"]),
-        "hemisphere_punch": obj(
-            "Hemispherical punch head, pole at origin, normals outward "
-            "(tools.hemisphere_punch).",
-            {"radius": _length("Sphere radius (> 0).", exclusiveMinimum=0), "h": c(h),
-             "origin": origin("The pole"),
-             "skirt": _length("Height of a vertical cylinder from the equator away from the "
-                              "pole (>= 0; 0: none).", default=0, minimum=0),
-             "direction": enum(["up", "down"], "up: the pole is the top point (punch under "
-                               "the laminate); down: the pole is the bottom point (punch "
-                               "above it).", default="up")},
-            required=["radius", "h"]),
-        "die": obj(
-            "Stamping die: flat top face z = origin z with a round cavity, fillet and wall; "
-            "normals up and into the cavity (tools.die).",
-            {"cavity_radius": _length("Radius of the cavity wall (> 0).", exclusiveMinimum=0),
-             "die_radius": _length("Radius of the entry fillet (>= 0; 0: a sharp edge).",
-                                   minimum=0),
-             "outer_size": _length("Side of the square outer boundary (> 2 (cavity_radius + "
-                                   "die_radius)).", exclusiveMinimum=0),
-             "h": c(h), "origin": origin("Centre of the cavity on the top face"),
-             "depth": _length("Height of the cylindrical wall below the fillet (>= 0).",
-                              default=0, minimum=0)},
-            required=["cavity_radius", "die_radius", "outer_size", "h"]),
-        "annular_blankholder": obj(
-            "Flat ring z = origin z: square outside, round hole; normals -z "
-            "(tools.annular_blankholder).",
-            {"inner_radius": _length("Hole radius (> 0, < outer_size / 2).",
-                                     exclusiveMinimum=0),
-             "outer_size": _length("Side of the square outer boundary (> 0).",
-                                   exclusiveMinimum=0),
-             "h": c(h), "origin": origin("Centre of the ring")},
-            required=["inner_radius", "outer_size", "h"]),
-        "double_sine": obj(
-            "The double sine surface (tools.double_sine).",
-            {**c(ds_common),
-             "normal": enum(["up", "down"], "up: normals on the +z side (a die under the "
-                            "laminate); down: on the -z side (a punch above it).",
-                            default="up"),
-             "clearance": _length("Offset along the exact normal away from the contact "
-                                  "side (normal down: up, a punch with the same gap to the "
-                                  "nominal surface everywhere).", default=0),
-             "radius": _length("Only the cells within this plan distance of the origin (> 0; "
-                               "a punch inside a blankholder ring); null: the whole square.",
-                               nullable=True, exclusiveMinimum=0)},
-            required=["wavelength", "amplitude", "size", "h"]),
-        "double_sine_die": obj(
-            "The double sine moved clearance down along its normal; normals up "
-            "(tools.double_sine_die).",
-            {**c(ds_common),
-             "clearance": _length("Offset along the exact normal (below the nominal "
-                                  "surface).", default=0)},
-            required=["wavelength", "amplitude", "size", "h"]),
-        "double_sine_blankholder": obj(
-            "The double sine over the square minus a disc, moved clearance up; normals down "
-            "(tools.double_sine_blankholder).",
-            {**c(ds_common),
-             "inner_radius": _length("Radius of the disc left out (> 0); null: 0.35 of the "
-                                     "side.", nullable=True, exclusiveMinimum=0),
-             "clearance": _length("Offset along the exact normal (above the nominal "
-                                  "surface).", default=0)},
-            required=["wavelength", "amplitude", "size", "h"]),
-        "cylinder_segment": obj(
-            "Part of a circular cylinder about an axis through origin "
-            "(tools.cylinder_segment).",
-            {"radius": _length("Cylinder radius (> 0).", exclusiveMinimum=0),
-             "length": _length("Length along the axis, centred on origin (> 0).",
-                               exclusiveMinimum=0),
-             "angle": quantity("angle", "Angle spanned (0 < angle <= 360 deg), symmetric about "
-                               "+z (+x for axis z).", exclusiveMinimum=0, maximum=360),
-             "h": c(h), "origin": origin("A point of the axis"),
-             "axis": enum(["x", "y", "z"], "Cylinder axis.", default="y"),
-             "outward": {"description": "true: normals away from the axis (laminate outside, "
-                                        "a mandrel); false: toward the axis (concave tool).",
-                         "type": "boolean", "default": True}},
-            required=["radius", "length", "angle", "h"]),
-        "curved_flange_tool": obj(
-            "Curved L/Z-flange mandrel, a surface of revolution about the vertical axis "
-            "through origin (tools.curved_flange_tool); every key has a default.",
-            {"radius_bottom": _length("Web radius at the bottom (> 0).", default="254 mm",
-                                      exclusiveMinimum=0),
-             "radius_top": _length("Web radius at the top (> 0).", default="285.8 mm",
-                                   exclusiveMinimum=0),
-             "height": _length("Height of the web (> 0).", default="31.75 mm",
-                               exclusiveMinimum=0),
-             "flange_width": _length("Top flange width (> 0).", default="25.4 mm",
-                                     exclusiveMinimum=0),
-             "fillet_radius": _length("Convex (top) fillet radius (>= 0).", default="6.35 mm",
-                                      minimum=0),
-             "length_angle": quantity("angle", "Arc spanned about +x (0 < angle < 360 deg).",
-                                      default=30, exclusiveMinimum=0, exclusiveMaximum=360),
-             "h": _length("Target element edge length (> 0).", default="2 mm",
-                          exclusiveMinimum=0),
-             "origin": origin("A point of the axis (z of the bottom flange)"),
-             "bottom_flange_width": _length("Bottom flange width (>= 0; 0: an L-flange); "
-                                            "null: flange_width.", nullable=True, minimum=0),
-             "bottom_fillet_radius": _length("Concave (bottom) fillet radius (>= 0); null: "
-                                             "fillet_radius.", nullable=True, minimum=0),
-             "side": enum(["up", "down"], "up: normals on the upper side (laminate on the "
-                          "tool); down: the lower side (tool above the laminate).",
-                          default="up")}),
-        "file": obj(
-            "A tool surface read from a mesh file (triangles and quads; the element normals, "
-            "counter-clockwise node order, point to the contact side).",
-            {"path": string("Mesh file, relative to the file that contains the key.",
-                            minLength=1),
-             "scale": quantity("dimensionless", "Multiplies the file's coordinates (> 0).",
-                               default=1, exclusiveMinimum=0),
-             "translate": vector("length", 3, "Added to the (scaled) coordinates.",
-                                 default=[0, 0, 0]),
-             "flip_normals": {"description": "Reverse every element's node order (and so its "
-                                             "normal).", "type": "boolean", "default": False}},
-            required=["path"]),
-    }
+    from ..model.surfaces import SURFACES
+    kinds = {name: kind.schema() for name, kind in SURFACES.items()}
     for k in kinds.values():
         k["x-no-fill"] = True   # only the given kind is present
-    surface = obj("The tool surface: exactly one of " + ", ".join(SURFACE_KINDS) + ".",
-                  kinds, exactly_one=SURFACE_KINDS)
+    surface = obj("The tool surface: exactly one of " + ", ".join(kinds) + ".",
+                  kinds, exactly_one=list(kinds))
     axis = {a: obj(f"Motion along {a[1]}: the displacement is scale x curve(t); null: fixed "
                    f"along {a[1]}.",
                    {"curve": name_ref("curve", "Name of a curve (the time history)."),
-                    "scale": _length("Multiplies the curve (a length).", default=1)},
+                    "scale": length_value("Multiplies the curve (a length).", default=1)},
                    required=["curve"], nullable=True)
             for a in ("ux", "uy", "uz")}
     axis["rotation"] = obj(
@@ -908,7 +329,7 @@ def _rigid() -> dict:
         "weight, without falling onto it); null: no carrier.",
         {a: obj(f"Carrier along {a[1]} (the axis must be free); null: none.",
                 {"curve": name_ref("curve", "Name of a curve (the carrier's time history)."),
-                 "scale": _length("Multiplies the curve (a length).", default=1)},
+                 "scale": length_value("Multiplies the curve (a length).", default=1)},
                 required=["curve"], nullable=True) for a in ("ux", "uy", "uz")},
         nullable=True)
     free = {"description": "Axes along which the tool moves freely under gravity and its contact "
@@ -950,7 +371,7 @@ def _contact_item() -> dict:
         "Orthotropic friction with a static/dynamic ratio decaying with the slip rate.",
         {"along": number("Friction coefficient along the fibres of the slave (>= 0).",
                          minimum=0),
-         "across": _nullable(number("Friction coefficient across the fibres (>= 0); null: "
+         "across": allow_null(number("Friction coefficient across the fibres (>= 0); null: "
                                     "along.", minimum=0)),
          "static_ratio": number("Static / dynamic friction ratio (>= 1).", default=1,
                                 minimum=1),
@@ -996,7 +417,7 @@ def _contact_item() -> dict:
                            default=0.1, exclusiveMinimum=0, maximum=1),
          "damping": number("Normal damping ratio (0 <= zeta < 1).", default=0.2, minimum=0,
                            exclusiveMaximum=1),
-         "stiffening": _length("Non-linear penalty: reference penetration p_r of the spring "
+         "stiffening": length_value("Non-linear penalty: reference penetration p_r of the spring "
                                "k p (1 + p / p_r), its tangent capped for stability; null: "
                                "linear.", nullable=True, exclusiveMinimum=0),
          "initial": enum(["report", "ignore", "remove"],
@@ -1043,9 +464,9 @@ def _contacts() -> dict:
 def _contact_control() -> dict:
     s = obj(
         "Contact search settings (used when there are contacts).",
-        {"margin": _length("Search margin (> 0); null: the builder picks.", nullable=True,
+        {"margin": length_value("Search margin (> 0); null: the builder picks.", nullable=True,
                            exclusiveMinimum=0),
-         "depth": _length("Largest penetration depth still in contact (> 0); null: the "
+         "depth": length_value("Largest penetration depth still in contact (> 0); null: the "
                           "builder picks.", nullable=True, exclusiveMinimum=0)},
         default={"margin": None, "depth": None},
     )
@@ -1361,7 +782,7 @@ def _experiment() -> dict:
                 "x": string("Column of the abscissa.", minLength=1),
                 "y": string("Column of the ordinate.", minLength=1)}, required=["path", "x", "y"])
     piece = obj("One polynomial piece y = sum a_i x^i, valid up to x <= upto (null: beyond the "
-                "previous piece).", {"upto": _nullable(number("Upper end of the piece.")),
+                "previous piece).", {"upto": allow_null(number("Upper end of the piece.")),
                                      "coefficients": array("a_0, a_1, ...", number("a number"),
                                                            minItems=1)},
                 required=["coefficients"])
@@ -1391,13 +812,13 @@ def _test() -> dict:
                           "'direction' is the head displacement)."),
          "clamp": name_ref("node set", "bending: nodes at the clamp (chord start)."),
          "tip": name_ref("node set", "bending: nodes at the free tip (chord end)."),
-         "direction": _nullable(enum(["x", "y", "z"], "tensile / picture_frame: the pull "
+         "direction": allow_null(enum(["x", "y", "z"], "tensile / picture_frame: the pull "
                                      "direction (null: x for tensile, y for picture_frame).")),
-         "length": _length("tensile: free length l0; bending: overhang l; picture_frame: "
+         "length": length_value("tensile: free length l0; bending: overhang l; picture_frame: "
                            "frame edge.", nullable=True, exclusiveMinimum=0),
-         "width": _length("tensile: specimen width b; bending: strip width.", nullable=True,
+         "width": length_value("tensile: specimen width b; bending: strip width.", nullable=True,
                           exclusiveMinimum=0),
-         "thickness": _length("Specimen thickness t0.", nullable=True, exclusiveMinimum=0),
+         "thickness": length_value("Specimen thickness t0.", nullable=True, exclusiveMinimum=0),
          "experiment": _experiment()},
         required=["type"])
 
@@ -1525,7 +946,7 @@ def build_schema() -> dict:
                 string("a path", minLength=1),
                 **{"x-expected": "a list of file paths"}),
             "curves": named_map("Named curves (tabulated functions of time or of another "
-                                "variable).", _curve(), "curve", default={}),
+                                "variable).", curve_table(), "curve", default={}),
             "materials": named_map("Named materials.", _material(), "material", default={}),
             "parts": named_map("Named parts (at least one, counting laminate plies).", _part(),
                                "part", default={}),

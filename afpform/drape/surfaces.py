@@ -35,7 +35,6 @@ rigid surfaces (``rectangle``, ``hemisphere_punch``, ``cylinder_segment``,
 
 from __future__ import annotations
 
-import inspect
 import math
 from pathlib import Path
 
@@ -927,48 +926,40 @@ class TriangulatedSurface(Surface):
 ANALYTIC_KINDS = ("plane", "rectangle", "sphere", "hemisphere_punch", "cylinder",
                   "cylinder_segment", "double_sine")
 
-_ALIASES = {"angle": "angle_deg", "length_angle": "length_angle_deg"}   # deck name -> tools arg
-
+#: the drape-only analytic kinds' parameters; a tool kind's are its deck keys
+#: (model/surfaces.py) plus ``triangulated``
 _ANALYTIC_PARAMS = {
     "plane": {"origin", "normal"},
-    "rectangle": {"size", "h", "origin", "normal"},
     "sphere": {"radius", "centre", "center"},
-    "hemisphere_punch": {"radius", "h", "origin", "skirt", "direction"},
     "cylinder": {"radius", "origin", "axis", "outward", "length", "angle"},
-    "cylinder_segment": {"radius", "length", "angle", "h", "origin", "axis", "outward"},
-    "double_sine": {"wavelength", "amplitude", "size", "h", "origin", "form", "normal",
-                    "peak_at_origin"},
 }
-
-_REQUIRED = {
-    "rectangle": ("size",), "sphere": ("radius",), "hemisphere_punch": ("radius",),
-    "cylinder": ("radius",), "cylinder_segment": ("radius", "length", "angle"),
-    "double_sine": ("wavelength", "amplitude", "size"),
-}
+_ANALYTIC_REQUIRED = {"sphere": ("radius",), "cylinder": ("radius",)}
 
 
-def _tools_generators() -> dict:
-    from ..model import tools
-    return {name: getattr(tools, name) for name in tools.__all__
-            if name not in ("node_normals", "offset", "double_sine_height")}
+def _tool_kinds() -> dict:
+    from ..model.surfaces import SURFACES
+    return SURFACES
 
 
 def surface_kinds() -> list[str]:
     """All kinds :func:`surface_from_spec` accepts."""
-    return sorted(set(ANALYTIC_KINDS) | set(_tools_generators()) | {"file"})
+    return sorted(set(ANALYTIC_KINDS) | set(_tool_kinds()))
 
 
 def surface_params(kind: str) -> set[str]:
     """The parameter names a kind accepts (for error messages and validation)."""
-    if kind == "file":
-        return {"path", "scale", "translate", "flip_normals"}
-    names = set(_ANALYTIC_PARAMS.get(kind, set()))
-    gen = _tools_generators().get(kind)
-    if gen is not None:
-        inv = {v: k for k, v in _ALIASES.items()}
-        names |= {inv.get(p, p) for p in inspect.signature(gen).parameters}
-        names.add("triangulated")
-    return names
+    tool = _tool_kinds().get(kind)
+    if tool is None:
+        return set(_ANALYTIC_PARAMS.get(kind, set()))
+    return set(tool.keys()) | ({"triangulated"} if kind != "file" else set())
+
+
+def _required(kind: str) -> tuple:
+    """The keys an analytic surface needs (a tool kind's required deck keys but h)."""
+    tool = _tool_kinds().get(kind)
+    if tool is None:
+        return _ANALYTIC_REQUIRED.get(kind, ())
+    return tuple(k for k in tool.required() if k != "h")
 
 
 def surface_from_spec(kind: str, params: dict | None, base_dir: str | Path = ".") -> Surface:
@@ -995,12 +986,12 @@ def surface_from_spec(kind: str, params: dict | None, base_dir: str | Path = "."
             raise DrapeError(f"unknown parameter {k!r} for surface {kind}; allowed: "
                              f"{', '.join(sorted(allowed))}", key=k)
     triangulated = params.pop("triangulated", False)
-    if kind in _tools_generators():
+    if kind in _tool_kinds() and kind != "file":
         triangulated = _flag(triangulated, "triangulated", kind)
     if kind == "file":
         return _file_surface(params, base_dir)
     if kind in ANALYTIC_KINDS and not triangulated:
-        for k in _REQUIRED.get(kind, ()):
+        for k in _required(kind):
             if params.get(k) is None:
                 raise DrapeError(f"surface {kind} needs {k!r}", key=k)
         return _analytic(kind, {k: v for k, v in params.items() if v is not None})
@@ -1056,25 +1047,20 @@ def _analytic(kind: str, p: dict) -> Surface:
 
 def _generator_mesh(kind: str, params: dict) -> Surface:
     from ..model.mesh import MeshError
-    gen = _tools_generators()[kind]
-    args = {_ALIASES.get(k, k): v for k, v in params.items() if v is not None}
-    sig = inspect.signature(gen)
-    missing = [_ALIASES.get(n, n) for n, prm in sig.parameters.items()
-               if prm.default is inspect.Parameter.empty and n not in args]
-    if missing:
-        inv = {v: k for k, v in _ALIASES.items()}
-        name = inv.get(missing[0], missing[0])
-        raise DrapeError(f"surface {kind} (triangulated) needs {name!r}", key=name)
+    tool = _tool_kinds()[kind]
+    for name in tool.required():
+        if params.get(name) is None:
+            raise DrapeError(f"surface {kind} (triangulated) needs {name!r}", key=name)
     try:
-        mesh = gen(**args)
+        mesh = tool.mesh(params)
     except (MeshError, ValueError, TypeError) as exc:
         raise DrapeError(f"surface {kind}: {exc}") from None
     return TriangulatedSurface(mesh, name=f"{kind} mesh")
 
 
 def _file_surface(params: dict, base_dir) -> Surface:
-    from ..model.mesh import MeshError, read_mesh
-    from ..model.tools import _reverse
+    from ..model.mesh import MeshError
+    from ..model.surfaces import file_mesh
     if params.get("path") in (None, ""):
         raise DrapeError("surface file needs 'path'", key="path")
     if not isinstance(params["path"], str):
@@ -1087,10 +1073,7 @@ def _file_surface(params: dict, base_dir) -> Surface:
     translate = _vec(params.get("translate", (0.0, 0.0, 0.0)), "translate", "surface file")
     flip = _flag(params.get("flip_normals", False), "flip_normals", "surface file")
     try:
-        mesh = read_mesh(path, scale=scale, translate=translate)
+        mesh = file_mesh(path, scale, translate, flip)
     except MeshError as exc:
         raise DrapeError(str(exc), key="path") from None
-    if flip:
-        from ..model.mesh import Mesh
-        mesh = Mesh(mesh.x, np.ascontiguousarray(_reverse(mesh.conn)))
     return TriangulatedSurface(mesh, name=str(params["path"]))

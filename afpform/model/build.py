@@ -2,7 +2,8 @@
 
 ``assemble_shells`` is the deck-free core (reference element data, lumped
 masses, rotational inertia, mass scaling, node->element CSR) that tests and
-benchmarks call directly; ``build_model`` maps a validated Deck onto it.
+benchmarks call directly; ``assemble_model`` maps a validated Deck onto it (no kernel
+runs here: solver.setup.build_model adds the setup that needs the contact kernels).
 
 Choices (documented in docs/model.md):
   * lumped mass rho t A / 4 per quad node (A / 3 per triangle node);
@@ -260,27 +261,16 @@ def _mesh_fibres(mesh, beta: float) -> np.ndarray:
     return np.cos(beta) * a + np.sin(beta) * np.cross(n, a)
 
 
-SURFACE_ARGS = {"angle": "angle_deg", "length_angle": "length_angle_deg"}
-
-
 def _rigid_surface(deck, name, spec):
-    """Mesh of a rigid part's surface from a tools.py generator or a mesh file, cropped to
+    """Mesh of a rigid part's surface (its kind's generator, model/surfaces.py), cropped to
     spec['crop'] (a box {min, max} of the facet centres) when given."""
-    from . import tools
-    from .mesh import Mesh, MeshError, read_mesh, remove_elements
+    from .mesh import MeshError, remove_elements
+    from .surfaces import SURFACES
     kind, params = next(iter(spec["surface"].items()))
-    kp = ("parts", name, "rigid", "surface", kind)
     try:
-        if kind == "file":
-            mesh = read_mesh(params["path"], scale=float(params.get("scale", 1.0)),
-                             translate=tuple(params.get("translate", (0.0, 0.0, 0.0))))
-            if params.get("flip_normals"):
-                mesh = Mesh(mesh.x, np.ascontiguousarray(tools._reverse(mesh.conn)))
-        else:
-            args = {SURFACE_ARGS.get(k, k): v for k, v in params.items() if v is not None}
-            mesh = getattr(tools, kind)(**args)
+        mesh = SURFACES[kind].mesh(params)
     except (MeshError, ValueError, TypeError) as exc:
-        raise deck.error(kp, str(exc)) from None
+        raise deck.error(("parts", name, "rigid", "surface", kind), str(exc)) from None
     box = spec.get("crop")
     if box is None:
         return mesh
@@ -544,8 +534,13 @@ def _reject_double_constraints(deck, bc):
     return keep
 
 
-def build_model(deck) -> Model:
-    """Assemble the flat-array Model from a validated Deck (units already converted).
+def assemble_model(deck, remove_penetrations=None) -> Model:
+    """Assemble the flat-array Model from a validated Deck (units already converted). Runs
+    no kernel: the one step of the build that needs the contact kernels, moving the nodes of
+    pairs with ``initial: remove`` onto their masters, is ``remove_penetrations(model,
+    contacts, rigid, reassemble)``, given by the caller (solver.setup.build_model gives
+    solver.penetrations.remove_initial_penetrations); the fluid cells, the selective mass,
+    the non-local shear and the fibre hinges are then built on the moved coordinates.
 
     Refused with a DeckError before anything is allocated when the memory estimate
     (model.memory) exceeds the machine or control.max_memory, and after the build when the
@@ -554,7 +549,7 @@ def build_model(deck) -> Model:
     from .mesh import MeshError
     check_deck_memory(deck)
     try:
-        model = _build_model(deck)
+        model = _build_model(deck, remove_penetrations)
     except MemoryError as exc:
         raise out_of_memory(deck, exc) from None
     except MeshError as exc:
@@ -611,7 +606,7 @@ def check_initial_step(deck, model: Model) -> None:
                      f"(material {mat}: {values})", at="key")
 
 
-def _build_model(deck) -> Model:
+def _build_model(deck, remove_penetrations) -> Model:
     d = deck.data
     control = dict(d["control"])
     # curves of the deck (ids 0..k-1); materials may add their own after them
@@ -839,8 +834,10 @@ def _build_model(deck) -> Model:
                               row, name=f"{part_names[s_]}-{part_names[m_]}")
     remove = [i for i, c in enumerate(d.get("contacts") or []) if c.get("initial") == "remove"]
     if remove:
-        from .penetrations import remove_initial_penetrations
-        remove_initial_penetrations(model, d["contacts"], rigid, reassemble)
+        if remove_penetrations is None:
+            raise ValueError("a contact asks initial: remove; assemble_model needs "
+                             "remove_penetrations (solver.setup.build_model gives it)")
+        remove_penetrations(model, d["contacts"], rigid, reassemble)
     from .fluid_cells import fluid_cell_arrays
     for key, value in fluid_cell_arrays(deck, model, curve_id).items():
         setattr(model, key, value)
@@ -896,13 +893,13 @@ def _tow_weakness(deck, name: str, sec: dict, mesh, fibre: np.ndarray, law_id: i
     reference coordinate across the fibres (X . (n x a), n the element normal, a its fibre) and
     P = boundary_at; crossing means eta_min < eta_P + k w <= eta_max over its nodes, so a
     boundary on a node line belongs to one element row."""
-    from ..physics.materials import LAW_AFP
+    from ..physics.materials import LAWS
     from .mesh import element_normals
     ne = mesh.conn.shape[0]
     tows = sec.get("tows")
     if not tows:
         return np.zeros(ne)
-    if law_id != LAW_AFP:
+    if law_id != LAWS["afp_ud"].law_id:
         raise deck.error(("parts", name, "section", "tows"),
                          f"tows need an afp_ud material; {sec['material']!r} is not one")
     w = float(tows["width"])
@@ -920,10 +917,10 @@ def nonlocal_shear_fields(model: Model) -> Model:
     """The averaging weights of the elements whose afp_ud card has a shear.nonlocal_length
     (physics.nonlocal_shear; nothing for a model without one): neighbours in the same part,
     centres and areas of the reference configuration."""
-    from ..physics.materials import LAW_AFP
+    from ..physics.materials import LAWS
     from ..physics.materials.afp_ud import P_NLOC
     from ..physics.nonlocal_shear import neighbourhoods
-    length = np.where(model.mlaw[model.emat] == LAW_AFP, model.mprops[model.emat, P_NLOC], 0.0)
+    length = np.where(model.mlaw[model.emat] == LAWS["afp_ud"].law_id, model.mprops[model.emat, P_NLOC], 0.0)
     if not (length > 0.0).any():
         return model
     xc = model.x0[model.conn].mean(axis=1)
@@ -961,7 +958,7 @@ def selective_mass_fields(model: Model, beta: float, tol: float = 1e-6, maxit: i
     return model
 
 
-__all__ = ["assemble_shells", "build_model", "element_time_steps", "nonlocal_shear_fields",
+__all__ = ["assemble_model", "assemble_shells", "element_time_steps", "nonlocal_shear_fields",
            "selective_mass_fields",
            "DeckError"]
 

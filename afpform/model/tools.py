@@ -126,7 +126,7 @@ def _grid_conn(nu: int, nv: int, first: int = 0, periodic_u: bool = False) -> np
     return np.stack([n00, n10, n11, n01], axis=1)
 
 
-def _reverse(conn: np.ndarray) -> np.ndarray:
+def reverse_order(conn: np.ndarray) -> np.ndarray:
     """The same elements with the opposite normal ([a,b,c,d] -> [a,d,c,b]; [a,b,c,c] -> [a,c,b,b])."""
     out = conn[:, [0, 3, 2, 1]].copy()
     tri = conn[:, 3] == conn[:, 2]
@@ -350,7 +350,7 @@ def hemisphere_punch(radius: float, h: float, origin=(0.0, 0.0, 0.0), skirt: flo
     x[:, 2] -= R                                          # pole at 0
     if direction == "down":
         x[:, 2] *= -1.0
-        conn = _reverse(conn)                             # the mirror flips the orientation
+        conn = reverse_order(conn)                             # the mirror flips the orientation
     return _mesh(x + o, conn)
 
 
@@ -441,7 +441,7 @@ def annular_blankholder(inner_radius: float, outer_size, h: float,
     o = _vec3(origin, "blankholder origin")
     xy, conn, _ = _square_with_hole(0.5 * L, r, h)
     x = np.concatenate([xy, np.zeros((xy.shape[0], 1))], axis=1)
-    return _mesh(x + o, _reverse(conn))
+    return _mesh(x + o, reverse_order(conn))
 
 
 # --------------------------------------------------------------------------- double sine
@@ -535,7 +535,7 @@ def double_sine(wavelength: float, amplitude: float, size, h: float,
     xy = np.stack([u.ravel(), v.ravel()], axis=1)
     x = _ds_offset(xy, lam, A, form, peak_at_origin, -c if normal == "up" else c)
     conn = _grid_conn(nx, ny)
-    mesh = _mesh(x + o, conn if normal == "up" else _reverse(conn))
+    mesh = _mesh(x + o, conn if normal == "up" else reverse_order(conn))
     if radius is not None:
         r = _num(radius, "double sine radius")
         from .mesh import remove_elements
@@ -589,7 +589,7 @@ def double_sine_blankholder(wavelength: float, amplitude: float, size, h: float,
     g = abs(A) * 2.0 * math.pi / lam
     xy, conn, _ = _square_with_hole(0.5 * lx, r, h / math.sqrt(1.0 + g * g))
     x = _ds_offset(xy, lam, A, form, peak_at_origin, c)
-    return _mesh(x + o, _reverse(conn))
+    return _mesh(x + o, reverse_order(conn))
 
 
 # --------------------------------------------------------------------------- cylinder
@@ -638,7 +638,7 @@ def cylinder_segment(radius: float, length: float, angle_deg: float, h: float,
     tt, ss = tt.ravel()[:, None], ss.ravel()[:, None]
     x = o + R * (np.cos(tt) * u + np.sin(tt) * w) + ss * a
     conn = _grid_conn(nt, ns, periodic_u=closed)       # normal e_t × a = radial outward
-    return _mesh(x, conn if outward else _reverse(conn))
+    return _mesh(x, conn if outward else reverse_order(conn))
 
 
 # --------------------------------------------------------------------------- curved flange
@@ -754,7 +754,7 @@ def curved_flange_tool(radius_bottom: float = 254.0, radius_top: float = 285.8,
     nt = _ndiv(float(r.max()) * th, h)
     theta = np.linspace(-th / 2, th / 2, nt + 1)
     x, conn = _revolve(r, z, theta, closed=False)     # normal: left of the profile = up
-    return _mesh(x + o, conn if side == "up" else _reverse(conn))
+    return _mesh(x + o, conn if side == "up" else reverse_order(conn))
 
 
 # --------------------------------------------------------------------------- offset

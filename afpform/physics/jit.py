@@ -94,3 +94,11 @@ def kernel(fn=None, *, parallel: bool = False):
                     error_model="numpy", boundscheck=False)(f)
 
     return wrap(fn) if fn is not None else wrap
+
+
+def inline_kernel(fn):
+    """Decorate a small function built at import from other kernels (a closure: numba cannot
+    cache it on its own, so it is inlined into the cached kernels that call it, with their
+    options), e.g. the material laws' dispatch."""
+    return njit(nogil=True, fastmath=FASTMATH, error_model="numpy", boundscheck=False,
+                inline="always")(fn)

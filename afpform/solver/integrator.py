@@ -120,7 +120,7 @@ class Integrator:
         Runs the contact search and one force evaluation on the initial state (into a
         scratch force array; model.penetrations) and reads the gaps of the entries.
         """
-        from ..model.penetrations import evaluate_contacts, penetration_lines
+        from .penetrations import evaluate_contacts, penetration_lines
         if not (len(self.model.cs_node) or len(self.model.sh_node)):
             return []
         evaluate_contacts(self.model, self.state, self.dt_scale * float(np.min(self.model.dt_elem0)))

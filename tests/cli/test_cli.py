@@ -542,7 +542,7 @@ def test_set_override_end_time_and_name(tmp_path):
 
 def test_unstable_fixed_step_exits_3(tmp_path):
     from afpform.deck import load_deck
-    from afpform.model.build import build_model
+    from afpform.solver.setup import build_model
 
     stable = 0.9 * float(np.min(build_model(load_deck(EXAMPLE)).dt_elem0))
     dt = 20.0 * stable

@@ -514,10 +514,13 @@ def test_first_error_is_the_most_relevant(tmp_path):
     assert err.line == 3 and "nu must be < 0.5" in err.message
 
 
-def test_loading_does_not_import_numba_or_pint():
+def test_loading_compiles_no_kernel_and_does_not_import_pint():
+    # the schema is built from the material laws' modules, which declare their kernels:
+    # loading imports numba but compiles nothing, and pint only once a unit string is met
     code = ("import sys; from afpform.deck import load_deck; "
             f"load_deck({str(BAD.parent / 'deck_fixtures' / 'plain.yaml')!r}); "
-            "print('numba' in sys.modules, 'pint' in sys.modules)")
+            "from afpform.physics.materials import KERNELS; "
+            "print(sum(len(k.signatures) for k in KERNELS), 'pint' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, check=True).stdout.split()
-    assert out == ["False", "False"]
+    assert out == ["0", "False"]

@@ -12,8 +12,8 @@ import pytest
 import yaml
 
 from afpform.deck import deck_json_schema, load_deck
-from afpform.deck.schema import SURFACE_KINDS
 from afpform.errors import DeckError
+from afpform.model.surfaces import SURFACES
 from tests.helpers import STEEL_CARD, TESTS, load_text, materials_yaml
 
 FIX = TESTS / "deck_fixtures"
@@ -167,10 +167,10 @@ FILLED = {
 
 
 def test_every_surface_kind_is_tested():
-    assert set(MINIMAL) == set(SURFACE_KINDS)
+    assert set(MINIMAL) == set(SURFACES)
 
 
-@pytest.mark.parametrize("kind", SURFACE_KINDS)
+@pytest.mark.parametrize("kind", list(SURFACES))
 def test_surface_kinds_with_minimal_keys(tmp_path, kind):
     (tmp_path / "square.vtk").write_bytes((FIX / "square.vtk").read_bytes())
     parts = f"  tool:\n    rigid:\n      surface:\n        {kind}: {MINIMAL[kind]}\n"
@@ -305,8 +305,8 @@ def test_crop_keeps_the_facets_whose_centres_lie_in_the_box_and_the_plate_feels_
     a box reaching 20 mm past the plate: the model keeps (140 / 5)^2 quads (2 triangles each),
     and pressing the plate against it gives the same contact force history as the whole
     punch (the plate never reaches the facets taken away)."""
-    from afpform.model.build import build_model
     from afpform.solver.integrator import Integrator
+    from afpform.solver.setup import build_model
 
     whole = build_model(load_text(tmp_path, deck(), name="whole.yaml"))
     crop = build_model(load_text(tmp_path, deck(parts=PUNCH + CROP), name="crop.yaml"))
@@ -335,7 +335,7 @@ def test_bad_crops(tmp_path, crop, message):
     text = deck(parts=PUNCH + f"      crop: {crop}\n")
     p = tmp_path / "deck.yaml"
     p.write_text(text)
-    from afpform.model.build import build_model
+    from afpform.solver.setup import build_model
     with pytest.raises(DeckError) as info:
         build_model(load_deck(p))
     assert message in str(info.value), str(info.value)

@@ -17,8 +17,8 @@ from click.testing import CliRunner
 from afpform.cli import main
 from afpform.deck import load_deck, yaml_marks
 from afpform.errors import DeckError, SolverError
-from afpform.model.build import build_model
 from afpform.model.memory import estimate_deck, machine_memory
+from afpform.solver.setup import build_model
 from tests.helpers import ROOT, STEEL_HEAD
 
 EXAMPLE = ROOT / "decks" / "examples" / "cantilever_plate.yaml"

@@ -4,10 +4,10 @@ contact laws written once."""
 import ast
 
 from afpform.deck import load_deck
-from afpform.model.build import build_model
 from afpform.solver import kernels as K
 from afpform.solver.bundles import step_bundles
 from afpform.solver.integrator import Integrator
+from afpform.solver.setup import build_model
 from tests.helpers import ROOT
 
 OPTIONAL = ("tools", "ties", "tc", "pc", "fluid", "sms", "nl", "fb")

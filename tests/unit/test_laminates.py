@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from afpform.errors import DeckError
-from afpform.model.build import build_model
+from afpform.solver.setup import build_model
 from tests.helpers import UD_HEAD
 
 MAT = UD_HEAD

@@ -279,7 +279,7 @@ def test_removed_initial_penetration_moves_nodes_onto_the_surface(tmp_path):
     (mid-surfaces 0.7 apart instead of 1.0) is separated to touching, before the run; the
     moved geometry is the stress-free reference, so nothing moves in the run."""
     from afpform.deck import load_deck
-    from afpform.model.build import build_model
+    from afpform.solver.setup import build_model
     p = tmp_path / "remove.yaml"
     p.write_text(REMOVE_DECK)
     model = build_model(load_deck(p))

@@ -6,10 +6,10 @@ import pytest
 
 from afpform.deck import load_deck
 from afpform.errors import DeckError
-from afpform.model.build import build_model
 from afpform.physics import bundles as B
 from afpform.physics.fibre_bending import fibre_hinge_forces
 from afpform.solver.bundles import fill
+from afpform.solver.setup import build_model
 from afpform.solver.state import init_state
 from tests.helpers import afp_ply, materials_yaml
 

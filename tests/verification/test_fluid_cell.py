@@ -23,10 +23,10 @@ from scipy.optimize import brentq, minimize
 
 from afpform.deck import load_deck
 from afpform.errors import DeckError
-from afpform.model.build import build_model
 from afpform.model.mesh import element_areas, sphere_mesh
 from afpform.physics.fluid_cell import FS_P, NFS, apply_cell_pressure, cell_volumes
 from afpform.solver.run import run_deck
+from afpform.solver.setup import build_model
 from tests.helpers import TESTS
 
 FIX = TESTS / "deck_fixtures"

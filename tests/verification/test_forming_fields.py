@@ -116,7 +116,7 @@ def test_deck_mirror_planes_fix_their_dofs_and_meet_at_one_node(tmp_path):
     a prescribed motion over a fixed DOF stays an error."""
     from afpform.deck import load_deck
     from afpform.errors import DeckError
-    from afpform.model.build import build_model
+    from afpform.solver.setup import build_model
     text = STEEL_HEAD + """curves:
   pull: {x: [0, 1], y: [0, 1]}
 parts:
@@ -277,9 +277,9 @@ def test_tow_angle_of_a_45_ply_over_a_0_ply(tmp_path):
     """+45 ply over a 0 ply: tow angle 45 deg; turn the 45 ply by 3 deg about z (and the 0 ply
     by -1 deg) and the angle is 49 deg, its change 4 deg; a 0 ply has no field (NaN)."""
     from afpform.deck import load_deck
-    from afpform.model.build import build_model
     from afpform.solver import fields
     from afpform.solver.forming_fields import FormingFields
+    from afpform.solver.setup import build_model
     from afpform.solver.state import init_state
     p = tmp_path / "tow.yaml"
     p.write_text(TOW_DECK)

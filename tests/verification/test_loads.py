@@ -290,8 +290,8 @@ def test_deck_damping_items_name_the_dofs_they_damp(tmp_path):
     """loads.damping[].dofs and parts.<p>.damping.dofs reach the model as physics.loads.DQ_*
     per item (default all), with the rate on the nodes of the named parts."""
     from afpform.deck import load_deck
-    from afpform.model.build import build_model
     from afpform.physics.loads import DQ_ALL, DQ_ROTATIONS
+    from afpform.solver.setup import build_model
     p = tmp_path / "deck.yaml"
     p.write_text(STEEL_HEAD + """parts:
   a:

@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 from afpform.deck import load_deck
-from afpform.model.build import add_constraints, build_model, shell_model
+from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
-from afpform.physics.materials import LAW_NH, PackContext, get_law, membrane_resultant
+from afpform.physics.materials import PackContext, get_law, membrane_resultant
 from afpform.solver.integrator import Integrator
+from afpform.solver.setup import build_model
 from tests.helpers import set_damping
 
 MU = 1.0e-3                          # 1 MPa in GPa
@@ -18,9 +19,10 @@ CARD = {"type": "neo_hookean", "density": 1.0e-6, "mu": MU}
 
 
 def _N(F, t0=0.1):
-    props = get_law("neo_hookean").pack(CARD, PackContext())
+    law = get_law("neo_hookean")
+    props = law.pack(CARD, PackContext())
     z = np.zeros(1)
-    return membrane_resultant(LAW_NH, props, z, z, np.zeros(1, np.int64), F[0, 0], F[0, 1],
+    return membrane_resultant(law.law_id, props, z, z, np.zeros(1, np.int64), F[0, 0], F[0, 1],
                               F[1, 0], F[1, 1], 1.0, 0.0, t0, np.zeros(1), 0.0)
 
 

@@ -8,12 +8,13 @@ import pytest
 
 from afpform.deck import load_deck
 from afpform.errors import DeckError
-from afpform.model.build import build_model, shell_model
+from afpform.model.build import shell_model
 from afpform.model.mesh import plate_mesh
 from afpform.physics.materials import afp_ud
 from afpform.physics.nonlocal_shear import average_shear, neighbourhoods
 from afpform.physics.shell_bt import shell_forces
 from afpform.solver.bundles import shell_force_args
+from afpform.solver.setup import build_model
 from afpform.solver.state import init_state
 from tests.helpers import afp_ply, materials_yaml
 from tests.verification.test_afp_ud import COS_PHI, G_COS_PHI, afp_card

@@ -12,8 +12,8 @@ import pytest
 
 from afpform.deck import load_deck
 from afpform.drape import drape, surface_from_spec, write_mesh
-from afpform.model.build import build_model
 from afpform.model.mesh import element_areas, element_normals, plate_mesh
+from afpform.solver.setup import build_model
 
 LX, LY = 100.0, 60.0
 

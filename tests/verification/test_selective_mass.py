@@ -272,7 +272,7 @@ def test_deck_switch_ties_refused_and_the_step(tmp_path):
     the run's step is sqrt(1 + beta) times the lumped one and the iterations are reported."""
     from afpform.deck import load_deck
     from afpform.errors import DeckError
-    from afpform.model.build import build_model
+    from afpform.solver.setup import build_model
     from tests.verification.test_ties import frame_deck
     with pytest.raises(DeckError) as info:
         frame_deck(tmp_path)  # builds: no selective mass

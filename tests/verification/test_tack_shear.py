@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from afpform.deck import load_deck
-from afpform.model.build import build_model
 from afpform.solver.integrator import Integrator
+from afpform.solver.setup import build_model
 from tests.helpers import STEEL_CARD, materials_yaml
 
 T_RAMP = 20.0          # ms: the pull's ramp to twice the bond's shear capacity

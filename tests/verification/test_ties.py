@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from afpform.deck import load_deck
-from afpform.model.build import build_model
 from afpform.solver.integrator import Integrator
+from afpform.solver.setup import build_model
 
 L, T, E, NU, V, DMAX = 100.0, 1.0, 0.01, 0.3, 1.0, 40.0
 

@@ -9,11 +9,12 @@ import pytest
 
 from afpform.deck import load_deck
 from afpform.errors import DeckError
-from afpform.model.build import add_constraints, build_model, shell_model
+from afpform.model.build import add_constraints, shell_model
 from afpform.model.mesh import plate_mesh
 from afpform.physics.materials import afp_ud
 from afpform.solver.fields import forming_fields
 from afpform.solver.integrator import Integrator
+from afpform.solver.setup import build_model
 from afpform.solver.state import init_state
 from tests.helpers import afp_ply, materials_yaml, set_damping
 from tests.verification.test_afp_ud import E2_EPS, E2_SIG, afp_card

@@ -18,79 +18,39 @@ slot  name       meaning
 12-   law slots  law-specific
 ====  =========  ==============================================================
 
-Adding a law: write its module with ``pack(card) -> props row`` and a jitted
-membrane function, register it in LAWS, add one branch to ``membrane_resultant``.
+Adding a law: write its module (the kernel, ``pack``, the card's ``schema`` and a ``LAWS``
+tuple of ``law.Law`` entries; elastic.py is the shortest) and add its name to LAW_MODULES.
+The deck schema, the docs table (``docs_table``) and the kernel dispatch
+(``membrane_resultant``) are built from the registry.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import replace
+from importlib import import_module
 
-import numpy as np
-
-from ..jit import kernel
-from . import afp_ud, elastic, neo_hookean
+from ..jit import inline_kernel
+from .law import Law, PackContext  # noqa: F401
 from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, G13, G23, KINEM, LAW0, NPROP, RHO, RUPT, TEXP  # noqa: F401
 
-LAW_SVK = 0
-LAW_AFP = 1
-LAW_NH = 2
+# The registry: the law modules of this package, by name. A kernel's law id is its position
+# among the distinct kernels of these modules, in this order (no deck or result stores an id).
+LAW_MODULES = tuple(import_module(f"{__name__}.{m}") for m in ("elastic", "afp_ud", "neo_hookean"))
 
 
-@dataclass(frozen=True)
-class Law:
-    name: str
-    law_id: int
-    pack: Callable[[dict, PackContext], np.ndarray]
-    nhist: int = 0
-    description: str = ""
+def _registry(modules) -> tuple[dict[str, Law], tuple]:
+    laws, kernels = {}, []
+    for module in modules:
+        for law in module.LAWS:
+            if law.name in laws:
+                raise ValueError(f"material type {law.name!r} is declared twice")
+            if law.kernel not in kernels:
+                kernels.append(law.kernel)
+            laws[law.name] = replace(law, law_id=kernels.index(law.kernel))
+    return laws, tuple(kernels)
 
 
-LAWS: dict[str, Law] = {
-    "elastic": Law("elastic", LAW_SVK, elastic.pack_isotropic, 0,
-                   "isotropic linear elastic (St. Venant-Kirchhoff at large strain)"),
-    "orthotropic": Law("orthotropic", LAW_SVK, elastic.pack_orthotropic, 0,
-                       "orthotropic linear elastic in the fibre frame (St. Venant-Kirchhoff)"),
-    "afp_ud": Law("afp_ud", LAW_AFP, afp_ud.pack, afp_ud.NHIST,
-                  "AFP ply: fibre phase, transverse and shear curves, decoupled bending"),
-    "neo_hookean": Law("neo_hookean", LAW_NH, neo_hookean.pack, 0,
-                       "incompressible neo-Hookean film (bladders): membrane law, tiny bending"),
-}
-
-
-class PackContext:
-    """What a law's pack() may use: the deck's curves and a place to add its own.
-
-    deck_curves: {name: (x, y)} of the deck (ids 0..k-1 in order); curves added by
-    materials get the following ids. thickness: section thickness of the part
-    (for bending stiffness per unit width). After packing, ``all_curves()``
-    gives the list to pack into the kernel arrays.
-    """
-
-    def __init__(self, deck_curves: dict | None = None, thickness: float = 1.0):
-        self.names = list(deck_curves or {})
-        self.curves = [(np.asarray(x, float), np.asarray(y, float)) for x, y in (deck_curves or {}).values()]
-        self.thickness = float(thickness)
-
-    def curve_xy(self, ref):
-        """(x, y) of a curve reference: a deck curve name or an inline {x, y} table."""
-        if isinstance(ref, str):
-            return self.curves[self.names.index(ref)]
-        return np.asarray(ref["x"], float), np.asarray(ref["y"], float)
-
-    def add(self, x, y) -> int:
-        self.curves.append((np.asarray(x, float), np.asarray(y, float)))
-        return len(self.curves) - 1
-
-    def curve(self, ref) -> int:
-        """Kernel id of a curve reference (a name reuses the deck curve)."""
-        if isinstance(ref, str):
-            return self.names.index(ref)
-        return self.add(*self.curve_xy(ref))
-
-    def all_curves(self):
-        return self.curves
+LAWS, KERNELS = _registry(LAW_MODULES)
 
 
 def get_law(name: str) -> Law:
@@ -101,20 +61,41 @@ def get_law(name: str) -> Law:
         raise KeyError(f"unknown material type {name!r}; valid: {', '.join(sorted(LAWS))}") from None
 
 
-@kernel
-def membrane_resultant(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
-    """Membrane force per unit current length N (N11, N22, N12) and thickness t.
+def docs_table() -> str:
+    """The table of material types in docs/deck-format.md ("materials"), from the registry."""
+    rows = ["| `type` | law | keys | module |", "|---|---|---|---|"]
+    for module in LAW_MODULES:
+        path = "physics/materials/" + module.__name__.rsplit(".", 1)[1] + ".py"
+        for law in module.LAWS:
+            keys = ", ".join(f"`{k}`" for k in law.schema()["properties"])
+            rows.append(f"| `{law.name}` | {law.summary} | {keys} | `{path}` |")
+    return "\n".join(rows)
 
-    F: in-plane deformation gradient (current element frame <- reference element frame).
-    (ca, sa): reference fibre direction in the reference element frame.
-    Returns (N11, N22, N12, t, cfac): membrane forces in the current element frame
-    [force/length], current thickness [length] and the factor by which the wave
-    modulus CWAVE has grown (tangent stiffening, >= 1) for the stable time step.
-    """
-    if law == LAW_SVK:
-        return elastic.svk_membrane(props, F11, F12, F21, F22, ca, sa, t0)
-    if law == LAW_AFP:
-        return afp_ud.afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt)
-    if law == LAW_NH:
-        return neo_hookean.nh_membrane(props, F11, F12, F21, F22, t0)
-    return 0.0, 0.0, 0.0, t0, 1.0
+
+def _dispatch(kernels: tuple, i: int = 0):
+    """The membrane law of law id i or above: law == i calls kernels[i], else the next link
+    (a chain of small functions built once at import, one link per registered kernel)."""
+    if i == len(kernels):
+        @inline_kernel
+        def no_law(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
+            return 0.0, 0.0, 0.0, t0, 1.0
+        return no_law
+    law_kernel, rest = kernels[i], _dispatch(kernels, i + 1)
+
+    @inline_kernel
+    def link(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
+        if law == i:
+            return law_kernel(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt)
+        return rest(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt)
+    return link
+
+
+# membrane_resultant(law, props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
+# the membrane force per unit current length (N11, N22, N12) and the thickness t of law id
+# `law`. F: the in-plane deformation gradient (current element frame <- reference element
+# frame); (ca, sa): the reference fibre direction in the reference element frame; props: the
+# material's (NPROP,) row; (cx, cy, coff): the packed curves; hist: the element's history row;
+# dt: the step. Returns (N11, N22, N12, t, cfac): membrane forces in the current element
+# frame [force/length], the current thickness [length] and the factor by which the wave
+# modulus CWAVE has grown (tangent stiffening, >= 1) for the stable time step.
+membrane_resultant = _dispatch(KERNELS)

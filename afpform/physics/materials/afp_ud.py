@@ -46,10 +46,24 @@ card's curve on an element that a tow boundary crosses; 0 elsewhere).
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
+from ...deck.schema_builders import (
+    array,
+    curve_ref,
+    enum,
+    exactly_one_of,
+    expected_phrase,
+    nullable_number,
+    number,
+    obj,
+    quantity,
+)
 from ..curves import curve_slope, curve_value
 from ..jit import kernel
+from .law import Law
 from .slots import (
     CFAC0,
     CWAVE,
@@ -80,7 +94,7 @@ NHIST = 12
 (P_E1, P_E1C, P_C1, P_C1S, P_C2, P_C2S, P_E2C, P_E2PEAK, P_SHMODE, P_CG, P_GS, P_GB, P_GLOCK,
  P_GAMLOCK, P_COUPLED, P_NU, P_G0, P_VMODEL, P_ETA, P_N, P_LAMBDA, P_ETAINF, P_GV, P_SEPMODE,
  P_SEPSTRAIN, P_BIMOD, P_E2T, P_E2CLIM, P_NLOC) = range(12, 41)
-VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}
+VISC = {"none": 0, "constant": 1, "power_law": 2, "cross": 3}   # VISCOSITY_MODELS -> code
 SEP = {"none": 0, "zero_transverse": 1, "erode": 2}
 
 
@@ -385,3 +399,210 @@ def afp_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, h, dt):
     if status == ST_ERODED:
         return 0.0, 0.0, 0.0, t, 1.0
     return t * S11, t * S22, t * S12, t, cfac
+
+
+# ------------------------------------------------------------------------------ the card
+
+VISCOSITY_MODELS = {  # model -> keys it needs (not null)
+    "none": [],
+    "constant": ["eta"],
+    "power_law": ["K", "n"],
+    "cross": ["eta", "n", "lambda"],
+}
+VISCOSITY_FORMULAS = {
+    "constant": "tau_v = eta * rate",
+    "power_law": "eta = K * rate^(n-1)",
+    "cross": "eta(rate) = eta_inf + (eta - eta_inf) / (1 + (lambda * rate)^(1-n)), eta the "
+             "zero-rate viscosity",
+}
+
+
+def schema() -> dict:
+    """The `afp_ud` card: one shell layer = one AFP ply (docs/deck-format.md, "type: afp_ud")."""
+    fibre = obj(
+        "Fibre direction 1 (nearly inextensible).",
+        {
+            "E1": quantity("stress", "Tensile modulus along the fibres (> 0).",
+                           exclusiveMinimum=0),
+            "curve": curve_ref("sigma1 [stress] versus log strain 1 (tension); null: linear "
+                                "E1.", nullable=True),
+            "compression_modulus": quantity("stress", "Modulus in fibre compression (> 0); "
+                                            "null: 0.01 * E1.", nullable=True,
+                                            exclusiveMinimum=0),
+        },
+        required=["E1"],
+    )
+    transverse = obj(
+        "Transverse (matrix) direction 2.",
+        {
+            "curve": curve_ref("sigma2 [stress] versus log strain 2 (tension; may soften "
+                                "after a peak)."),
+            "scale": quantity("dimensionless", "Multiplies the curve's stresses (> 0).",
+                              default=1, exclusiveMinimum=0),
+            "compression_modulus": quantity("stress", "Modulus in transverse compression "
+                                            "(> 0); null: the initial slope of the curve.",
+                                            nullable=True, exclusiveMinimum=0),
+            "compression_limit": quantity("stress", "Largest transverse compressive stress "
+                                          "(> 0): sigma2 = s tanh(Ec2 eps2 / s); null: "
+                                          "none (linear Ec2).", nullable=True,
+                                          exclusiveMinimum=0),
+        },
+        required=["curve"],
+    )
+    reference_table = obj(
+        "Shear modulus table in the PAM-FORM convention: cos(phi) (phi = frame angle = 90 deg "
+        "- gamma, so cos(phi) = sin(gamma)) and G*cos(phi); G = G_cos_phi / cos_phi; null: not "
+        "this form.",
+        {
+            "cos_phi": array("cos(phi) = sin(gamma), in [0, 1), strictly increasing; same "
+                             "length as G_cos_phi.",
+                             number("a cos(phi) value (0 <= cos_phi < 1)", minimum=0,
+                                    exclusiveMaximum=1), minItems=2),
+            "G_cos_phi": array("G*cos(phi) (stress, >= 0); same length as cos_phi.",
+                               quantity("stress", "a G*cos(phi) value (stress, >= 0)",
+                                        minimum=0), minItems=2),
+        },
+        required=["cos_phi", "G_cos_phi"],
+        nullable=True,
+    )
+    bilinear = obj(
+        "Bilinear shear modulus: G up to the locking angle, G_lock beyond; null: not this "
+        "form.",
+        {
+            "G": quantity("stress", "Shear modulus below gamma_lock (> 0).", exclusiveMinimum=0),
+            "G_lock": quantity("stress", "Shear modulus beyond gamma_lock (> 0).",
+                               exclusiveMinimum=0),
+            "gamma_lock": quantity("angle", "Locking shear angle (0 < gamma_lock < 90 deg).",
+                                   exclusiveMinimum=0, exclusiveMaximum=90),
+        },
+        required=["G", "G_lock", "gamma_lock"],
+        nullable=True,
+    )
+    visc_props = {
+        "model": enum(list(VISCOSITY_MODELS), "Viscosity model.", default="none"),
+        "eta": quantity("viscosity", "Viscosity (> 0): constant eta, or the zero-rate eta0 of "
+                        "the Cross model. Needed by constant and cross.", nullable=True,
+                        exclusiveMinimum=0),
+        "K": nullable_number("Power-law consistency (> 0), eta = K * rate^(n-1), a plain "
+                              "number in deck units. Needed by power_law.", exclusiveMinimum=0),
+        "n": nullable_number("Rate exponent (>= 0) of power_law and cross. Needed by both.",
+                              minimum=0),
+        "lambda": quantity("time", "Cross time constant (> 0), eta = eta_inf + (eta0 - eta_inf)"
+                           " / (1 + (lambda * rate)^(1-n)). Needed by cross.", nullable=True,
+                           exclusiveMinimum=0),
+        "eta_inf": quantity("viscosity", "Infinite-rate viscosity of the Cross model (>= 0).",
+                            default=0, minimum=0),
+        "modulus": quantity("stress", "Maxwell spring modulus in series with the dashpot "
+                            "(> 0); null: the builder's default.", nullable=True,
+                            exclusiveMinimum=0),
+    }
+    visc_rules = []
+    for model, keys in VISCOSITY_MODELS.items():
+        if not keys:
+            continue
+        props = {}
+        for k in keys:
+            sub = copy.deepcopy(visc_props[k])
+            sub["type"] = [t for t in sub["type"] if t != "null"]
+            sub["description"] = f"Needed by viscosity model '{model}'. " + sub["description"]
+            base = expected_phrase(sub)
+            sub["x-expected"] = f"{base} (viscosity model '{model}' needs {k})"
+            props[k] = sub
+        need = keys[0] if len(keys) == 1 else ", ".join(keys[:-1]) + " and " + keys[-1]
+        note = f"viscosity model '{model}' needs {need} ({VISCOSITY_FORMULAS[model]})"
+        visc_rules.append({
+            "if": {"properties": {"model": {"const": model}}, "required": ["model"]},
+            "then": {"required": list(keys), "properties": props, "x-required-note": note},
+        })
+    viscosity = obj(
+        "Shear viscosity (a Maxwell branch in parallel with the elastic shear); model none: "
+        "no viscosity.",
+        visc_props,
+        default={"model": "none", "eta": None, "K": None, "n": None, "lambda": None,
+                 "eta_inf": 0, "modulus": None},
+        allOf=visc_rules,
+    )
+    shear = obj(
+        "In-plane shear: exactly one of curve, reference_table, bilinear gives G(gamma); "
+        "tau = G(gamma) tan(gamma).",
+        {
+            "curve": curve_ref("G [stress] versus shear angle gamma [deg]; null: not this "
+                                "form.", nullable=True),
+            "reference_table": reference_table,
+            "bilinear": bilinear,
+            "scale": quantity("dimensionless", "Multiplies G (> 0).", default=1,
+                              exclusiveMinimum=0),
+            "poisson": quantity("dimensionless", "Poisson's ratio of the parent sheet "
+                                "(-1 < nu < 0.5).", default=0.3, exclusiveMinimum=-1,
+                                exclusiveMaximum=0.5),
+            "viscosity": viscosity,
+            "nonlocal_length": quantity(
+                "length", "Regularisation of the softening shear (> 0; e.g. the tow width, "
+                "6.35 mm): G is evaluated at the shear angle averaged over the element's "
+                "neighbourhood of this radius in its part (reference configuration), so a slip "
+                "band cannot be narrower than about this length and does not follow the mesh; "
+                "null: the element's own angle (local).", nullable=True, exclusiveMinimum=0),
+        },
+        **exactly_one_of(["curve", "reference_table", "bilinear"]),
+    )
+    bending = obj(
+        "Bending, decoupled from the membrane: exactly one of the pairs (E1, E2) (bending "
+        "moduli) or (B1, B2) (bending stiffness per unit width, B = E t^3 / 12).",
+        {
+            "E1": quantity("stress", "Bending modulus along the fibres (> 0).", nullable=True,
+                           exclusiveMinimum=0),
+            "E2": quantity("stress", "Bending modulus across the fibres (> 0).", nullable=True,
+                           exclusiveMinimum=0),
+            "B1": quantity("moment", "Bending stiffness per unit width along the fibres, "
+                           "B = E t^3 / 12 (> 0; force * length^2 / length = force * length, "
+                           "the dimension of a moment: e.g. '1.742 N*mm^2/mm').", nullable=True,
+                           exclusiveMinimum=0),
+            "B2": quantity("moment", "Bending stiffness per unit width across the fibres (> 0; "
+                           "force * length).", nullable=True, exclusiveMinimum=0),
+            "G12": quantity("stress", "Twisting modulus (> 0); null: E2 / 2.", nullable=True,
+                            exclusiveMinimum=0),
+            "nu12": quantity("dimensionless", "Bending Poisson's ratio (0 <= nu12 < 0.5).",
+                             default=0, minimum=0, exclusiveMaximum=0.5),
+        },
+        **exactly_one_of([["E1", "E2"], ["B1", "B2"]]),
+    )
+    separation = obj(
+        "Tow separation: what happens when the log strain in direction 2 reaches strain.",
+        {
+            "mode": enum(["none", "zero_transverse", "erode"], "none: nothing; "
+                         "zero_transverse: the transverse stress drops to zero; erode: the "
+                         "element is removed.", default="none"),
+            "strain": quantity("dimensionless", "Log strain in direction 2 at which tows "
+                               "separate (> 0).", default=0.3, exclusiveMinimum=0),
+        },
+        default={"mode": "none", "strain": 0.3},
+    )
+    return obj(
+        "AFP ply (one shell layer = one ply): fibre phase, transverse and shear curves, "
+        "decoupled bending.",
+        {
+            "density": quantity("density", "Mass density (> 0).", exclusiveMinimum=0),
+            "kinematics": enum(["ud", "fabric"], "ud: direction 2 stays perpendicular to the "
+                               "fibres (tows slip past each other); fabric: both directions "
+                               "convected (non-orthogonal).", default="ud"),
+            "coupled": {"description": "Add the parent sheet's normal stresses (the reference "
+                                       "code's parasitic coupling, for comparison).",
+                        "type": "boolean", "default": False},
+            "rupture_strain": quantity("dimensionless", "Output indicator threshold on the log "
+                                       "strain in direction 2 (> 0).", default=0.10,
+                                       exclusiveMinimum=0),
+            "transverse_shear_factor": quantity("dimensionless", "Multiplies the transverse "
+                                                "shear moduli (> 0).", default=1,
+                                                exclusiveMinimum=0),
+            "fibre": fibre,
+            "transverse": transverse,
+            "shear": shear,
+            "bending": bending,
+            "separation": separation,
+        },
+        required=["density", "fibre", "transverse", "shear", "bending"],
+    )
+
+
+LAWS = (Law("afp_ud", afp_membrane, pack, schema,
+            "AFP ply: fibre phase, transverse and shear curves, decoupled bending", NHIST),)

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...deck.schema_builders import obj, quantity
 from ..jit import kernel
+from .law import Law
 from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, KINEM, NPROP, RHO, RUPT, TEXP
 from .slots import G13 as sG13
 from .slots import G23 as sG23
@@ -63,8 +65,9 @@ def pack_orthotropic(card: dict, ctx=None) -> np.ndarray:
 
 
 @kernel
-def svk_membrane(props, F11, F12, F21, F22, ca, sa, t0):
-    """St. Venant-Kirchhoff membrane resultant; see the module docstring."""
+def svk_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
+    """St. Venant-Kirchhoff membrane resultant; see the module docstring (the curves, the
+    history and the step are not used)."""
     # Green-Lagrange strain in the reference element frame
     E11 = 0.5 * (F11 * F11 + F21 * F21 - 1.0)
     E22 = 0.5 * (F12 * F12 + F22 * F22 - 1.0)
@@ -98,3 +101,47 @@ def svk_membrane(props, F11, F12, F21, F22, ca, sa, t0):
     c12 = F11 * F12 + F21 * F22
     lmax2 = 0.5 * (c11 + c22) + np.sqrt(0.25 * (c11 - c22) ** 2 + c12 * c12)
     return N11, N22, N12, t, max(1.0, lmax2 * lmax2 / J)
+
+
+def _density() -> dict:
+    return quantity("density", "Mass density (> 0).", exclusiveMinimum=0)
+
+
+def isotropic_schema() -> dict:
+    return obj(
+        "Isotropic linear elastic material.",
+        {
+            "density": _density(),
+            "E": quantity("stress", "Young's modulus (> 0).", exclusiveMinimum=0),
+            "nu": quantity("dimensionless", "Poisson's ratio (-1 < nu < 0.5).",
+                           exclusiveMinimum=-1, exclusiveMaximum=0.5),
+        },
+        required=["density", "E", "nu"],
+    )
+
+
+def orthotropic_schema() -> dict:
+    return obj(
+        "Orthotropic linear elastic material in the section's fibre frame (1: fibre direction).",
+        {
+            "density": _density(),
+            "E1": quantity("stress", "Modulus in the fibre direction 1 (> 0).", exclusiveMinimum=0),
+            "E2": quantity("stress", "Modulus in the transverse direction 2 (> 0).",
+                           exclusiveMinimum=0),
+            "nu12": quantity("dimensionless", "Major Poisson's ratio nu12."),
+            "G12": quantity("stress", "In-plane shear modulus (> 0).", exclusiveMinimum=0),
+            "G13": quantity("stress", "Transverse shear modulus 1-3 (> 0); default G12.",
+                            exclusiveMinimum=0),
+            "G23": quantity("stress", "Transverse shear modulus 2-3 (> 0); default G12.",
+                            exclusiveMinimum=0),
+        },
+        required=["density", "E1", "E2", "nu12", "G12"],
+    )
+
+
+LAWS = (
+    Law("elastic", svk_membrane, pack_isotropic, isotropic_schema,
+        "isotropic linear elastic (St. Venant-Kirchhoff at large strain)"),
+    Law("orthotropic", svk_membrane, pack_orthotropic, orthotropic_schema,
+        "orthotropic linear elastic in the fibre frame (St. Venant-Kirchhoff)"),
+)

@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...deck.schema_builders import obj, quantity
 from ..jit import kernel
+from .law import Law
 from .slots import CWAVE, DB11, DB12, DB22, DB66, EHG, KINEM, NPROP, RHO, RUPT, TEXP
 from .slots import G13 as sG13
 from .slots import G23 as sG23
@@ -46,8 +48,9 @@ def pack(card: dict, ctx=None) -> np.ndarray:
 
 
 @kernel
-def nh_membrane(props, F11, F12, F21, F22, t0):
-    """Neo-Hookean membrane resultant (N11, N22, N12, t, cfac); see the module docstring."""
+def nh_membrane(props, cx, cy, coff, F11, F12, F21, F22, ca, sa, t0, hist, dt):
+    """Neo-Hookean membrane resultant (N11, N22, N12, t, cfac); see the module docstring (an
+    isotropic law: the fibre direction, the curves, the history and the step are not used)."""
     mu = props[MU]
     J = F11 * F22 - F12 * F21
     b11 = F11 * F11 + F12 * F12
@@ -60,3 +63,27 @@ def nh_membrane(props, F11, F12, F21, F22, t0):
     N12 = k * b12
     lmax2 = 0.5 * (b11 + b22) + np.sqrt(0.25 * (b11 - b22) ** 2 + b12 * b12)
     return N11, N22, N12, t0 / J, max(1.0, (2.0 * lmax2 + inv) / 3.0)
+
+
+def schema() -> dict:
+    nh = obj(
+        "Incompressible neo-Hookean thin film (bladders, bagging film): sigma = mu (b - J^-2 "
+        "I), t = t0 / J; give mu or E = 3 mu.",
+        {
+            "density": quantity("density", "Mass density (> 0).", exclusiveMinimum=0),
+            "mu": quantity("stress", "Shear modulus (> 0); null: E / 3.", nullable=True,
+                           exclusiveMinimum=0),
+            "E": quantity("stress", "Small-strain Young's modulus 3 mu (> 0), if mu is not "
+                          "given.", nullable=True, exclusiveMinimum=0),
+            "bending_factor": quantity("dimensionless", "Multiplies the bending and "
+                                       "transverse shear moduli (> 0).", default=1,
+                                       exclusiveMinimum=0),
+        },
+        required=["density"],
+    )
+    nh["oneOf"] = [{"required": ["mu"]}, {"required": ["E"]}]
+    return nh
+
+
+LAWS = (Law("neo_hookean", nh_membrane, pack, schema,
+            "incompressible neo-Hookean film (bladders): membrane law, tiny bending"),)

@@ -20,7 +20,7 @@ def evaluate_contacts(model, state, dt: float) -> None:
     from ..physics.contact.ply import shell_contact_forces, shell_search
     from ..physics.contact.tool import contact_forces, search
     from ..physics.rigid_tools import facet_normals, place_tools, tool_motion
-    from ..solver.bundles import fill, ply_contact_args, tool_contact_args
+    from .bundles import fill, ply_contact_args, tool_contact_args
     m, s = model, state
     scratch = np.zeros_like(s.fext)
     if len(m.cs_node):
@@ -80,7 +80,7 @@ def remove_initial_penetrations(model, contacts: list, rigid, reassemble,
     side's nodes are slaves once): each pass moves its nodes by half the penetration. Passes
     repeat (Jacobi iterations; a ply squeezed between a tool and another ply converges
     geometrically) until the largest move is below 1e-7 of the smallest half thickness."""
-    from ..solver.state import init_state
+    from .state import init_state
     want_rigid = {f"{c['slave']}-{c['master']}" for c in contacts
                   if c.get("initial") == "remove" and c["master"] in rigid}
     want_shell = set()
@@ -119,7 +119,7 @@ def remove_initial_penetrations(model, contacts: list, rigid, reassemble,
         for key, val in core.items():
             setattr(model, key, val)
     # areas of the contact entries follow the new geometry
-    from .build import node_areas
+    from ..model.build import node_areas
     area = node_areas(model.conn, model.eref, model.n_nodes)
     model.cs_area = np.ascontiguousarray(area[model.cs_node])
     model.sh_area = np.ascontiguousarray(area[model.sh_node])
