@@ -1275,6 +1275,28 @@ def _check(data: dict, ld: _Loader) -> None:
         for i, h in enumerate(hist[kind]):
             _require_set(ld, sets, h["set"], ("output", "histories", kind, i, "set"), kind,
                          f"an output.histories.{kind} entry")
+    _check_feature_pairs(data, ld)
+
+
+def _check_feature_pairs(data: dict, ld: _Loader) -> None:
+    """Options that the deck combines but the solver does not: tows on a material that is no
+    AFP ply, selective mass scaling with ties or fluid cells (a tie sets its nodes' velocities
+    after the solve, so their neighbours would feel its acceleration only through the lumped
+    mass; a gas stiffens the shells against the step that the added mass buys; neither is
+    derived for the coupled mass)."""
+    for pname, part in data["parts"].items():
+        sec = part.get("section") or {}
+        if sec.get("tows") and data["materials"][sec["material"]]["type"] != "afp_ud":
+            raise ld.error(("parts", pname, "section", "tows"), f"tows need an afp_ud "
+                           f"material; {sec['material']!r} is not one")
+    if data["control"].get("selective_mass_scaling"):
+        kp = ("control", "selective_mass_scaling")
+        if any("tie" in b for b in data.get("boundary") or []):
+            raise ld.error(kp, "selective mass scaling does not work with ties (boundary "
+                           "ties): remove one or the other", at="key")
+        if data.get("fluid_cells"):
+            raise ld.error(kp, "selective mass scaling does not work with fluid cells: "
+                           "remove one or the other", at="key")
 
 
 def _friction_mapping(f) -> dict:

@@ -650,8 +650,6 @@ def _build_model(deck, remove_penetrations) -> Model:
         if spec.get("rigid"):
             rigid[name] = (_rigid_surface(deck, name, spec["rigid"]), spec["rigid"])
     part_names = [n for n, spec in d["parts"].items() if not spec.get("rigid")]
-    if not part_names:
-        raise deck.error(("parts",), "the deck has no deformable part (only rigid tools)")
     for p, name in enumerate(part_names):
         spec = d["parts"][name]
         mesh = _mesh_for_part(deck, name, spec["mesh"])
@@ -899,9 +897,7 @@ def _tow_weakness(deck, name: str, sec: dict, mesh, fibre: np.ndarray, law_id: i
     tows = sec.get("tows")
     if not tows:
         return np.zeros(ne)
-    if law_id != LAWS["afp_ud"].law_id:
-        raise deck.error(("parts", name, "section", "tows"),
-                         f"tows need an afp_ud material; {sec['material']!r} is not one")
+    assert law_id == LAWS["afp_ud"].law_id        # the deck layer refuses tows on other laws
     w = float(tows["width"])
     s = float(tows.get("boundary_strength", 0.9))
     pt = np.asarray(tows.get("boundary_at", [0.0, 0.0, 0.0]), dtype=np.float64)
@@ -930,17 +926,9 @@ def nonlocal_shear_fields(model: Model) -> Model:
 
 
 def _selective_mass(deck, model, sms: dict) -> None:
-    """Model fields of control.selective_mass_scaling (physics.selective_mass). Ties and fluid
-    cells are refused: a tie sets its nodes' velocities after the solve (their neighbours would
-    feel the tie's acceleration only through the lumped mass), and a gas stiffens the shells
-    against the step that the added mass buys (neither is derived for the coupled mass)."""
-    kp = ("control", "selective_mass_scaling")
-    if len(model.tie_node):
-        raise deck.error(kp, "selective mass scaling does not work with ties (boundary ties): "
-                             "remove one or the other")
-    if len(model.fc_par):
-        raise deck.error(kp, "selective mass scaling does not work with fluid cells: remove "
-                             "one or the other")
+    """Model fields of control.selective_mass_scaling (physics.selective_mass); the deck layer
+    refuses it with ties or fluid cells (deck.loader._check_feature_pairs)."""
+    assert not len(model.tie_node) and not len(model.fc_par)
     selective_mass_fields(model, float(sms["beta"]), float(sms.get("tolerance", 1e-6)),
                           int(sms.get("max_iterations", 100)))
 
