@@ -163,21 +163,65 @@ def test_a_new_law_is_its_module_and_one_registry_name(tmp_path):
     assert lines[2].startswith("3 ") and "'G'" in lines[2]
 
 
-def _imports(path: Path) -> set[str]:
-    """The afpform modules a source file imports (module level and inside functions)."""
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(path: Path, modules: set | None = None) -> set[str]:
+    """The afpform modules a source file imports, inside functions too (`from a import b`:
+    a.b when that is a module, else a). A package's __init__ counts with its module-level
+    imports only: its functions are lazy accessors that run after it is imported."""
     import ast
-    pkg = path.relative_to(ROOT).with_suffix("").parts[:-1]
+    name = _module_name(path)
+    pkg = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
+    tree = ast.parse(path.read_text())
+    nodes = tree.body if path.name == "__init__.py" else ast.walk(tree)
     out = set()
-    for node in ast.walk(ast.parse(path.read_text())):
+    for node in nodes:
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = ".".join(pkg[:len(pkg) - node.level + 1])
-                out.add(f"{base}.{node.module}" if node.module else base)
-            elif node.module and node.module.startswith("afpform"):
-                out.add(node.module)
+                mod = f"{base}.{node.module}" if node.module else base
+            else:
+                mod = node.module or ""
+            if mod.startswith("afpform"):
+                out |= {f"{mod}.{a.name}" if modules and f"{mod}.{a.name}" in modules else mod
+                        for a in node.names}
         elif isinstance(node, ast.Import):
             out |= {a.name for a in node.names if a.name.startswith("afpform")}
     return out
+
+
+def test_no_import_cycle():
+    # the module graph of afpform, function-level imports included, with the packages that
+    # an import runs first (importing a.b.c imports a.b) and the law modules that the
+    # registry imports by name: no module may reach itself
+    paths = {_module_name(p): p for p in sorted((ROOT / "afpform").rglob("*.py"))}
+    graph = {}
+    for name, path in paths.items():
+        targets = set()
+        for t in _imports(path, set(paths)):
+            parts = t.split(".")
+            targets |= {".".join(parts[:k]) for k in range(2, len(parts) + 1)}
+        graph[name] = {t for t in targets if t in paths and t != name
+                       and not name.startswith(t + ".")}
+    graph["afpform.physics.materials"] |= {m.__name__ for m in materials.LAW_MODULES}
+    cycles, state = [], {}
+
+    def visit(v, stack):
+        state[v] = "open"
+        for w in sorted(graph[v]):
+            if state.get(w) == "open":
+                cycles.append(stack[stack.index(w):] + [w])
+            elif w not in state:
+                visit(w, stack + [w])
+        state[v] = "done"
+
+    for v in sorted(graph):
+        if v not in state:
+            visit(v, [v])
+    assert not cycles, "import cycles: " + "; ".join(" -> ".join(c) for c in cycles[:5])
 
 
 def test_the_model_layer_is_assembly_only():
