@@ -44,7 +44,7 @@ WEIGHTS = ("area", "count", "overlap")
 
 OUTPUT_COLUMNS = ("area", "ply", "frame", "x", "y", "n_elements", "measured", "measured_std",
                   "simulated_mean", "simulated_std", "deviation", "abs_deviation",
-                  "fibre_coverage", "origin_x", "origin_y")
+                  "fibre_coverage", "origin_x", "origin_y", "wrinkle", "shear_angle")
 
 #: below this fibre coverage an area is more tow gap than tow: the run warns that its mean
 #: rests on few fibres (docs/compare.md)
@@ -280,6 +280,9 @@ class _Frame:
     conn: np.ndarray  # (e, 4), triangles with conn[:, 3] == conn[:, 2]
     fibre1: np.ndarray  # (e, 3)
     part_id: np.ndarray  # (e,)
+    #: optional cell fields averaged per area (AREA_FIELDS), None where the frame has none
+    wrinkle: np.ndarray | None = None  # (e,) wrinkle indicator [deg]
+    shear_angle: np.ndarray | None = None  # (e,) in-plane shear angle [deg]
 
 
 def _read_frame(res: _Results, index: int) -> _Frame:
@@ -311,10 +314,12 @@ def _read_frame(res: _Results, index: int) -> _Frame:
             raise _err(f"cell field {name!r} has shape {a.shape}, expected {want}", path)
         return a
 
+    optional = {k: cell_field(k, None).astype(np.float64) if k in mesh.cell_data else None
+                for k in ("wrinkle", "shear_angle")}
     return _Frame(index=index, time=t, path=path, mesh=mesh,
                   points=np.asarray(mesh.points, dtype=np.float64), conn=conn,
                   fibre1=cell_field("fibre1", 3).astype(np.float64),
-                  part_id=cell_field("part_id", None).astype(np.int64))
+                  part_id=cell_field("part_id", None).astype(np.int64), **optional)
 
 
 # ----------------------------------------------------------------------------- computation
@@ -346,6 +351,11 @@ class AreaResult:
     #: projected on the plane; NaN where the frame has no displacement or no element counts
     origin_x: float = math.nan
     origin_y: float = math.nan
+    #: the same weighted means of the frame's wrinkle indicator (the angle between an
+    #: element's normal and its smoothed neighbourhood's, forming_fields) and of the
+    #: magnitude of its in-plane shear angle, deg; NaN where the frame has no such field
+    wrinkle: float = math.nan
+    shear: float = math.nan
 
     @property
     def abs_deviation(self) -> float:
@@ -486,10 +496,13 @@ def compare_results(results, measured, frame: int | None = None, normal=(0.0, 0.
                 wsum = float(w[sel].sum()) if n else 0.0
                 if xy0 is not None and wsum > 0.0:
                     ox, oy = (float(v) for v in w[sel] @ xy0[sel] / wsum)
+                wr, sh = (float(w[sel] @ np.abs(f[sel]) / wsum) if f is not None and wsum > 0.0
+                          else math.nan for f in (fr.wrinkle, fr.shear_angle))
                 row = AreaResult(name=name, ply=pname, part_id=pid, frame=k, x=cx, y=cy,
                                  n_elements=n, n_inside=int(sel.sum()), measured=a.measured,
                                  measured_std=a.std, mean=mean, std=std, deviation=dev,
-                                 line=a.line, coverage=coverage, origin_x=ox, origin_y=oy)
+                                 line=a.line, coverage=coverage, origin_x=ox, origin_y=oy,
+                                 wrinkle=wr, shear=sh)
                 f = report.fields[k]
                 f["angle_deviation"][sel] = fa.fold_axial(ang[sel] - a.measured)
                 f["compare_area"][sel] = len(report.rows)
@@ -536,13 +549,14 @@ def _fmt(v: float, nd: int = 2, axial: bool = False) -> str:
 def format_table(report: CompareReport) -> str:
     """The printed table: one line per area."""
     head = ("area", "ply", "n", "measured", "meas std", "sim mean", "sim std", "|dev|", "cover",
-            "from x", "from y")
+            "from x", "from y", "wrinkle", "shear")
     lines = []
     for r in report.rows:
         lines.append((r.name, r.ply, str(r.n_elements), _fmt(r.measured),
                       "" if not math.isfinite(r.measured_std) else _fmt(r.measured_std),
                       _fmt(r.mean, axial=True), _fmt(r.std), _fmt(r.abs_deviation),
-                      _fmt(r.coverage), _fmt(r.origin_x, 1), _fmt(r.origin_y, 1)))
+                      _fmt(r.coverage), _fmt(r.origin_x, 1), _fmt(r.origin_y, 1),
+                      _fmt(r.wrinkle, 1), _fmt(r.shear, 1)))
     wid = [max(len(h), *(len(li[c]) for li in lines)) for c, h in enumerate(head)]
     left = 2  # area and ply left-aligned, numbers right-aligned
 
@@ -566,7 +580,8 @@ def write_csv(report: CompareReport, path: Path) -> None:
     for r in report.rows:
         wr.writerow([r.name, r.ply, r.frame, num(r.x), num(r.y), r.n_elements, num(r.measured),
                      num(r.measured_std), num(r.mean), num(r.std), num(r.deviation),
-                     num(r.abs_deviation), num(r.coverage), num(r.origin_x), num(r.origin_y)])
+                     num(r.abs_deviation), num(r.coverage), num(r.origin_x), num(r.origin_y),
+                     num(r.wrinkle), num(r.shear)])
     path.write_text(buf.getvalue(), encoding="utf-8")
 
 

@@ -357,7 +357,8 @@ def test_compare_end_to_end(results_dir, tmp_path):
     line_a1 = next(li for li in text.splitlines() if li.startswith("A1 "))
     assert line_a1.split() == ["A1", "ud0", "16", "19.00", "0.50", "20.00",
                                f"{float(rows['A1']['simulated_std']):.2f}", "1.00", "1.00",
-                               "50.0", "25.0"]    # unmoved: the material lies where it lay
+                               "50.0", "25.0", "nan", "0.0"]
+    # unmoved: the material lies where it lay, unsheared; no wrinkle field in these frames
     assert float(rows["A1"]["fibre_coverage"]) == pytest.approx(1.0, rel=1e-12)  # flat, as laid
     # A1: 4 columns at 18.5, 19.5, 20.5, 21.5 deg: RMS spread sqrt(1.25)
     assert float(rows["A1"]["simulated_std"]) == pytest.approx(math.sqrt(1.25), rel=1e-3)
@@ -720,3 +721,32 @@ def test_material_origin_of_a_moved_ply(tmp_path):
             assert (rq.origin_x, rq.origin_y) == pytest.approx((2.5, 7.5), abs=1e-9)
     (rb, _) = compare_results(tmp_path / "bare", csv_path).rows
     assert math.isnan(rb.origin_x) and math.isnan(rb.origin_y)
+
+
+def test_area_means_of_the_wrinkle_indicator_and_the_shear_angle(tmp_path):
+    """The wrinkle and shear columns are the area's weighted means of the frame's fields (the
+    shear angle's magnitude): a 10 x 10 plate with 3 deg on its left half and 7 on its right
+    (shear -4 and +8 deg) gives 5 and 6 over the whole plate with equal weights, 3 and 4 over
+    a square inside the left half; a frame without the fields gives NaN."""
+    pts, conn = grid(10, 10, 10.0, 10.0)
+    ne = conn.shape[0]
+    left = pts[conn].mean(axis=1)[:, 0] < 5.0
+    f1 = np.tile([1.0, 0.0, 0.0], (ne, 1))
+    fields = {"wrinkle": np.where(left, 3.0, 7.0), "shear_angle": np.where(left, -4.0, 8.0)}
+    for name, extra in (("with", fields), ("bare", {})):
+        out = tmp_path / name
+        out.mkdir()
+        h = HistoryWriter(out / "results.h5", {"parts": json.dumps(["ply"])})
+        fw = FrameWriter(out, "plate", conn)
+        h.add_frame(1.0, fw.write(1.0, pts, {}, {"fibre1": f1, "part_id": np.zeros(ne, np.int32),
+                                                 **extra}))
+        h.close()
+    csv_path = tmp_path / "a.csv"
+    csv_path.write_text("name,x,y,size,ply,axis,measured\nall,5,5,10,ply,x,0\n"
+                        "left,2.5,5,4,ply,x,0\n")
+    for wgt in ("area", "overlap"):
+        whole, part = compare_results(tmp_path / "with", csv_path, weight=wgt).rows
+        assert (whole.wrinkle, whole.shear) == pytest.approx((5.0, 6.0), rel=1e-12), wgt
+        assert (part.wrinkle, part.shear) == pytest.approx((3.0, 4.0), rel=1e-12), wgt
+    bare = compare_results(tmp_path / "bare", csv_path).rows[0]
+    assert math.isnan(bare.wrinkle) and math.isnan(bare.shear)
