@@ -291,12 +291,6 @@ def _part() -> dict:
 
 # ------------------------------------------------------------------------------ rigid parts
 
-def surface_kinds() -> list[str]:
-    """The tool surfaces' kinds, in the order of their declarations (model/surfaces.py)."""
-    from ..model.surfaces import SURFACES
-    return list(SURFACES)
-
-
 def _rigid() -> dict:
     from ..model.surfaces import SURFACES
     kinds = {name: kind.schema() for name, kind in SURFACES.items()}
